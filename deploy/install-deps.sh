@@ -1,0 +1,36 @@
+#!/usr/bin/env bash
+# Installs every Debian 12 package strapgrav needs to build, test and run.
+# Idempotent: packages already present are left alone; apt is only called
+# when something is missing.
+set -euo pipefail
+
+PACKAGES=(
+  build-essential cmake pkg-config
+  libeigen3-dev            # linear algebra (fixed-size filter matrices)
+  libgeographiclib-dev     # WGS84 normal gravity, geodesy
+  libboost1.81-dev         # Boost.Beast / Asio (header-only)
+  nlohmann-json3-dev       # JSON documents and HTTP bodies
+  libcli11-dev             # command line
+  libpq-dev                # PostgreSQL client library
+  libssl-dev               # SHA-256 of uploads (libcrypto)
+  postgresql               # embedded / test database server (initdb, postgres)
+  libgtest-dev libgmock-dev googletest
+  libbenchmark-dev
+)
+
+missing=()
+for p in "${PACKAGES[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+
+if [ ${#missing[@]} -gt 0 ]; then
+  if [ "$(id -u)" -ne 0 ]; then
+    echo "install-deps: missing packages: ${missing[*]} (run as root)" >&2
+    exit 1
+  fi
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update -qq
+  apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi

@@ -1,0 +1,11 @@
+# The strapgrav executable: command line and (later) the service.
+file(GLOB SERVER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_executable(strapgrav ${SERVER_SOURCES})
+target_link_libraries(strapgrav PRIVATE strapgrav_engine CLI11::CLI11 Threads::Threads)
+if(TARGET strapgrav_api)
+  target_link_libraries(strapgrav PRIVATE strapgrav_api)
+endif()
+if(TARGET strapgrav_db)
+  target_link_libraries(strapgrav PRIVATE strapgrav_db)
+endif()
+target_compile_options(strapgrav PRIVATE ${STRAPGRAV_WARNINGS})

@@ -1,0 +1,25 @@
+#include "server/commands.hpp"
+
+namespace strapgrav::cli {
+
+namespace {
+Registry& registry() {
+  static Registry r;
+  return r;
+}
+}  // namespace
+
+void register_commands(CLI::App& app) {
+  Registry& reg = registry();
+  // Subcommands register here, one line each.
+  (void)app;
+  (void)reg;
+}
+
+int run_selected(CLI::App& /*app*/) {
+  for (const Command& c : registry())
+    if (c.app->parsed()) return c.run();
+  return 2;
+}
+
+}  // namespace strapgrav::cli

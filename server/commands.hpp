@@ -1,0 +1,34 @@
+/**
+ * @file commands.hpp
+ * @brief Registry of the strapgrav subcommands. Each subcommand lives in its
+ *        own cmd_*.cpp and adds itself through an add_* function.
+ */
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <functional>
+#include <memory>
+#include <vector>
+
+namespace strapgrav::cli {
+
+/// What a subcommand runs after parsing; returns the exit code.
+using Runner = std::function<int()>;
+
+/// A registered subcommand.
+struct Command {
+  CLI::App* app;  ///< the CLI11 subcommand
+  Runner run;     ///< its action
+};
+
+/// The registry the add_* functions append to.
+using Registry = std::vector<Command>;
+
+/// Registers every subcommand on `app`.
+void register_commands(CLI::App& app);
+
+/// Runs the subcommand that was parsed.
+int run_selected(CLI::App& app);
+
+
+}  // namespace strapgrav::cli

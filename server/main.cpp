@@ -1,0 +1,24 @@
+// strapgrav: the single executable. Subcommands are registered in
+// server/commands.cpp; this file only dispatches and maps errors to exit codes.
+#include <CLI/CLI.hpp>
+#include <exception>
+#include <iostream>
+
+#include "server/commands.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"strapgrav: strapdown airborne gravimetry processing"};
+  app.require_subcommand(1);
+  strapgrav::cli::register_commands(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  try {
+    return strapgrav::cli::run_selected(app);
+  } catch (const std::exception& e) {
+    std::cerr << "strapgrav: " << e.what() << "\n";
+    return 1;
+  }
+}
