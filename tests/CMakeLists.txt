@@ -2,15 +2,19 @@ find_package(GTest REQUIRED)
 find_package(benchmark REQUIRED)
 include(GoogleTest)
 
-# Unit tests of the engine: one executable, discovered test by test.
-file(GLOB UNIT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*.cpp)
-add_executable(engine_tests ${UNIT_SOURCES})
-target_link_libraries(engine_tests PRIVATE strapgrav_engine GTest::gtest GTest::gtest_main)
-target_compile_options(engine_tests PRIVATE ${STRAPGRAV_WARNINGS})
-target_compile_definitions(engine_tests PRIVATE
-  STRAPGRAV_EXE="$<TARGET_FILE:strapgrav>")
-add_dependencies(engine_tests strapgrav)
-gtest_discover_tests(engine_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+# Unit tests: one executable per tests/unit/test_<concept>.cpp, each
+# discovered test by test (so a file under work never blocks the others).
+file(GLOB UNIT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/test_*.cpp)
+foreach(src ${UNIT_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE strapgrav_engine GTest::gtest GTest::gtest_main)
+  target_compile_options(${name} PRIVATE ${STRAPGRAV_WARNINGS})
+  target_compile_definitions(${name} PRIVATE STRAPGRAV_EXE="$<TARGET_FILE:strapgrav>"
+                             STRAPGRAV_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  add_dependencies(${name} strapgrav)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+endforeach()
 
 # Benchmarks: built always, run by `strapgrav-bench` / deploy/bench.sh, never
 # timed inside the unit tests.
