@@ -1,0 +1,286 @@
+#include "db/embedded_postgres.hpp"
+
+#include <fcntl.h>
+#include <grp.h>
+#include <pwd.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <stdexcept>
+
+#include "db/connection.hpp"
+
+namespace fs = std::filesystem;
+
+namespace strapgrav::db {
+
+namespace {
+
+constexpr const char* kSuperuser = "strapgrav";
+constexpr int kPort = 5432;  // only names the socket file; no TCP listener
+
+std::string last_line(const std::string& s) {
+  std::string t = s;
+  while (!t.empty() && (t.back() == '\n' || t.back() == ' ')) t.pop_back();
+  auto p = t.rfind('\n');
+  return p == std::string::npos ? t : t.substr(p + 1);
+}
+
+struct Account {
+  uid_t uid;
+  gid_t gid;
+};
+
+Account lookup_user(const std::string& name) {
+  passwd* pw = ::getpwnam(name.c_str());
+  if (!pw)
+    throw std::runtime_error("embedded database: running as root needs the system user '" +
+                             name + "' (install the postgresql package) to run PostgreSQL");
+  return {pw->pw_uid, pw->pw_gid};
+}
+
+void chown_tree(const fs::path& p, Account a) {
+  if (::lchown(p.c_str(), a.uid, a.gid) != 0)
+    throw std::runtime_error("embedded database: cannot chown " + p.string() + ": " +
+                             std::strerror(errno));
+  if (fs::is_directory(p) && !fs::is_symlink(p))
+    for (const auto& e : fs::recursive_directory_iterator(p))
+      if (::lchown(e.path().c_str(), a.uid, a.gid) != 0)
+        throw std::runtime_error("embedded database: cannot chown " + e.path().string() + ": " +
+                                 std::strerror(errno));
+}
+
+}  // namespace
+
+fs::path EmbeddedPostgres::find_bin_dir() {
+  if (const char* env = std::getenv("STRAPGRAV_PG_BIN"); env && *env) return env;
+  fs::path root = "/usr/lib/postgresql";
+  int best = -1;
+  fs::path found;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(root, ec)) {
+    const std::string name = e.path().filename().string();
+    char* end = nullptr;
+    long v = std::strtol(name.c_str(), &end, 10);
+    if (end && *end == '\0' && v > best && fs::exists(e.path() / "bin" / "initdb")) {
+      best = static_cast<int>(v);
+      found = e.path() / "bin";
+    }
+  }
+  if (found.empty())
+    throw std::runtime_error(
+        "embedded database: no PostgreSQL server binaries in /usr/lib/postgresql/*/bin "
+        "(install the postgresql package, set STRAPGRAV_PG_BIN, or use --db URL)");
+  return found;
+}
+
+std::string EmbeddedPostgres::conninfo_for(const fs::path& data_dir, const std::string& database) {
+  fs::path pg = fs::absolute(data_dir) / "pg";
+  return "host=" + pg.string() + " port=" + std::to_string(kPort) + " user=" + kSuperuser +
+         " dbname=" + database + " connect_timeout=10";
+}
+
+EmbeddedPostgres::EmbeddedPostgres(EmbeddedOptions options) : opt_(std::move(options)) {
+  if (opt_.data_dir.empty()) throw std::runtime_error("embedded database: no data directory");
+  opt_.data_dir = fs::absolute(opt_.data_dir).lexically_normal();
+  if (opt_.bin_dir.empty()) opt_.bin_dir = find_bin_dir();
+  if (opt_.run_as.empty()) opt_.run_as = "postgres";
+  pgdata_ = opt_.data_dir / "pg";
+  const std::string socket = (pgdata_ / (".s.PGSQL." + std::to_string(kPort))).string();
+  if (socket.size() >= 107)
+    throw std::runtime_error("embedded database: data directory path too long for a Unix socket (" +
+                             socket + "); choose a shorter --data");
+  if (pgdata_.string().find_first_of("' \\\n") != std::string::npos)
+    throw std::runtime_error("embedded database: data directory must not contain quotes, "
+                             "spaces or backslashes: " + pgdata_.string());
+  prepare_directory();
+  if (!fs::exists(pgdata_ / "PG_VERSION")) initdb();
+  if (!running()) start();
+  try {
+    create_database();
+  } catch (...) {
+    stop();
+    throw;
+  }
+}
+
+EmbeddedPostgres::~EmbeddedPostgres() {
+  try {
+    stop();
+  } catch (...) {
+    // Destructors must not throw; the next start reuses or recovers the cluster.
+  }
+}
+
+std::string EmbeddedPostgres::conninfo() const {
+  return conninfo_for(opt_.data_dir, opt_.database);
+}
+
+int EmbeddedPostgres::run(const std::vector<std::string>& args, std::string* output,
+                          bool detach) const {
+  std::vector<std::string> argv;
+  if (::geteuid() == 0) {
+    argv = {"/usr/sbin/runuser", "-u", opt_.run_as, "--"};
+    if (!fs::exists(argv[0])) argv[0] = "/sbin/runuser";
+  }
+  argv.insert(argv.end(), args.begin(), args.end());
+  int fds[2];
+  if (::pipe2(fds, O_CLOEXEC) != 0)
+    throw std::runtime_error(std::string("embedded database: pipe: ") + std::strerror(errno));
+  pid_t pid = ::fork();
+  if (pid < 0) {
+    ::close(fds[0]);
+    ::close(fds[1]);
+    throw std::runtime_error(std::string("embedded database: fork: ") + std::strerror(errno));
+  }
+  if (pid == 0) {
+    // Child: own session (a terminal's Ctrl-C must not reach postgres
+    // directly: strapgrav stops it in order), output to the pipe.
+    if (detach) ::setsid();
+    ::dup2(fds[1], 1);
+    ::dup2(fds[1], 2);
+    int devnull = ::open("/dev/null", O_RDONLY);
+    if (devnull >= 0) ::dup2(devnull, 0);
+    (void)!::chdir("/");
+    std::vector<char*> cargv;
+    for (auto& a : argv) cargv.push_back(a.data());
+    cargv.push_back(nullptr);
+    ::execv(cargv[0], cargv.data());
+    const char* msg = "exec failed\n";
+    (void)!::write(2, msg, std::strlen(msg));
+    ::_exit(127);
+  }
+  ::close(fds[1]);
+  std::string out;
+  char buf[4096];
+  for (;;) {
+    ssize_t n = ::read(fds[0], buf, sizeof buf);
+    if (n > 0) {
+      out.append(buf, static_cast<std::size_t>(n));
+      continue;
+    }
+    if (n < 0 && errno == EINTR) continue;
+    break;
+  }
+  ::close(fds[0]);
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  if (output) *output = out;
+  if (WIFEXITED(status)) return WEXITSTATUS(status);
+  return 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
+}
+
+void EmbeddedPostgres::prepare_directory() {
+  std::error_code ec;
+  fs::create_directories(opt_.data_dir, ec);
+  if (ec)
+    throw std::runtime_error("embedded database: cannot create " + opt_.data_dir.string() + ": " +
+                             ec.message());
+  const bool root = ::geteuid() == 0;
+  if (root) {
+    // The postgres user must be able to reach <data>/pg: every ancestor needs
+    // search permission for others; <data> itself is ours to adjust.
+    struct stat st {};
+    if (::stat(opt_.data_dir.c_str(), &st) == 0 && !(st.st_mode & S_IXOTH))
+      ::chmod(opt_.data_dir.c_str(), (st.st_mode & 07777) | S_IXOTH);
+    for (fs::path p = opt_.data_dir.parent_path(); !p.empty() && p != p.root_path();
+         p = p.parent_path()) {
+      if (::stat(p.c_str(), &st) == 0 && !(st.st_mode & S_IXOTH))
+        throw std::runtime_error("embedded database: the '" + opt_.run_as + "' user cannot reach " +
+                                 pgdata_.string() + " because " + p.string() +
+                                 " is not searchable by others; choose another --data");
+    }
+  }
+  if (!fs::exists(pgdata_)) {
+    fs::create_directory(pgdata_, ec);
+    if (ec)
+      throw std::runtime_error("embedded database: cannot create " + pgdata_.string() + ": " +
+                               ec.message());
+  }
+  ::chmod(pgdata_.c_str(), 0700);
+  if (root) {
+    Account a = lookup_user(opt_.run_as);
+    struct stat st {};
+    if (::stat(pgdata_.c_str(), &st) == 0 && st.st_uid != a.uid) chown_tree(pgdata_, a);
+  }
+}
+
+void EmbeddedPostgres::initdb() {
+  std::vector<std::string> args = {(opt_.bin_dir / "initdb").string(), "-D", pgdata_.string(),
+                                   "-U", kSuperuser, "--auth=trust", "-E", "UTF8",
+                                   "--no-locale"};
+  if (!opt_.durable) args.push_back("--no-sync");
+  std::string out;
+  if (run(args, &out) != 0)
+    throw std::runtime_error("embedded database: initdb in " + pgdata_.string() +
+                             " failed: " + last_line(out));
+  initialised_here_ = true;
+  // Settings of the embedded cluster: Unix socket in PGDATA only, no TCP.
+  std::ofstream conf(pgdata_ / "postgresql.conf", std::ios::app);
+  conf << "\n# --- strapgrav embedded cluster ---\n"
+       << "listen_addresses = ''\n"
+       << "unix_socket_directories = '" << pgdata_.string() << "'\n"
+       << "unix_socket_permissions = 0700\n"
+       << "port = " << kPort << "\n"
+       << "max_connections = 200\n"
+       << "logging_collector = off\n";
+  if (!opt_.durable)
+    conf << "fsync = off\nsynchronous_commit = off\nfull_page_writes = off\n";
+  if (!conf) throw std::runtime_error("embedded database: cannot write postgresql.conf");
+  conf.close();
+  if (::geteuid() == 0) chown_tree(pgdata_ / "postgresql.conf", lookup_user(opt_.run_as));
+}
+
+bool EmbeddedPostgres::running() const {
+  std::string out;
+  return run({(opt_.bin_dir / "pg_ctl").string(), "-D", pgdata_.string(), "status"}, &out) == 0;
+}
+
+void EmbeddedPostgres::start() {
+  std::string out;
+  const fs::path log = pgdata_ / "server.log";
+  int rc = run({(opt_.bin_dir / "pg_ctl").string(), "-D", pgdata_.string(), "-l", log.string(),
+                "-w", "-t", std::to_string(opt_.start_timeout.count()), "start"},
+               &out, true);
+  if (rc != 0) {
+    std::string tail;
+    std::ifstream in(log);
+    for (std::string line; std::getline(in, line);)
+      if (!line.empty()) tail = line;
+    throw std::runtime_error("embedded database: postgres did not start in " + pgdata_.string() +
+                             ": " + last_line(out) + (tail.empty() ? "" : " (log: " + tail + ")"));
+  }
+  started_here_ = true;
+}
+
+void EmbeddedPostgres::create_database() {
+  Connection c(conninfo_for(opt_.data_dir, "postgres"));
+  Result r = c.exec("SELECT 1 FROM pg_database WHERE datname = $1", Params().text(opt_.database));
+  if (r.rows() == 0) {
+    try {
+      c.exec("CREATE DATABASE " + quote_identifier(opt_.database));
+    } catch (const DbError& e) {
+      if (e.sqlstate() != "42P04") throw;  // created concurrently by another process
+    }
+  }
+}
+
+void EmbeddedPostgres::stop() {
+  if (!started_here_) return;
+  started_here_ = false;
+  std::string out;
+  int rc = run({(opt_.bin_dir / "pg_ctl").string(), "-D", pgdata_.string(), "-m", "fast", "-w",
+                "-t", "60", "stop"},
+               &out);
+  if (rc != 0 && running())
+    throw std::runtime_error("embedded database: pg_ctl stop failed: " + last_line(out));
+}
+
+}  // namespace strapgrav::db

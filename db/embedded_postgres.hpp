@@ -1,0 +1,78 @@
+/**
+ * @file embedded_postgres.hpp
+ * @brief The embedded default database: a private PostgreSQL cluster in the
+ *        service's data directory, reachable only through a Unix socket.
+ *
+ * On first use the launcher runs initdb in `<data>/pg`; afterwards it reuses
+ * the cluster. The server listens on no TCP address (`listen_addresses = ''`)
+ * and puts its socket in `<data>/pg` (mode 0700), so only the owner (and
+ * root) can connect, with trust authentication. PostgreSQL refuses to run as
+ * root: when strapgrav runs as root, initdb, pg_ctl and postgres run as the
+ * unprivileged system user `postgres` (Debian's), which owns `<data>/pg`.
+ *
+ * A cluster that is already running (started by another strapgrav process,
+ * e.g. `serve` while `token create` runs) is reused and left running; one
+ * started here is stopped with `pg_ctl stop -m fast` by stop() or the
+ * destructor.
+ */
+#pragma once
+
+#include <chrono>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace strapgrav::db {
+
+/// How to launch the embedded cluster.
+struct EmbeddedOptions {
+  std::filesystem::path data_dir;          ///< service data directory; the cluster is data_dir/"pg"
+  std::string database = "strapgrav";      ///< database created on first start
+  std::filesystem::path bin_dir;           ///< PostgreSQL binaries; empty: $STRAPGRAV_PG_BIN or newest /usr/lib/postgresql/N/bin
+  std::string run_as;                      ///< system user when running as root; empty: "postgres"
+  bool durable = true;                     ///< false: initdb --no-sync and fsync=off (tests only)
+  std::chrono::seconds start_timeout{60};  ///< pg_ctl -t
+};
+
+/// A running embedded PostgreSQL cluster (see the file comment).
+class EmbeddedPostgres {
+ public:
+  /// Initialises (if needed) and starts (if not running) the cluster; throws std::runtime_error.
+  explicit EmbeddedPostgres(EmbeddedOptions options);
+  /// Stops the cluster if this object started it.
+  ~EmbeddedPostgres();
+  EmbeddedPostgres(const EmbeddedPostgres&) = delete;
+  EmbeddedPostgres& operator=(const EmbeddedPostgres&) = delete;
+
+  /// libpq conninfo of the service database (Unix socket).
+  [[nodiscard]] std::string conninfo() const;
+  /// Directory of the cluster (PGDATA, also the socket directory).
+  [[nodiscard]] const std::filesystem::path& cluster_dir() const noexcept { return pgdata_; }
+  /// True when this object started the server (and will stop it).
+  [[nodiscard]] bool started_here() const noexcept { return started_here_; }
+  /// True when this object ran initdb.
+  [[nodiscard]] bool initialised_here() const noexcept { return initialised_here_; }
+  /// Stops the server now (fast shutdown) if this object started it; idempotent.
+  void stop();
+
+  /// The conninfo for a cluster in `data_dir` (whether running or not).
+  static std::string conninfo_for(const std::filesystem::path& data_dir,
+                                  const std::string& database = "strapgrav");
+  /// The PostgreSQL binary directory that would be used (see EmbeddedOptions::bin_dir).
+  static std::filesystem::path find_bin_dir();
+
+ private:
+  EmbeddedOptions opt_;
+  std::filesystem::path pgdata_;
+  bool started_here_ = false;
+  bool initialised_here_ = false;
+
+  int run(const std::vector<std::string>& args, std::string* output, bool detach = false) const;
+  bool running() const;
+  void prepare_directory();
+  void initdb();
+  void start();
+  void create_database();
+};
+
+}  // namespace strapgrav::db

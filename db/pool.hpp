@@ -1,0 +1,74 @@
+/**
+ * @file pool.hpp
+ * @brief A bounded pool of database connections shared by threads.
+ */
+#pragma once
+
+#include <chrono>
+#include <condition_variable>
+#include <cstddef>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "db/connection.hpp"
+
+namespace strapgrav::db {
+
+/**
+ * @brief At most `max_size` connections, opened lazily; acquire() waits up to
+ *        the acquire time-out for a free one, then throws DbError ("53300").
+ *
+ * A connection that comes back broken or inside a transaction is closed
+ * instead of being reused, so one failed request cannot poison the next.
+ */
+class Pool {
+ public:
+  /// A connection borrowed from the pool; returns it on destruction.
+  class Handle {
+   public:
+    Handle(Handle&& o) noexcept;
+    Handle& operator=(Handle&&) = delete;
+    Handle(const Handle&) = delete;
+    Handle& operator=(const Handle&) = delete;
+    ~Handle();
+    /// The borrowed connection.
+    Connection& operator*() const noexcept { return *c_; }
+    /// The borrowed connection.
+    Connection* operator->() const noexcept { return c_.get(); }
+
+   private:
+    friend class Pool;
+    Handle(Pool* p, std::unique_ptr<Connection> c) noexcept;
+    Pool* pool_;
+    std::unique_ptr<Connection> c_;
+  };
+
+  /// @param conninfo libpq conninfo or URL; @param max_size upper bound of open connections
+  Pool(std::string conninfo, std::size_t max_size,
+       std::chrono::milliseconds acquire_timeout = std::chrono::seconds(10));
+  Pool(const Pool&) = delete;
+  Pool& operator=(const Pool&) = delete;
+
+  /// Borrows a connection (opens one if below the bound); throws DbError on time-out.
+  Handle acquire();
+  /// The conninfo the pool connects with (for dedicated LISTEN connections).
+  [[nodiscard]] const std::string& conninfo() const noexcept { return conninfo_; }
+  /// Upper bound of open connections.
+  [[nodiscard]] std::size_t max_size() const noexcept { return max_; }
+  /// Connections currently open (idle + borrowed).
+  [[nodiscard]] std::size_t open_count() const;
+
+ private:
+  void give_back(std::unique_ptr<Connection> c) noexcept;
+  std::string conninfo_;
+  std::size_t max_;
+  std::chrono::milliseconds timeout_;
+  mutable std::mutex m_;
+  std::condition_variable cv_;
+  std::vector<std::unique_ptr<Connection>> idle_;
+  std::size_t open_ = 0;
+};
+
+}  // namespace strapgrav::db

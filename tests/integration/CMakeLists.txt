@@ -1,0 +1,32 @@
+# Integration tests against a real PostgreSQL that each test executable
+# starts itself through the embedded launcher (tests/integration/pg_fixture.hpp).
+# Each executable is one CTest test (they share one cluster per executable);
+# those that take long carry the label "long".
+find_package(Boost 1.81 REQUIRED)
+find_package(OpenSSL REQUIRED)
+
+function(strapgrav_integration_test name)
+  cmake_parse_arguments(T "" "TIMEOUT;LABELS" "SOURCES;LIBS" ${ARGN})
+  if(NOT EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${name}.cpp)
+    return()
+  endif()
+  add_executable(${name} ${name}.cpp ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE strapgrav_db GTest::gtest ${T_LIBS})
+  target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR})
+  target_include_directories(${name} SYSTEM PRIVATE ${Boost_INCLUDE_DIRS})
+  target_compile_options(${name} PRIVATE ${STRAPGRAV_WARNINGS})
+  target_compile_definitions(${name} PRIVATE STRAPGRAV_EXE="$<TARGET_FILE:strapgrav>"
+                             STRAPGRAV_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+                             STRAPGRAV_BINARY_DIR="${CMAKE_BINARY_DIR}")
+  add_test(NAME integration.${name} COMMAND ${name})
+  if(NOT T_TIMEOUT)
+    set(T_TIMEOUT 300)
+  endif()
+  set_tests_properties(integration.${name} PROPERTIES TIMEOUT ${T_TIMEOUT} RUN_SERIAL FALSE)
+  if(T_LABELS)
+    set_tests_properties(integration.${name} PROPERTIES LABELS "${T_LABELS}")
+  endif()
+endfunction()
+
+strapgrav_integration_test(test_db)
+strapgrav_integration_test(test_job_queue)

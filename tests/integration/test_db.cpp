@@ -1,0 +1,162 @@
+// The libpq layer, pool, migrations and the embedded launcher against a real
+// PostgreSQL started by the launcher itself.
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <thread>
+
+#include "db/connection.hpp"
+#include "db/embedded_postgres.hpp"
+#include "db/migrations.hpp"
+#include "db/pool.hpp"
+#include "tests/integration/pg_fixture.hpp"
+
+using namespace strapgrav;
+using strapgrav::testing::PgEnvironment;
+
+TEST(Db, MigrationsAreVersionedAndIdempotent) {
+  db::Connection c(PgEnvironment::conninfo());
+  EXPECT_EQ(db::schema_version(c), db::migrations().back().version);
+  EXPECT_EQ(db::migrate(c), 0);
+  db::Result r = c.exec("SELECT count(*) FROM schema_migrations");
+  EXPECT_EQ(r.int64(0, 0), static_cast<std::int64_t>(db::migrations().size()));
+}
+
+TEST(Db, ParamsResultsAndErrors) {
+  db::Connection c(PgEnvironment::conninfo());
+  db::Result r = c.exec("SELECT $1::bigint + 1, $2::float8 * 2, $3::text, $4::text IS NULL, $5::bool",
+                        db::Params().int64(41).real(0.25).text("ä'\"x").null().boolean(true));
+  EXPECT_EQ(r.int64(0, 0), 42);
+  EXPECT_DOUBLE_EQ(r.real(0, 1), 0.5);
+  EXPECT_EQ(r.text(0, 2), "ä'\"x");
+  EXPECT_TRUE(r.boolean(0, 3));
+  EXPECT_TRUE(r.boolean(0, 4));
+  try {
+    c.exec("SELECT * FROM no_such_table");
+    FAIL() << "no error";
+  } catch (const db::DbError& e) {
+    EXPECT_EQ(e.sqlstate(), "42P01");
+    EXPECT_NE(std::string(e.what()).find("no_such_table"), std::string::npos);
+  }
+  EXPECT_TRUE(c.idle_ok());
+}
+
+TEST(Db, BinaryRoundTripAndCopyIn) {
+  db::Connection c(PgEnvironment::conninfo());
+  c.exec("CREATE TEMP TABLE t (k integer, v text, b bytea)");
+  std::string blob(1 << 20, '\0');
+  for (std::size_t i = 0; i < blob.size(); ++i) blob[i] = static_cast<char>(i * 7 + 3);
+  c.exec("INSERT INTO t VALUES (0, 'blob', $1)", db::Params().binary(blob.data(), blob.size()));
+  db::Result b = c.exec_binary("SELECT b FROM t WHERE k = 0", db::Params());
+  EXPECT_EQ(b.view(0, 0), blob);
+  {
+    db::CopyIn copy(c, "COPY t (k, v) FROM STDIN");
+    for (int i = 1; i <= 1000; ++i)
+      copy.write(std::to_string(i) + "\t" + db::copy_escape("row\t" + std::to_string(i)) + "\n");
+    EXPECT_EQ(copy.finish(), 1000);
+  }
+  db::Result r = c.exec("SELECT count(*), max(v) FILTER (WHERE k = 7) FROM t WHERE k > 0");
+  EXPECT_EQ(r.int64(0, 0), 1000);
+  EXPECT_EQ(r.text(0, 1), "row\t7");
+  {
+    // An abandoned COPY is aborted and leaves the connection usable.
+    db::CopyIn copy(c, "COPY t (k, v) FROM STDIN");
+    copy.write("5000\tx\n");
+  }
+  EXPECT_EQ(c.exec("SELECT count(*) FROM t WHERE k = 5000").int64(0, 0), 0);
+  {
+    db::CopyIn copy(c, "COPY t (k, v) FROM STDIN");
+    copy.write("not-a-number\tx\n");
+    EXPECT_THROW(copy.finish(), db::DbError);
+  }
+  EXPECT_TRUE(c.idle_ok());
+}
+
+TEST(Db, TransactionRollsBackUnlessCommitted) {
+  db::Connection c(PgEnvironment::conninfo());
+  c.exec("CREATE TEMP TABLE tx (k integer)");
+  {
+    db::Transaction tx(c);
+    c.exec("INSERT INTO tx VALUES (1)");
+  }
+  {
+    db::Transaction tx(c);
+    c.exec("INSERT INTO tx VALUES (2)");
+    tx.commit();
+  }
+  EXPECT_EQ(c.exec("SELECT string_agg(k::text, ',') FROM tx").text(0, 0), "2");
+}
+
+TEST(Db, PoolIsBoundedAndDiscardsBrokenConnections) {
+  db::Pool pool(PgEnvironment::conninfo(), 2, std::chrono::milliseconds(200));
+  {
+    auto a = pool.acquire();
+    auto b = pool.acquire();
+    EXPECT_EQ(pool.open_count(), 2u);
+    try {
+      auto c = pool.acquire();
+      FAIL() << "pool not bounded";
+    } catch (const db::DbError& e) {
+      EXPECT_EQ(e.sqlstate(), "53300");
+    }
+    // Left inside a transaction: not reused.
+    b->exec("BEGIN");
+  }
+  EXPECT_EQ(pool.open_count(), 1u);
+  // A waiter gets the connection as soon as it is returned.
+  auto a = std::make_unique<db::Pool::Handle>(pool.acquire());
+  auto b = std::make_unique<db::Pool::Handle>(pool.acquire());
+  std::thread t([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    a.reset();
+  });
+  auto c = pool.acquire();
+  EXPECT_EQ((*c).exec("SELECT 1").int64(0, 0), 1);
+  t.join();
+}
+
+TEST(Db, EmbeddedClusterIsReusedAndStopsCleanly) {
+  char tmpl[] = "/tmp/sgpg-XXXXXX";
+  ASSERT_NE(::mkdtemp(tmpl), nullptr);
+  std::filesystem::path dir = tmpl;
+  ::chmod(tmpl, 0755);
+  db::EmbeddedOptions o;
+  o.data_dir = dir;
+  o.durable = false;
+  {
+    db::EmbeddedPostgres pg(o);
+    EXPECT_TRUE(pg.initialised_here());
+    EXPECT_TRUE(pg.started_here());
+    db::Connection c(pg.conninfo());
+    c.exec("CREATE TABLE keep (v text)");
+    c.exec("INSERT INTO keep VALUES ('still here')");
+    // No TCP listener: only the Unix socket in <data>/pg.
+    EXPECT_EQ(c.exec("SHOW listen_addresses").text(0, 0), "");
+    EXPECT_TRUE(std::filesystem::exists(dir / "pg" / ".s.PGSQL.5432"));
+    {
+      // A second launcher on a running cluster reuses it and leaves it running.
+      db::EmbeddedPostgres again(o);
+      EXPECT_FALSE(again.started_here());
+    }
+    db::Connection c2(pg.conninfo());
+    EXPECT_EQ(c2.exec("SELECT v FROM keep").text(0, 0), "still here");
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir / "pg" / "postmaster.pid"));
+  {
+    db::EmbeddedPostgres pg(o);
+    EXPECT_FALSE(pg.initialised_here());
+    EXPECT_TRUE(pg.started_here());
+    db::Connection c(pg.conninfo());
+    EXPECT_EQ(c.exec("SELECT v FROM keep").text(0, 0), "still here");
+    if (::geteuid() == 0) {
+      // The server runs as the unprivileged postgres user, never as root.
+      EXPECT_NE(c.exec("SELECT current_setting('data_directory')").text(0, 0), "");
+      struct stat st {};
+      ASSERT_EQ(::stat((dir / "pg" / "PG_VERSION").c_str(), &st), 0);
+      EXPECT_NE(st.st_uid, 0u);
+    }
+  }
+  std::filesystem::remove_all(dir);
+}
+
+STRAPGRAV_PG_TEST_MAIN()
