@@ -1,0 +1,269 @@
+// The PostgreSQL job queue: exactly-once claiming, fencing, cancel, retry
+// with backoff, rescue of expired leases, LISTEN/NOTIFY, claim throughput.
+#include <atomic>
+#include <chrono>
+#include <iostream>
+#include <mutex>
+#include <set>
+#include <thread>
+
+#include "db/job_queue.hpp"
+#include "db/pool.hpp"
+#include "tests/integration/pg_fixture.hpp"
+
+using namespace strapgrav;
+using namespace std::chrono_literals;
+using strapgrav::testing::PgEnvironment;
+
+namespace {
+
+class Queue : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    pool = std::make_unique<db::Pool>(PgEnvironment::conninfo(), 8);
+    auto c = pool->acquire();
+    strapgrav::testing::truncate_all(*c);
+    c->exec("CREATE TABLE IF NOT EXISTS test_runs (job_id bigint, attempt int, worker text)");
+    c->exec("TRUNCATE test_runs");
+  }
+  db::JobQueue make(double lease_s, double backoff_s = 0.2, double cap_s = 1.0) {
+    db::QueueOptions o;
+    o.lease_s = lease_s;
+    o.backoff_base_s = backoff_s;
+    o.backoff_cap_s = cap_s;
+    return db::JobQueue(*pool, o);
+  }
+  std::int64_t scalar(const std::string& sql) {
+    auto c = pool->acquire();
+    return c->exec(sql).int64(0, 0);
+  }
+  static auto store(const db::Fence& f, const std::string& who) {
+    return [f, who](db::Connection& c) {
+      c.exec("INSERT INTO test_runs VALUES ($1, $2, $3)",
+             db::Params().int64(f.job_id).int64(f.attempt).text(who));
+    };
+  }
+  std::unique_ptr<db::Pool> pool;
+};
+
+}  // namespace
+
+TEST_F(Queue, TwoWorkersRunTenJobsEachExactlyOnce) {
+  auto q = make(30);
+  for (int i = 0; i < 10; ++i) q.enqueue(db::JobSpec{});
+  std::mutex m;
+  std::multiset<std::int64_t> ran;
+  auto worker = [&](const std::string& name) {
+    db::JobQueue wq = make(30);
+    while (auto job = wq.claim(name)) {
+      std::this_thread::sleep_for(10ms);
+      ASSERT_EQ(wq.complete(job->fence, store(job->fence, name)), db::Completion::Succeeded);
+      std::lock_guard lk(m);
+      ran.insert(job->fence.job_id);
+    }
+  };
+  std::thread a(worker, "a"), b(worker, "b");
+  a.join();
+  b.join();
+  EXPECT_EQ(ran.size(), 10u);
+  EXPECT_EQ(std::set<std::int64_t>(ran.begin(), ran.end()).size(), 10u);
+  EXPECT_EQ(scalar("SELECT count(*) FROM test_runs"), 10);
+  EXPECT_EQ(scalar("SELECT count(DISTINCT job_id) FROM test_runs"), 10);
+  EXPECT_EQ(scalar("SELECT count(DISTINCT worker) FROM test_runs"), 2);
+  EXPECT_EQ(q.count("succeeded"), 10);
+}
+
+TEST_F(Queue, ExpiredLeaseCannotHeartbeatOrComplete) {
+  auto q = make(0.3);
+  std::int64_t id = q.enqueue(db::JobSpec{});
+  auto job = q.claim("slow");
+  ASSERT_TRUE(job);
+  EXPECT_EQ(job->fence.attempt, 1);
+  EXPECT_EQ(q.heartbeat(job->fence, 0.5, "working"), db::Heartbeat::Ok);
+  std::this_thread::sleep_for(500ms);
+  // Even before a rescuer ran, the expired lease is not honoured.
+  EXPECT_EQ(q.heartbeat(job->fence, 0.6, "working"), db::Heartbeat::LeaseLost);
+  EXPECT_EQ(q.complete(job->fence, store(job->fence, "slow")), db::Completion::LeaseLost);
+  EXPECT_FALSE(q.fail(job->fence, "late", true));
+  EXPECT_EQ(q.rescue_expired(), 1);
+  // Another worker takes it; the old token stays useless.
+  std::this_thread::sleep_for(1100ms);  // backoff (jittered, ≤ cap 1 s)
+  auto again = q.claim("fast");
+  ASSERT_TRUE(again);
+  EXPECT_EQ(again->fence.job_id, id);
+  EXPECT_EQ(again->fence.attempt, 2);
+  EXPECT_EQ(q.complete(job->fence, store(job->fence, "slow")), db::Completion::LeaseLost);
+  EXPECT_EQ(q.complete(again->fence, store(again->fence, "fast")), db::Completion::Succeeded);
+  EXPECT_EQ(scalar("SELECT count(*) FROM test_runs"), 1);
+  EXPECT_EQ(scalar("SELECT attempt FROM test_runs"), 2);
+  auto s = q.status(id);
+  ASSERT_TRUE(s);
+  EXPECT_EQ(s->state, "succeeded");
+  EXPECT_EQ(s->failures, 1);
+}
+
+TEST_F(Queue, StoreFailureRollsBackTheStateChange) {
+  auto q = make(30);
+  std::int64_t id = q.enqueue(db::JobSpec{});
+  auto job = q.claim("w");
+  ASSERT_TRUE(job);
+  EXPECT_THROW(q.complete(job->fence,
+                          [](db::Connection& c) {
+                            c.exec("INSERT INTO test_runs VALUES (1, 1, 'x')");
+                            c.exec("SELECT 1/0");
+                          }),
+               db::DbError);
+  EXPECT_EQ(q.status(id)->state, "running");
+  EXPECT_EQ(scalar("SELECT count(*) FROM test_runs"), 0);
+}
+
+TEST_F(Queue, CancelQueuedAndRunning) {
+  auto q = make(30);
+  std::int64_t queued = q.enqueue(db::JobSpec{});
+  EXPECT_EQ(q.cancel(queued), "cancelled");
+  EXPECT_FALSE(q.claim("w"));
+  std::int64_t running = q.enqueue(db::JobSpec{});
+  auto job = q.claim("w");
+  ASSERT_TRUE(job);
+  EXPECT_EQ(job->fence.job_id, running);
+  db::JobWaiter waiter(PgEnvironment::conninfo());
+  EXPECT_EQ(q.cancel(running), "running");
+  auto notes = waiter.wait(2000ms);
+  ASSERT_FALSE(notes.empty());
+  EXPECT_EQ(notes.front(), "cancel:" + std::to_string(running));
+  EXPECT_EQ(q.heartbeat(job->fence, 0.3, "x"), db::Heartbeat::CancelRequested);
+  EXPECT_EQ(q.complete(job->fence, store(job->fence, "w")), db::Completion::Cancelled);
+  EXPECT_TRUE(q.finish_cancelled(job->fence));
+  EXPECT_EQ(q.status(running)->state, "cancelled");
+  EXPECT_EQ(q.cancel(running), "cancelled");
+  EXPECT_FALSE(q.cancel(987654));
+  EXPECT_EQ(scalar("SELECT count(*) FROM test_runs"), 0);
+}
+
+TEST_F(Queue, RetryWithCappedJitteredBackoffThenFailed) {
+  auto q = make(30, 0.4, 0.6);
+  db::JobSpec spec;
+  spec.max_attempts = 3;
+  std::int64_t id = q.enqueue(spec);
+  auto j1 = q.claim("w");
+  ASSERT_TRUE(j1);
+  EXPECT_EQ(q.fail(j1->fence, "boom 1", true), "queued");
+  // First delay in [0.5, 1) × 0.4 s.
+  double d1 = static_cast<double>(scalar(
+      "SELECT (extract(epoch FROM run_after - now()) * 1000)::bigint FROM jobs WHERE id = " +
+      std::to_string(id)));
+  EXPECT_GT(d1, 150);
+  EXPECT_LE(d1, 400);
+  EXPECT_FALSE(q.claim("w"));  // not before run_after
+  std::this_thread::sleep_for(450ms);
+  auto j2 = q.claim("w");
+  ASSERT_TRUE(j2);
+  EXPECT_EQ(j2->fence.attempt, 2);
+  EXPECT_EQ(q.fail(j2->fence, "boom 2", true), "queued");
+  // Second delay capped at 0.6 s (0.8 s uncapped).
+  double d2 = static_cast<double>(scalar(
+      "SELECT (extract(epoch FROM run_after - now()) * 1000)::bigint FROM jobs WHERE id = " +
+      std::to_string(id)));
+  EXPECT_LE(d2, 600);
+  std::this_thread::sleep_for(650ms);
+  auto j3 = q.claim("w");
+  ASSERT_TRUE(j3);
+  EXPECT_EQ(q.fail(j3->fence, "boom 3", true), "failed");
+  auto s = q.status(id);
+  EXPECT_EQ(s->state, "failed");
+  EXPECT_EQ(s->error, "boom 3");
+  EXPECT_EQ(s->failures, 3);
+  // A permanent failure does not retry.
+  std::int64_t p = q.enqueue(spec);
+  auto jp = q.claim("w");
+  ASSERT_TRUE(jp);
+  EXPECT_EQ(q.fail(jp->fence, "bad input", false), "failed");
+  EXPECT_EQ(q.status(p)->failures, 1);
+  EXPECT_GE(q.events(id).size(), 7u);
+}
+
+TEST_F(Queue, RescuerRequeuesExpiredLeasesUpToMaxAttempts) {
+  auto q = make(0.2, 0.05, 0.05);
+  db::JobSpec spec;
+  spec.max_attempts = 2;
+  std::int64_t id = q.enqueue(spec);
+  auto j1 = q.claim("dead-1");
+  ASSERT_TRUE(j1);
+  EXPECT_EQ(q.rescue_expired(), 0);  // lease still valid
+  std::this_thread::sleep_for(300ms);
+  EXPECT_EQ(q.rescue_expired(), 1);
+  auto s = q.status(id);
+  EXPECT_EQ(s->state, "queued");
+  EXPECT_NE(s->error->find("dead-1"), std::string::npos);
+  std::this_thread::sleep_for(100ms);
+  auto j2 = q.claim("dead-2");
+  ASSERT_TRUE(j2);
+  std::this_thread::sleep_for(300ms);
+  EXPECT_EQ(q.rescue_expired(), 1);
+  EXPECT_EQ(q.status(id)->state, "failed");
+  // A cancelled job whose worker died ends cancelled, not re-queued.
+  std::int64_t c = q.enqueue(db::JobSpec{});
+  auto jc = q.claim("dead-3");
+  ASSERT_TRUE(jc);
+  q.cancel(c);
+  std::this_thread::sleep_for(300ms);
+  EXPECT_EQ(q.rescue_expired(), 1);
+  EXPECT_EQ(q.status(c)->state, "cancelled");
+}
+
+TEST_F(Queue, ReleaseHandsBackWithoutCountingAFailure) {
+  auto q = make(30);
+  std::int64_t id = q.enqueue(db::JobSpec{});
+  auto j = q.claim("stopping");
+  ASSERT_TRUE(j);
+  EXPECT_TRUE(q.release(j->fence));
+  auto s = q.status(id);
+  EXPECT_EQ(s->state, "queued");
+  EXPECT_EQ(s->failures, 0);
+  auto j2 = q.claim("other");
+  ASSERT_TRUE(j2);
+  EXPECT_EQ(j2->fence.attempt, 2);
+  EXPECT_FALSE(q.release(j->fence));
+}
+
+TEST_F(Queue, NotifyWakesAnIdleWaiter) {
+  auto q = make(30);
+  db::JobWaiter waiter(PgEnvironment::conninfo());
+  auto t0 = std::chrono::steady_clock::now();
+  std::thread producer([&] {
+    std::this_thread::sleep_for(100ms);
+    q.enqueue(db::JobSpec{});
+  });
+  auto notes = waiter.wait(5000ms);
+  auto waited = std::chrono::steady_clock::now() - t0;
+  producer.join();
+  ASSERT_FALSE(notes.empty());
+  EXPECT_EQ(notes.front(), "queued");
+  EXPECT_LT(waited, 1000ms);
+  EXPECT_TRUE(waiter.wait(50ms).empty());
+}
+
+TEST_F(Queue, ClaimCompleteThroughput) {
+  const int n = 400;
+  {
+    auto c = pool->acquire();
+    c->exec("INSERT INTO jobs (org) SELECT 'default' FROM generate_series(1, " +
+            std::to_string(n) + ")");
+  }
+  std::atomic<int> done{0};
+  auto t0 = std::chrono::steady_clock::now();
+  auto worker = [&] {
+    db::JobQueue wq = make(30);
+    while (auto j = wq.claim("bench"))
+      if (wq.complete(j->fence, {}) == db::Completion::Succeeded) ++done;
+  };
+  std::thread a(worker), b(worker);
+  a.join();
+  b.join();
+  double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_EQ(done.load(), n);
+  std::cout << "[ measure ] claim+complete: " << n << " jobs in " << s << " s = " << n / s
+            << " jobs/s (2 workers)\n";
+}
+
+STRAPGRAV_PG_TEST_MAIN()
