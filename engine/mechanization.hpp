@@ -25,6 +25,31 @@
 namespace strapgrav {
 
 /**
+ * @brief Earth rate, transport rate and gravity at the last interval's
+ *        midpoint, kept between steps to extrapolate the next midpoint.
+ */
+struct MechanizationCache {
+  bool valid = false;                 ///< false: evaluate at the state first
+  earth::Radii radii{0.0, 0.0};       ///< M, N at the midpoint
+  double cos_lat = 1.0;               ///< cos φ at the midpoint
+  Eigen::Vector3d w_ie = Eigen::Vector3d::Zero();  ///< ω_ie^n
+  Eigen::Vector3d w_en = Eigen::Vector3d::Zero();  ///< ω_en^n
+  Eigen::Vector3d g = Eigen::Vector3d::Zero();     ///< gravity g^n
+
+  /// Evaluates everything at the point with velocity v.
+  void evaluate(double lat_rad, double lon_rad, double h_m, const Eigen::Vector3d& v,
+                const GravityModel& gravity);
+};
+
+/**
+ * @brief One mechanization step with a cache of the previous midpoint
+ *        (what Strapdown uses; the cache is updated).
+ */
+[[nodiscard]] NavState mechanize(const NavState& prev, const ImuSample& prev_imu,
+                                 const ImuSample& cur, const GravityModel& gravity,
+                                 MechanizationCache& cache);
+
+/**
  * @brief One mechanization step: the state at the end of `cur`'s interval
  *        from the state at its start.
  * @param prev      navigation state at t_{k−1}
@@ -54,13 +79,14 @@ class Strapdown {
   /// Current state.
   [[nodiscard]] const NavState& state() const { return state_; }
   /// Replace the state (closed-loop error correction); keeps the sample history.
-  void set_state(const NavState& s) { state_ = s; }
+  void set_state(const NavState& s);
 
  private:
   NavState state_;
   const GravityModel& gravity_;
   ImuSample prev_{};
   bool have_prev_ = false;
+  MechanizationCache cache_;
 };
 
 }  // namespace strapgrav

@@ -12,8 +12,8 @@ Registry& registry() {
 void register_commands(CLI::App& app) {
   Registry& reg = registry();
   // Subcommands register here, one line each.
-  (void)app;
-  (void)reg;
+  add_simulate(app, reg);
+  add_navcheck(app, reg);
 }
 
 int run_selected(CLI::App& /*app*/) {

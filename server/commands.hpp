@@ -30,5 +30,8 @@ void register_commands(CLI::App& app);
 /// Runs the subcommand that was parsed.
 int run_selected(CLI::App& app);
 
+void add_simulate(CLI::App& app, Registry& reg);
+void add_navcheck(CLI::App& app, Registry& reg);
+
 
 }  // namespace strapgrav::cli
