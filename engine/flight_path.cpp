@@ -131,7 +131,7 @@ class Autopilot {
         Local a{start1.n + dd * along.n - 1500.0 * right.n, start1.e + dd * along.e - 1500.0 * right.e};
         Local b{a.n + (w + 3000.0) * right.n, a.e + (w + 3000.0) * right.e};
         if (j % 2 == 1) std::swap(a, b);
-        fly_line(line_id('T', j + 1), a, b, p.tie_altitude_m, ac.speed_mps, first);
+        fly_line(line_id('T', j + 1), a, b, p.tie_altitude_m, ac.speed_mps, true);
         first = false;
       }
     }

@@ -1,0 +1,16 @@
+#!/usr/bin/env bash
+# The main job end to end: installs, builds, simulates a short survey flight
+# (error-free sensors) and checks the strapdown mechanization against the
+# truth, printing the figures. Later stages (processing, service) extend it.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash deploy/build.sh
+out=${STRAPGRAV_DEMO_OUT:-out/demo}
+mkdir -p "$out"
+echo "== simulate: tests/data/short_survey.json (error-free) -> $out/ideal"
+./build/strapgrav simulate --scenario tests/data/short_survey.json --ideal --out "$out/ideal"
+echo "== navigation check: 600 s free-inertial from the true state after take-off"
+./build/strapgrav navcheck --dir "$out/ideal" --duration 600
+echo "== simulate: the same flight with a navigation-grade IMU and PPK GNSS -> $out/navgrade"
+./build/strapgrav simulate --scenario tests/data/short_survey.json --out "$out/navgrade"
+echo "Results: $out/ideal and $out/navgrade (imu.csv gnss.csv truth.csv scenario.json)"
