@@ -202,6 +202,51 @@ int Connection::socket() const { return PQsocket(c_); }
 
 std::string Connection::last_error() const { return trim_message(PQerrorMessage(c_)); }
 
+long Connection::copy_out(const std::string& copy_sql,
+                          const std::function<void(std::string_view)>& sink) {
+  Result start(PQexec(c_, copy_sql.c_str()));
+  if (!start.native() || PQresultStatus(start.native()) != PGRES_COPY_OUT) {
+    if (start.native() && PQresultStatus(start.native()) == PGRES_FATAL_ERROR) {
+      const char* st = PQresultErrorField(start.native(), PG_DIAG_SQLSTATE);
+      throw DbError("database: " + trim_message(PQresultErrorMessage(start.native())) + " [" +
+                        statement_head(copy_sql) + "]",
+                    st ? st : "");
+    }
+    throw DbError("database: not a COPY TO STDOUT statement [" + statement_head(copy_sql) + "]");
+  }
+  long rows = 0;
+  std::string failure;
+  for (;;) {
+    char* buf = nullptr;
+    int n = PQgetCopyData(c_, &buf, 0);
+    if (n > 0) {
+      try {
+        if (failure.empty()) sink(std::string_view(buf, static_cast<std::size_t>(n)));
+      } catch (const std::exception& e) {
+        failure = e.what();  // keep draining so the connection stays usable
+      }
+      PQfreemem(buf);
+      ++rows;
+      continue;
+    }
+    break;
+  }
+  std::string error;
+  std::string state;
+  while (PGresult* r = PQgetResult(c_)) {
+    if (PQresultStatus(r) != PGRES_COMMAND_OK && error.empty()) {
+      error = trim_message(PQresultErrorMessage(r));
+      const char* s = PQresultErrorField(r, PG_DIAG_SQLSTATE);
+      state = s ? s : "";
+    }
+    PQclear(r);
+  }
+  if (!error.empty())
+    throw DbError("database: " + error + " [" + statement_head(copy_sql) + "]", state);
+  if (!failure.empty()) throw std::runtime_error(failure);
+  return rows;
+}
+
 void Connection::listen(const std::string& channel) { exec("LISTEN " + quote_identifier(channel)); }
 
 std::vector<Notification> Connection::drain_notifications() {

@@ -12,6 +12,7 @@
 #include <chrono>
 #include <cstdint>
 #include <deque>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <stdexcept>
@@ -146,6 +147,11 @@ class Connection {
   [[nodiscard]] bool ok() const;
   /// Socket descriptor (for waiting on notifications).
   [[nodiscard]] int socket() const;
+  /**
+   * @brief Runs `COPY … TO STDOUT` and hands each row (as sent by the server)
+   *        to `sink`; returns the number of rows. Memory stays one row.
+   */
+  long copy_out(const std::string& copy_sql, const std::function<void(std::string_view)>& sink);
   /// Issues LISTEN on a channel (identifier is quoted).
   void listen(const std::string& channel);
   /**

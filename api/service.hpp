@@ -1,0 +1,95 @@
+/**
+ * @file service.hpp
+ * @brief The strapgrav HTTP API: the route table of DESIGN.md with its
+ *        handlers, authorization (bearer tokens, roles, organizations),
+ *        request validation and the streamed, resumable uploads.
+ *
+ * The HTTP layer (server/http_*) calls, for each request:
+ * route() → authorize() → [body limits] → handle() or open_upload().
+ * route() and authorize() run on the header alone, before any body is read.
+ *
+ * Uploads (`PUT /v1/flights/{fid}/imu|gnss`), see api/openapi.yaml:
+ * - a whole file: `Content-Length` = file size, no range;
+ * - a resumed or partial piece: `Content-Range: bytes START-END/TOTAL` or the
+ *   query `?offset=START` (TOTAL is then the size declared when the upload
+ *   began); START must equal the bytes already stored (`GET` the same path:
+ *   `partial.received_bytes`), else 409 with header `Upload-Offset`;
+ * - when the last byte is in, the file is checked by the file validator (the
+ *   engine's readers); a refused file is deleted whole (422 with the
+ *   reader's message); an identical re-upload (same SHA-256) is a no-op (200).
+ */
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <istream>
+#include <memory>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "api/router.hpp"
+#include "api/types.hpp"
+#include "db/pool.hpp"
+
+namespace strapgrav::api {
+
+/// Checks a stored raw file; throws (any std::exception) with the reader's message to refuse it.
+using FileValidator = std::function<void(std::istream& in, const std::string& kind)>;
+/// Checks a processing configuration; throws strapgrav::InputError naming the field to refuse it.
+using ConfigValidator = std::function<void(const nlohmann::json& config)>;
+/// Checks a calibration document; throws strapgrav::InputError naming the field to refuse it.
+using CalibrationValidator = std::function<void(const nlohmann::json& document)>;
+
+/// Limits and defaults of the API.
+struct ServiceOptions {
+  std::uint64_t max_upload_bytes = 4ull << 30;  ///< largest raw file (413 above)
+  std::size_t json_body_limit = 1 << 20;        ///< largest JSON body (413 above)
+  int job_max_attempts = 3;                     ///< failed attempts before a job is failed
+};
+
+/// Hooks by which the engine plugs its checks in (all optional).
+struct Validators {
+  FileValidator file;                ///< raw IMU/GNSS files
+  ConfigValidator config;            ///< processing configs of jobs
+  CalibrationValidator calibration;  ///< calibration documents
+};
+
+/// The API (thread-safe: handlers borrow pool connections).
+class Service {
+ public:
+  /// @param pool database; @param options limits; @param validators engine hooks
+  Service(db::Pool& pool, ServiceOptions options = {}, Validators validators = {});
+
+  /// The route table.
+  [[nodiscard]] const Router& router() const noexcept { return router_; }
+  /// The limits in force.
+  [[nodiscard]] const ServiceOptions& options() const noexcept { return opt_; }
+  /// Finds the route (404/405 as ApiError) and fills request.params.
+  const Route& route(Request& request) const;
+  /// Checks the bearer token and role (401/403 as ApiError); sets request.principal.
+  void authorize(const Route& route, Request& request) const;
+  /// Runs a None/Json route; every failure becomes an error response (never throws).
+  Response handle(const Route& route, Request& request) const noexcept;
+  /**
+   * @brief Opens the sink of a Stream route after checking the flight, the
+   *        declared length and range, and the resume offset (ApiError on any
+   *        refusal: 404, 409, 411, 413, 416). Runs before the body is read.
+   */
+  std::unique_ptr<UploadSink> open_upload(const Route& route, Request& request) const;
+  /// Maps the exception in flight (ApiError, InputError, DbError, …) to a response.
+  static Response error_from_current_exception() noexcept;
+
+ private:
+  db::Pool& pool_;
+  ServiceOptions opt_;
+  Validators validators_;
+  Router router_;
+  void build_routes();
+};
+
+/// Creates a token and returns its secret (stored hashed); role must be viewer|crew|admin.
+std::string create_token(db::Connection& c, Role role, const std::string& org,
+                         const std::string& label);
+
+}  // namespace strapgrav::api

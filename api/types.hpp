@@ -1,0 +1,102 @@
+/**
+ * @file types.hpp
+ * @brief Transport-neutral request/response types of the HTTP API, the error
+ *        type that maps to `{"error":{"code":..,"message":..}}`, roles, and
+ *        the upload sink that the HTTP layer streams request bodies into.
+ *
+ * Nothing here depends on Boost.Beast: server/http_* translates.
+ */
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace strapgrav::api {
+
+/// Token roles (DESIGN.md): crew uploads and processes, viewer reads, admin does everything.
+enum class Role { Viewer, Crew, Admin };
+
+/// "viewer" | "crew" | "admin".
+std::string to_string(Role r);
+/// Parses a role name; std::nullopt when unknown.
+std::optional<Role> parse_role(const std::string& s);
+
+/// The authenticated caller.
+struct Principal {
+  std::int64_t token_id = 0;  ///< token id (0: unauthenticated)
+  Role role = Role::Viewer;   ///< role
+  std::string org;            ///< organization
+  /// True for admins, who see every organization.
+  [[nodiscard]] bool admin() const noexcept { return role == Role::Admin; }
+};
+
+/// An API error: HTTP status, machine-readable code, human message, optional field.
+class ApiError : public std::runtime_error {
+ public:
+  /// @param status HTTP status; @param code e.g. "not_found"; @param message for humans
+  ApiError(int status, std::string code, const std::string& message, std::string field = {});
+  /// HTTP status.
+  [[nodiscard]] int status() const noexcept { return status_; }
+  /// Machine-readable code.
+  [[nodiscard]] const std::string& code() const noexcept { return code_; }
+  /// The offending request field (JSON path), if any.
+  [[nodiscard]] const std::string& field() const noexcept { return field_; }
+
+ private:
+  int status_;
+  std::string code_;
+  std::string field_;
+};
+
+/// A request as the API sees it (header fields lower-case).
+struct Request {
+  std::string method;                          ///< GET, PUT, …
+  std::string target;                          ///< raw target (path?query)
+  std::string path;                            ///< decoded path
+  std::map<std::string, std::string> query;    ///< decoded query parameters
+  std::map<std::string, std::string> headers;  ///< lower-case name -> value
+  std::optional<std::uint64_t> content_length; ///< Content-Length, if sent
+  std::string body;                            ///< body (JSON routes only)
+  std::map<std::string, std::string> params;   ///< path parameters ({cid} -> "7")
+  Principal principal;                         ///< set by authorization
+  /// A header value or "" when absent.
+  [[nodiscard]] std::string header(const std::string& lower_name) const;
+};
+
+/// A response.
+struct Response {
+  int status = 200;                                         ///< HTTP status
+  std::string content_type = "application/json";            ///< Content-Type
+  std::string body;                                         ///< body
+  std::vector<std::pair<std::string, std::string>> headers; ///< extra headers
+  bool close = false;                                       ///< close the connection after sending
+};
+
+/// A JSON response from serialized text.
+Response json_response(int status, std::string body);
+/// The error body for an ApiError.
+Response error_response(const ApiError& e);
+
+/**
+ * @brief Receives an upload body in pieces. The HTTP layer calls write() for
+ *        each piece (at most a chunk), then finish() once the declared body
+ *        is in, or abort() when the connection broke or timed out.
+ *        write()/finish() may throw ApiError (e.g. 422 validation failure).
+ */
+class UploadSink {
+ public:
+  virtual ~UploadSink() = default;
+  /// Stores the next piece of the body.
+  virtual void write(const char* data, std::size_t size) = 0;
+  /// Completes the request (stores, validates) and gives the response.
+  virtual Response finish() = 0;
+  /// The body ended early: keep what is stored so that the client can resume.
+  virtual void abort() noexcept = 0;
+};
+
+}  // namespace strapgrav::api

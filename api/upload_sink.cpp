@@ -1,0 +1,195 @@
+#include "api/upload_sink.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <istream>
+
+#include "api/crypto.hpp"
+#include "db/uploads.hpp"
+
+namespace strapgrav::api {
+
+using nlohmann::json;
+
+namespace {
+
+bool parse_u64(const std::string& s, std::uint64_t& out) {
+  if (s.empty() || s.size() > 19) return false;
+  std::uint64_t v = 0;
+  for (char ch : s) {
+    if (ch < '0' || ch > '9') return false;
+    v = v * 10 + static_cast<std::uint64_t>(ch - '0');
+  }
+  out = v;
+  return true;
+}
+
+/// The sink of one request: buffers at most one chunk, stores each full chunk.
+class DbUploadSink final : public UploadSink {
+ public:
+  DbUploadSink(db::Pool& pool, db::UploadInfo upload, std::uint64_t body_bytes,
+               FileValidator validator)
+      : pool_(pool), u_(std::move(upload)), offset_(u_.received_bytes), seq_(u_.chunks),
+        body_bytes_(body_bytes), validator_(std::move(validator)) {
+    buf_.reserve(db::kChunkBytes);
+    if (u_.received_bytes > 0) {
+      // Resuming: the digest of the whole file covers the stored prefix too.
+      auto c = pool_.acquire();
+      db::ChunkReader reader(*c, u_.id);
+      std::istream in(&reader);
+      std::string piece(1 << 16, '\0');
+      while (in.read(piece.data(), static_cast<std::streamsize>(piece.size())) || in.gcount() > 0)
+        whole_.update(piece.data(), static_cast<std::size_t>(in.gcount()));
+    }
+  }
+
+  void write(const char* data, std::size_t size) override {
+    received_ += size;
+    if (received_ > body_bytes_)
+      throw ApiError(400, "bad_request", "body longer than Content-Length");
+    while (size > 0) {
+      std::size_t take = std::min(size, db::kChunkBytes - buf_.size());
+      buf_.append(data, take);
+      data += take;
+      size -= take;
+      if (buf_.size() == db::kChunkBytes) flush();
+    }
+  }
+
+  Response finish() override {
+    flush();
+    done_ = true;
+    const std::int64_t total = u_.total_bytes;
+    if (offset_ < total) {
+      json j = {{"kind", u_.kind}, {"state", "partial"}, {"received_bytes", offset_},
+                {"total_bytes", total}};
+      Response r = json_response(202, j.dump());
+      r.headers.emplace_back("Upload-Offset", std::to_string(offset_));
+      return r;
+    }
+    const std::string sha = whole_.hex();
+    auto c = pool_.acquire();
+    auto existing = db::find_upload(*c, u_.flight_id, u_.kind, "complete");
+    if (existing && existing->sha256 == sha && existing->total_bytes == total) {
+      db::delete_upload(*c, u_.id);
+      return json_response(200, json{{"kind", u_.kind}, {"state", "complete"}, {"unchanged", true},
+                                     {"size", total}, {"sha256", sha}, {"upload_id", existing->id}}
+                                    .dump());
+    }
+    if (validator_) {
+      try {
+        db::ChunkReader reader(*c, u_.id);
+        std::istream in(&reader);
+        validator_(in, u_.kind);
+      } catch (const std::exception& e) {
+        db::delete_upload(*c, u_.id);
+        throw ApiError(422, "invalid_file", u_.kind + " file refused: " + e.what());
+      }
+    }
+    db::complete_upload(*c, u_.id, sha);
+    return json_response(201, json{{"kind", u_.kind}, {"state", "complete"}, {"unchanged", false},
+                                   {"size", total}, {"sha256", sha}, {"upload_id", u_.id}}
+                                  .dump());
+  }
+
+  void abort() noexcept override {
+    if (done_) return;
+    done_ = true;
+    try {
+      flush();  // keep every byte that arrived, so the resume offset is exact
+    } catch (...) {
+      // The stored prefix stays consistent (each chunk commits whole).
+    }
+  }
+
+ private:
+  db::Pool& pool_;
+  db::UploadInfo u_;
+  std::int64_t offset_;
+  int seq_;
+  std::uint64_t body_bytes_;
+  std::uint64_t received_ = 0;
+  FileValidator validator_;
+  std::string buf_;
+  Sha256 whole_;
+  bool done_ = false;
+
+  void flush() {
+    if (buf_.empty()) return;
+    whole_.update(buf_.data(), buf_.size());
+    const std::string chunk_sha = sha256_hex(buf_);
+    auto c = pool_.acquire();
+    db::append_chunk(*c, u_, seq_, offset_, buf_.data(), buf_.size(), chunk_sha);
+    offset_ += static_cast<std::int64_t>(buf_.size());
+    ++seq_;
+    buf_.clear();
+  }
+};
+
+}  // namespace
+
+std::unique_ptr<UploadSink> open_upload_sink(db::Pool& pool, std::int64_t flight,
+                                             const std::string& kind, const Request& r,
+                                             std::uint64_t max_upload_bytes,
+                                             const FileValidator& validator) {
+  if (!r.content_length)
+    throw ApiError(411, "length_required", "uploads need a Content-Length header");
+  const std::uint64_t length = *r.content_length;
+  std::uint64_t start = 0;
+  std::optional<std::uint64_t> total;
+  bool resume = false;
+  const std::string range = r.header("content-range");
+  if (!range.empty()) {
+    // bytes START-END/TOTAL
+    std::uint64_t s = 0, e = 0, t = 0;
+    auto dash = range.find('-');
+    auto slash = range.find('/');
+    bool okay = range.rfind("bytes ", 0) == 0 && dash != std::string::npos &&
+                slash != std::string::npos && dash < slash &&
+                parse_u64(range.substr(6, dash - 6), s) &&
+                parse_u64(range.substr(dash + 1, slash - dash - 1), e) &&
+                parse_u64(range.substr(slash + 1), t) && s <= e && e < t;
+    if (!okay)
+      throw ApiError(400, "bad_request", "Content-Range: expected 'bytes START-END/TOTAL'",
+                     "Content-Range");
+    if (e - s + 1 != length)
+      throw ApiError(400, "bad_request", "Content-Range covers " + std::to_string(e - s + 1) +
+                         " bytes but Content-Length is " + std::to_string(length),
+                     "Content-Range");
+    start = s;
+    total = t;
+    resume = s > 0;
+  } else if (auto it = r.query.find("offset"); it != r.query.end()) {
+    if (!parse_u64(it->second, start))
+      throw ApiError(400, "bad_request", "offset: expected a byte offset", "offset");
+    resume = start > 0;
+    if (!resume) total = length;
+  } else {
+    total = length;
+  }
+  if (total && *total > max_upload_bytes)
+    throw ApiError(413, "payload_too_large", "file of " + std::to_string(*total) +
+                       " bytes exceeds the upload limit of " + std::to_string(max_upload_bytes) +
+                       " bytes");
+  auto c = pool.acquire();
+  db::UploadInfo u;
+  if (!resume) {
+    u = db::begin_upload(*c, flight, kind, static_cast<std::int64_t>(*total));
+  } else {
+    auto partial = db::find_upload(*c, flight, kind, "partial");
+    const std::int64_t have = partial ? partial->received_bytes : 0;
+    if (!partial || static_cast<std::uint64_t>(have) != start ||
+        (total && static_cast<std::uint64_t>(partial->total_bytes) != *total))
+      throw ApiError(409, "offset_mismatch",
+                     partial ? "the " + kind + " upload resumes at byte " + std::to_string(have) +
+                                   " of " + std::to_string(partial->total_bytes)
+                             : "no partial " + kind + " upload to resume; start at offset 0");
+    if (start + length > static_cast<std::uint64_t>(partial->total_bytes))
+      throw ApiError(400, "bad_request", "body runs past the declared size of " +
+                         std::to_string(partial->total_bytes) + " bytes", "Content-Length");
+    u = *partial;
+  }
+  return std::make_unique<DbUploadSink>(pool, u, length, validator);
+}
+
+}  // namespace strapgrav::api

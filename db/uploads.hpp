@@ -1,0 +1,86 @@
+/**
+ * @file uploads.hpp
+ * @brief Raw files stored in PostgreSQL as chunks (bytea rows of up to
+ *        kChunkBytes), so that neither writing nor reading ever holds a
+ *        whole file, and an interrupted upload resumes at received_bytes.
+ *
+ * A flight has at most one `partial` and one `complete` upload per kind
+ * (imu, gnss). A partial upload grows by append_chunk() (each chunk and the
+ * new received_bytes commit together, guarded by the expected offset); when
+ * it is whole it is validated and promoted with complete_upload(), which
+ * replaces the previous complete file of that kind in one transaction.
+ */
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <streambuf>
+#include <string>
+#include <vector>
+
+#include "db/connection.hpp"
+
+namespace strapgrav::db {
+
+/// Chunk size used by the HTTP layer (1 MiB).
+inline constexpr std::size_t kChunkBytes = 1 << 20;
+
+/// The stored state of an upload.
+struct UploadInfo {
+  std::int64_t id = 0;                ///< upload id
+  std::int64_t flight_id = 0;         ///< flight
+  std::string kind;                   ///< imu | gnss
+  std::string state;                  ///< partial | complete
+  std::int64_t total_bytes = 0;       ///< declared size of the whole file
+  std::int64_t received_bytes = 0;    ///< bytes stored so far
+  int chunks = 0;                     ///< chunks stored so far (next seq)
+  std::optional<std::string> sha256;  ///< hex SHA-256 of the whole file (complete only)
+  std::string updated_at;             ///< ISO 8601
+};
+
+/// The upload of a flight and kind in a state (partial or complete), if any.
+std::optional<UploadInfo> find_upload(Connection& c, std::int64_t flight_id,
+                                      const std::string& kind, const std::string& state);
+
+/// Starts a new partial upload, replacing any earlier partial one of that kind.
+UploadInfo begin_upload(Connection& c, std::int64_t flight_id, const std::string& kind,
+                        std::int64_t total_bytes);
+
+/**
+ * @brief Appends one chunk at `offset` (must equal received_bytes) and
+ *        advances received_bytes, in one transaction. Throws DbError with
+ *        SQLSTATE "40001" when the offset no longer matches (a concurrent
+ *        upload of the same file).
+ */
+void append_chunk(Connection& c, const UploadInfo& u, int seq, std::int64_t offset,
+                  const char* data, std::size_t size, const std::string& chunk_sha256_hex);
+
+/// Promotes a whole partial upload to complete (replacing the old complete one).
+void complete_upload(Connection& c, std::int64_t upload_id, const std::string& sha256_hex);
+
+/// Deletes an upload and its chunks.
+void delete_upload(Connection& c, std::int64_t upload_id);
+
+/**
+ * @brief Reads a stored upload chunk by chunk (one chunk in memory) as a
+ *        std::streambuf, for validation and for workers that fetch inputs.
+ * The connection is used exclusively while the reader is alive.
+ */
+class ChunkReader : public std::streambuf {
+ public:
+  /// @param c connection to read with; @param upload_id the upload
+  ChunkReader(Connection& c, std::int64_t upload_id);
+
+ protected:
+  /// Fetches the next chunk.
+  int_type underflow() override;
+
+ private:
+  Connection& c_;
+  std::int64_t upload_id_;
+  int next_seq_ = 0;
+  std::string chunk_;
+};
+
+}  // namespace strapgrav::db
