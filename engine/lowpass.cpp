@@ -1,0 +1,43 @@
+#include "engine/lowpass.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace strapgrav {
+
+double gaussian_sigma_for_length(double length_s) {
+  return length_s * std::sqrt(std::log(2.0) / 2.0) / M_PI;
+}
+
+std::vector<double> gaussian_lowpass(const std::vector<double>& x, double dt_s, double length_s) {
+  if (!(dt_s > 0.0) || !(length_s > 0.0))
+    throw std::invalid_argument("gaussian_lowpass: dt_s and length_s must be positive");
+  const double sigma = gaussian_sigma_for_length(length_s) / dt_s;  // in samples
+  const long half = static_cast<long>(std::ceil(4.0 * sigma));
+  std::vector<double> w(static_cast<std::size_t>(half + 1));
+  for (long k = 0; k <= half; ++k)
+    w[static_cast<std::size_t>(k)] = std::exp(-0.5 * (static_cast<double>(k) / sigma) * (static_cast<double>(k) / sigma));
+  const long n = static_cast<long>(x.size());
+  std::vector<double> y(x.size(), std::nan(""));
+  for (long i = 0; i < n; ++i) {
+    if (std::isnan(x[static_cast<std::size_t>(i)])) continue;
+    double s = 0.0, ws = 0.0;
+    const long lo = std::max(0L, i - half), hi = std::min(n - 1, i + half);
+    for (long j = lo; j <= hi; ++j) {
+      const double v = x[static_cast<std::size_t>(j)];
+      if (std::isnan(v)) continue;
+      const double wj = w[static_cast<std::size_t>(std::labs(j - i))];
+      s += wj * v;
+      ws += wj;
+    }
+    y[static_cast<std::size_t>(i)] = s / ws;
+  }
+  return y;
+}
+
+std::vector<double> gaussian_lowpass_sigma(const std::vector<double>& sigma, double dt_s,
+                                           double length_s) {
+  return gaussian_lowpass(sigma, dt_s, length_s);
+}
+
+}  // namespace strapgrav

@@ -1,0 +1,45 @@
+/**
+ * @file lowpass.hpp
+ * @brief Zero-phase Gaussian low-pass of a regularly sampled series, the
+ *        product filter of DESIGN.md: the filter length L is the period passed
+ *        at half amplitude. The Gaussian impulse response of standard
+ *        deviation σ_t has the frequency response exp(−2π²σ_t²f²); half
+ *        amplitude at f = 1/L gives σ_t = L·√(ln 2 / 2)/π ≈ 0.1874·L.
+ *
+ * The filter runs on one contiguous segment (a survey line) at a time. Near
+ * the ends the kernel is renormalised over the available samples (no
+ * padding), so that a constant passes unchanged; the first and last ~σ_t·2
+ * of a segment are therefore less filtered, which the product's σ reflects
+ * only through the smoother. Missing samples (NaN) are skipped by the same
+ * renormalisation.
+ */
+#pragma once
+
+#include <vector>
+
+namespace strapgrav {
+
+/// σ_t of the Gaussian whose half-amplitude period is `length_s`.
+[[nodiscard]] double gaussian_sigma_for_length(double length_s);
+
+/**
+ * @brief Zero-phase Gaussian low-pass.
+ * @param x        samples at spacing dt_s (NaN = missing)
+ * @param dt_s     sample spacing
+ * @param length_s filter length L (half-amplitude period)
+ * @return filtered samples (NaN where x is NaN)
+ */
+[[nodiscard]] std::vector<double> gaussian_lowpass(const std::vector<double>& x, double dt_s,
+                                                   double length_s);
+
+/**
+ * @brief Low-pass of a 1-σ series: the σ of a weighted mean of correlated
+ *        smoother errors is not known from σ alone, so the conservative
+ *        choice is the weighted mean of σ (perfect correlation within the
+ *        kernel), which is what the smoother's errors nearly are at these
+ *        time scales (their correlation time exceeds the filter length).
+ */
+[[nodiscard]] std::vector<double> gaussian_lowpass_sigma(const std::vector<double>& sigma,
+                                                         double dt_s, double length_s);
+
+}  // namespace strapgrav
