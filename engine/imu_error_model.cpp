@@ -247,7 +247,7 @@ ImuErrorSpec navigation_grade() {
   TriadErrorSpec& g = s.gyro;
   g.bias = Eigen::Vector3d(0.002, -0.003, 0.002) * kDegPerHour_radps;
   g.bias_instability = Eigen::Vector3d::Constant(0.003 * kDegPerHour_radps);
-  g.bias_corr_time_s = 3600.0;
+  g.bias_corr_time_s = 7200.0;
   g.white_noise = Eigen::Vector3d::Constant(0.002 * kDegPerRootHour_radprts);
   g.scale_ppm = Eigen::Vector3d(5.0, -4.0, 6.0);
   g.misalignment_rad = misalignment_arcsec({3.0, -4.0, 5.0, 3.0, -3.0, 4.0});

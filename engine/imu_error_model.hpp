@@ -39,7 +39,7 @@
  * | accel misalignment | 5…10″ | 60…120″ |
  * | accel bias vs T | x 0.4, y −0.3, z 1.5 µg/°C + 0.02 µg/°C² (ref 20 °C) | x 8, y −6, z 10 µg/°C |
  * | gyro white noise (ARW) | 0.002 °/√h | 0.125 °/√h |
- * | gyro bias instability B | 0.003 °/h (τ_c 3600 s) | 1 °/h (τ_c 1800 s) |
+ * | gyro bias instability B | 0.003 °/h (τ_c 7200 s) | 1 °/h (τ_c 1800 s) |
  * | gyro turn-on bias | (0.002, −0.003, 0.002) °/h | (1, −0.8, 1.2) °/h |
  * | gyro scale factor | (5, −4, 6) ppm | (150, −120, 100) ppm |
  * | gyro misalignment | 3…5″ | 60…100″ |
@@ -52,6 +52,10 @@
  * uncorrected Chile-2013 closures of METHODS.md (≈ 20 mGal over ≈ 14 °C of
  * in-flight temperature change). The thermal bias model is the total
  * level-flight effect; the profiles carry no scale-vs-temperature term.
+ * Correlation times τ_c put the maximum of the Gauss–Markov Allan curve
+ * (0.664·B at τ ≈ 1.9·τ_c) where the white noise has fallen below the
+ * floor, as on the sensors' measured curves: for the RLG (ARW 0.002 °/√h →
+ * 0.12/√τ °/h) that is hours, hence τ_c = 2 h.
  * Quantization is zero in the profiles (set quantization_mps/_rad to add it).
  * Turn-on biases, scale factors and misalignments are fixed representative
  * residuals after factory calibration (not random), so that a profile
@@ -201,7 +205,7 @@ struct ImuErrorSpec {
  *  },
  *  "gyro": {
  *    "bias_deg_per_h": [..], "bias_instability_deg_per_h": [..],
- *    "bias_corr_time_s": 3600,
+ *    "bias_corr_time_s": 7200,
  *    "arw_deg_per_rth": [..],             // angle random walk, °/√h
  *    "random_walk_deg_per_h_per_rth": [..],   // rate random walk, °/h/√h
  *    "scale_ppm": [..], "scale_negative_ppm": [..], "misalignment_arcsec": [..],
