@@ -9,17 +9,22 @@ double gaussian_sigma_for_length(double length_s) {
   return length_s * std::sqrt(std::log(2.0) / 2.0) / M_PI;
 }
 
-std::vector<double> gaussian_lowpass(const std::vector<double>& x, double dt_s, double length_s) {
+std::vector<double> gaussian_lowpass_at(const std::vector<double>& x, double dt_s, double length_s,
+                                        const std::vector<std::size_t>& at) {
   if (!(dt_s > 0.0) || !(length_s > 0.0))
     throw std::invalid_argument("gaussian_lowpass: dt_s and length_s must be positive");
   const double sigma = gaussian_sigma_for_length(length_s) / dt_s;  // in samples
   const long half = static_cast<long>(std::ceil(4.0 * sigma));
   std::vector<double> w(static_cast<std::size_t>(half + 1));
-  for (long k = 0; k <= half; ++k)
-    w[static_cast<std::size_t>(k)] = std::exp(-0.5 * (static_cast<double>(k) / sigma) * (static_cast<double>(k) / sigma));
+  for (long k = 0; k <= half; ++k) {
+    const double u = static_cast<double>(k) / sigma;
+    w[static_cast<std::size_t>(k)] = std::exp(-0.5 * u * u);
+  }
   const long n = static_cast<long>(x.size());
-  std::vector<double> y(x.size(), std::nan(""));
-  for (long i = 0; i < n; ++i) {
+  std::vector<double> y(at.size(), std::nan(""));
+  for (std::size_t o = 0; o < at.size(); ++o) {
+    const long i = static_cast<long>(at[o]);
+    if (i >= n) throw std::out_of_range("gaussian_lowpass_at: index beyond the series");
     if (std::isnan(x[static_cast<std::size_t>(i)])) continue;
     double s = 0.0, ws = 0.0;
     const long lo = std::max(0L, i - half), hi = std::min(n - 1, i + half);
@@ -30,9 +35,15 @@ std::vector<double> gaussian_lowpass(const std::vector<double>& x, double dt_s, 
       s += wj * v;
       ws += wj;
     }
-    y[static_cast<std::size_t>(i)] = s / ws;
+    y[o] = s / ws;
   }
   return y;
+}
+
+std::vector<double> gaussian_lowpass(const std::vector<double>& x, double dt_s, double length_s) {
+  std::vector<std::size_t> all(x.size());
+  for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
+  return gaussian_lowpass_at(x, dt_s, length_s, all);
 }
 
 std::vector<double> gaussian_lowpass_sigma(const std::vector<double>& sigma, double dt_s,

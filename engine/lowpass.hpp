@@ -33,6 +33,14 @@ namespace strapgrav {
                                                    double length_s);
 
 /**
+ * @brief The same low-pass evaluated only at the given sample indices
+ *        (decimation after filtering, without computing the skipped samples).
+ */
+[[nodiscard]] std::vector<double> gaussian_lowpass_at(const std::vector<double>& x, double dt_s,
+                                                      double length_s,
+                                                      const std::vector<std::size_t>& at);
+
+/**
  * @brief Low-pass of a 1-σ series: the σ of a weighted mean of correlated
  *        smoother errors is not known from σ alone, so the conservative
  *        choice is the weighted mean of σ (perfect correlation within the

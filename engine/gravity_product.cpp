@@ -1,0 +1,259 @@
+#include "engine/gravity_product.hpp"
+
+#include <array>
+#include <cmath>
+#include <limits>
+
+#include "engine/csv.hpp"
+#include "engine/earth.hpp"
+#include "engine/lowpass.hpp"
+
+namespace strapgrav {
+
+namespace {
+constexpr double kDeg = M_PI / 180.0;
+constexpr double kMgal = earth::kMgal_mps2;
+
+double distance_m(double lat0, double lon0, double lat1, double lon1) {
+  const earth::Geodetic a{lat0 * kDeg, lon0 * kDeg, 0.0}, b{lat1 * kDeg, lon1 * kDeg, 0.0};
+  return earth::ned_offset(a, b).head<2>().norm();
+}
+}  // namespace
+
+std::vector<StaticInterval> detect_static_periods(const std::vector<GnssFix>& gnss,
+                                                  double max_speed_mps, double min_duration_s) {
+  std::vector<StaticInterval> out;
+  std::size_t i = 0;
+  const std::size_t n = gnss.size();
+  while (i < n) {
+    auto still = [&](std::size_t k) {
+      return gnss[k].has_velocity() && gnss[k].vel_ned_mps.norm() <= max_speed_mps;
+    };
+    if (!still(i)) {
+      ++i;
+      continue;
+    }
+    std::size_t j = i;
+    while (j + 1 < n && still(j + 1) && gnss[j + 1].time_s - gnss[j].time_s < 10.0) ++j;
+    if (gnss[j].time_s - gnss[i].time_s >= min_duration_s) out.push_back({gnss[i].time_s, gnss[j].time_s});
+    i = j + 1;
+  }
+  return out;
+}
+
+const ReferenceGravity* reference_for(const std::vector<ReferenceGravity>& refs, double lat_deg,
+                                      double lon_deg) {
+  const ReferenceGravity* best = nullptr;
+  double best_d = 1000.0;
+  for (const auto& r : refs) {
+    const double d = distance_m(lat_deg, lon_deg, r.lat_deg, r.lon_deg);
+    if (d <= best_d) {
+      best_d = d;
+      best = &r;
+    }
+  }
+  return best;
+}
+
+namespace {
+
+StaticEstimate static_estimate(const std::vector<SmoothedEpoch>& e, const StaticInterval& s,
+                               const std::vector<ReferenceGravity>& refs, std::string& note) {
+  StaticEstimate est;
+  est.t0_s = s.t_start_s;
+  est.t1_s = s.t_end_s;
+  double sum = 0, lat = 0, lon = 0;
+  long n = 0;
+  for (const auto& x : e) {
+    if (x.nav.time_s < s.t_start_s || x.nav.time_s > s.t_end_s) continue;
+    sum += x.dg_mps2.z();
+    lat += x.nav.lat_rad;
+    lon += x.nav.lon_rad;
+    ++n;
+  }
+  if (n == 0) {
+    note = "no smoothed epochs in a static period";
+    return est;
+  }
+  est.estimate_mgal = sum / static_cast<double>(n) / kMgal;
+  const ReferenceGravity* r = reference_for(refs, lat / static_cast<double>(n) / kDeg,
+                                            lon / static_cast<double>(n) / kDeg);
+  if (r == nullptr) {
+    note = "no reference gravity within 1 km of a parking position";
+    est.reference_mgal = std::nan("");
+    est.dgd_mgal = std::nan("");
+    return est;
+  }
+  est.reference_mgal = r->dg_mgal;
+  est.dgd_mgal = est.estimate_mgal - r->dg_mgal;
+  return est;
+}
+
+}  // namespace
+
+GravityProducts build_products(const std::vector<SmoothedEpoch>& e,
+                               const std::vector<StaticInterval>& statics,
+                               const ProcessingConfig& c) {
+  GravityProducts out;
+  if (e.size() < 2) return out;
+  const double dt = (e.back().nav.time_s - e.front().nav.time_s) / static_cast<double>(e.size() - 1);
+  const auto step = static_cast<std::size_t>(std::max(1.0, std::round(1.0 / (c.output_rate_hz * dt))));
+  std::vector<std::size_t> at;
+  for (std::size_t i = 0; i < e.size(); i += step) at.push_back(i);
+
+  // Low-pass each component at the output epochs; static periods are cut out
+  // of the series (NaN) so that ground values do not leak into the air.
+  std::array<std::vector<double>, 3> dg, sd;
+  for (int k = 0; k < 3; ++k) {
+    std::vector<double> x(e.size()), s(e.size());
+    for (std::size_t i = 0; i < e.size(); ++i) {
+      x[i] = e[i].dg_mps2[k] / kMgal;
+      s[i] = e[i].sdg_mps2[k] / kMgal;
+    }
+    if (c.raw) {
+      for (std::size_t i : at) {
+        dg[static_cast<std::size_t>(k)].push_back(x[i]);
+        sd[static_cast<std::size_t>(k)].push_back(s[i]);
+      }
+    } else {
+      for (std::size_t i = 0; i < e.size(); ++i)
+        for (const auto& st : statics)
+          if (e[i].nav.time_s >= st.t_start_s && e[i].nav.time_s <= st.t_end_s) x[i] = std::nan("");
+      dg[static_cast<std::size_t>(k)] = gaussian_lowpass_at(x, dt, c.filter_length_s, at);
+      sd[static_cast<std::size_t>(k)] = gaussian_lowpass_at(s, dt, c.filter_length_s, at);
+    }
+  }
+
+  // Closure from the first and the last static period.
+  Closure& cl = out.closure;
+  double tmin = std::numeric_limits<double>::infinity(), tmax = -tmin;
+  for (const auto& x : e)
+    if (std::isfinite(x.temp_c)) {
+      tmin = std::min(tmin, x.temp_c);
+      tmax = std::max(tmax, x.temp_c);
+    }
+  if (std::isfinite(tmin)) {
+    cl.sensor_temp_min_c = tmin;
+    cl.sensor_temp_max_c = tmax;
+  }
+  if (statics.size() >= 2) {
+    std::string note;
+    cl.pre = static_estimate(e, statics.front(), c.reference, note);
+    cl.post = static_estimate(e, statics.back(), c.reference, note);
+    cl.duration_h = (0.5 * (cl.post.t0_s + cl.post.t1_s) - 0.5 * (cl.pre.t0_s + cl.pre.t1_s)) / 3600.0;
+    cl.closure_mgal = cl.post.dgd_mgal - cl.pre.dgd_mgal;
+    cl.drift_mgal_per_h = cl.closure_mgal / cl.duration_h;
+    cl.valid = note.empty();
+    cl.note = note;
+  } else {
+    cl.note = "fewer than two static periods (pre- and post-flight) found";
+  }
+
+  // Rows, with the optional linear drift correction.
+  std::vector<TrackSample> track;
+  for (std::size_t o = 0; o < at.size(); ++o) {
+    const SmoothedEpoch& x = e[at[o]];
+    ProductRow r;
+    r.time_s = x.nav.time_s;
+    r.lat_deg = x.nav.lat_rad / kDeg;
+    r.lon_deg = x.nav.lon_rad / kDeg;
+    r.h_m = x.nav.h_m;
+    r.dg_mgal = {dg[0][o], dg[1][o], dg[2][o]};
+    r.sdg_mgal = {sd[0][o], sd[1][o], sd[2][o]};
+    if (c.drift_correction && cl.valid) {
+      const double t_pre = 0.5 * (cl.pre.t0_s + cl.pre.t1_s);
+      r.dg_mgal.z() -= cl.pre.dgd_mgal + cl.drift_mgal_per_h * (r.time_s - t_pre) / 3600.0;
+    }
+    out.rows.push_back(r);
+    track.push_back({x.nav.time_s, x.nav.vel_ned_mps.x(), x.nav.vel_ned_mps.y(), x.nav.vel_ned_mps.z()});
+  }
+
+  // Lines.
+  for (const DetectedLine& l : detect_lines(track, c.lines)) {
+    LineSummary s;
+    s.id = l.id;
+    s.heading_deg = l.track_deg;
+    const ProductRow& a = out.rows[l.first];
+    const ProductRow& b = out.rows[l.last];
+    s.t_start_s = a.time_s;
+    s.t_end_s = b.time_s;
+    s.lat0_deg = a.lat_deg;
+    s.lon0_deg = a.lon_deg;
+    s.lat1_deg = b.lat_deg;
+    s.lon1_deg = b.lon_deg;
+    s.length_km = 0;
+    s.mean_h_m = 0;
+    s.mean_mgal.setZero();
+    s.rms_mgal.setZero();
+    s.mean_sigma_mgal.setZero();
+    const double n = static_cast<double>(l.last - l.first + 1);
+    for (std::size_t i = l.first; i <= l.last; ++i) {
+      ProductRow& r = out.rows[i];
+      r.line = l.id;
+      s.mean_h_m += r.h_m / n;
+      s.mean_mgal += r.dg_mgal / n;
+      s.rms_mgal += r.dg_mgal.cwiseAbs2() / n;
+      s.mean_sigma_mgal += r.sdg_mgal / n;
+      if (i > l.first)
+        s.length_km += distance_m(out.rows[i - 1].lat_deg, out.rows[i - 1].lon_deg, r.lat_deg, r.lon_deg) / 1000.0;
+    }
+    s.rms_mgal = s.rms_mgal.cwiseSqrt();
+    out.lines.push_back(s);
+  }
+  return out;
+}
+
+void write_gravity_csv(const std::vector<ProductRow>& rows, const std::string& path) {
+  CsvWriter w(path, {"time_s", "lat_deg", "lon_deg", "h_m", "line", "dgn_mgal", "dge_mgal", "dgd_mgal",
+                     "sdgn_mgal", "sdge_mgal", "sdgd_mgal"});
+  for (const ProductRow& r : rows) {
+    w.num(r.time_s);
+    w.fixed(r.lat_deg, 9);
+    w.fixed(r.lon_deg, 9);
+    w.fixed(r.h_m, 3);
+    w.text(r.line);
+    for (int k = 0; k < 3; ++k) w.fixed(r.dg_mgal[k], 4);
+    for (int k = 0; k < 3; ++k) w.fixed(r.sdg_mgal[k], 4);
+    w.end_row();
+  }
+  w.close();
+}
+
+nlohmann::json to_json(const Closure& c) {
+  auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
+  auto st = [&](const StaticEstimate& s) {
+    return nlohmann::json{{"t0", s.t0_s}, {"t1", s.t1_s}, {"dgd_mgal", num(s.dgd_mgal)},
+                          {"estimate_mgal", num(s.estimate_mgal)}, {"reference_mgal", num(s.reference_mgal)}};
+  };
+  nlohmann::json j{{"pre", st(c.pre)},
+                   {"post", st(c.post)},
+                   {"closure_mgal", c.valid ? num(c.closure_mgal) : nlohmann::json(nullptr)},
+                   {"duration_h", num(c.duration_h)},
+                   {"drift_mgal_per_h", c.valid ? num(c.drift_mgal_per_h) : nlohmann::json(nullptr)},
+                   {"sensor_temp_min_c", num(c.sensor_temp_min_c)},
+                   {"sensor_temp_max_c", num(c.sensor_temp_max_c)},
+                   {"valid", c.valid}};
+  if (!c.note.empty()) j["note"] = c.note;
+  return j;
+}
+
+nlohmann::json to_json(const std::vector<LineSummary>& lines) {
+  nlohmann::json a = nlohmann::json::array();
+  for (const LineSummary& l : lines) {
+    auto v3 = [](const Eigen::Vector3d& v) { return nlohmann::json{v.x(), v.y(), v.z()}; };
+    a.push_back({{"id", l.id},
+                 {"t_start", l.t_start_s},
+                 {"t_end", l.t_end_s},
+                 {"start", {{"lat_deg", l.lat0_deg}, {"lon_deg", l.lon0_deg}}},
+                 {"end", {{"lat_deg", l.lat1_deg}, {"lon_deg", l.lon1_deg}}},
+                 {"heading_deg", l.heading_deg},
+                 {"length_km", l.length_km},
+                 {"mean_h_m", l.mean_h_m},
+                 {"mean_dg_mgal", v3(l.mean_mgal)},
+                 {"rms_dg_mgal", v3(l.rms_mgal)},
+                 {"mean_sigma_mgal", v3(l.mean_sigma_mgal)}});
+  }
+  return {{"lines", a}};
+}
+
+}  // namespace strapgrav

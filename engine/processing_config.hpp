@@ -1,0 +1,101 @@
+/**
+ * @file processing_config.hpp
+ * @brief The processing configuration of `strapgrav process` (JSON, strict:
+ *        unknown keys are errors). DESIGN.md fixes lever_arm_m, imu, filter
+ *        and reference; everything else has defaults for a fixed-wing survey
+ *        with a navigation-grade IMU and PPK GNSS.
+ *
+ * | key | unit | default | meaning |
+ * |---|---|---|---|
+ * | lever_arm_m | m, body FRD | [0,0,0] | IMU reference point → GNSS antenna |
+ * | imu.profile | name | navigation-grade | sensor noise profile (engine/imu_error_model.hpp) |
+ * | imu.vrw_ug_per_rthz | µg/√Hz | profile | accelerometer white noise |
+ * | imu.arw_deg_per_rth | °/√h | profile | gyro white noise |
+ * | imu.accel_bias_ug | µg | 30 | a-priori 1-σ of the accelerometer biases (random constants) |
+ * | imu.accel_bias_rw_ug_per_rth | µg/√h | profile | accelerometer bias random walk |
+ * | imu.gyro_bias_deg_per_h | °/h | 0.01 | a-priori 1-σ of the gyro biases |
+ * | imu.gyro_bias_rw_deg_per_h_rth | °/h/√h | profile | gyro bias random walk |
+ * | filter.length_s | s | 120 | product low-pass: period passed at half amplitude |
+ * | filter.raw | bool | false | write the unfiltered smoother output instead |
+ * | reference[] | {lat_deg, lon_deg, h_m, dg_mgal or g_mgal} | [] | parking-position gravity |
+ * | gravity.sigma_mgal | mGal [N,E,D] | [10,10,20] | a-priori 1-σ of δg |
+ * | gravity.correlation_km | km [N,E,D] | [5,5,5] | correlation distance of the 3rd-order GM process |
+ * | gnss.sigma_pos_m | m [N,E,D] | [0.02,0.02,0.04] | used where the file has no σ |
+ * | gnss.sigma_vel_mps | m/s [N,E,D] | [0.01,0.01,0.02] | used where the file has no σ |
+ * | gnss.use_velocity | bool | true | also update with the GNSS velocity |
+ * | gnss.gate_sigma | σ | 6 | innovation gate (per-component normalised innovation) |
+ * | covariance_rate_hz | Hz | 10 | covariance propagation rate (mechanization stays at the IMU rate) |
+ * | static.max_speed_mps | m/s | 0.05 | GNSS speed below which the aircraft is parked |
+ * | static.min_duration_s | s | 60 | shortest static period used (ZUPT, closure) |
+ * | static.zupt_sigma_mps | m/s | 0.001 | zero-velocity update σ |
+ * | lines.* | | | see engine/line_detection.hpp |
+ * | drift_correction | bool | false | remove the closure drift linearly from the product |
+ * | output.rate_hz | Hz | 1 | rate of gravity.csv |
+ */
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "engine/line_detection.hpp"
+
+namespace strapgrav {
+
+/// A parking position with its known gravity disturbance.
+struct ReferenceGravity {
+  double lat_deg;  ///< position
+  double lon_deg;  ///< position
+  double h_m;      ///< ellipsoidal height
+  double dg_mgal;  ///< gravity disturbance (down), mGal
+};
+
+/// Sensor noise as the filter models it (SI).
+struct FilterImuModel {
+  std::string profile = "navigation-grade";  ///< the profile the values came from
+  double vrw_mps_per_rts = 0.0;              ///< accelerometer white noise, m/s/√s
+  double arw_rad_per_rts = 0.0;              ///< gyro white noise, rad/√s
+  double accel_bias_sigma_mps2 = 0.0;        ///< a-priori σ of accelerometer biases
+  double accel_bias_rw_mps2_per_rts = 0.0;   ///< accelerometer bias random walk
+  double gyro_bias_sigma_radps = 0.0;        ///< a-priori σ of gyro biases
+  double gyro_bias_rw_radps_per_rts = 0.0;   ///< gyro bias random walk
+};
+
+/// Everything `process` is configured by.
+struct ProcessingConfig {
+  std::vector<double> lever_arm_m{0.0, 0.0, 0.0};  ///< IMU → antenna, body FRD
+  FilterImuModel imu;                               ///< sensor noise
+  double filter_length_s = 120.0;                   ///< product low-pass length
+  bool raw = false;                                 ///< unfiltered product
+  std::vector<ReferenceGravity> reference;          ///< parking-position gravity
+  std::vector<double> gravity_sigma_mgal{10.0, 10.0, 20.0};   ///< a-priori σ of δg
+  std::vector<double> gravity_correlation_km{5.0, 5.0, 5.0};  ///< GM3 correlation distance
+  std::vector<double> gnss_sigma_pos_m{0.02, 0.02, 0.04};     ///< default position σ
+  std::vector<double> gnss_sigma_vel_mps{0.01, 0.01, 0.02};   ///< default velocity σ
+  bool use_gnss_velocity = true;                    ///< velocity updates
+  double gate_sigma = 6.0;                          ///< innovation gate
+  double covariance_rate_hz = 10.0;                 ///< covariance propagation rate
+  double static_max_speed_mps = 0.05;               ///< parked threshold
+  double static_min_duration_s = 60.0;              ///< shortest static period
+  double zupt_sigma_mps = 0.001;                    ///< ZUPT σ
+  LineDetectionConfig lines;                        ///< line detection
+  bool drift_correction = false;                    ///< linear drift removal
+  double output_rate_hz = 1.0;                      ///< gravity.csv rate
+};
+
+/// Parses a config (strict); InputError names the field ("config.filter.length_s: …").
+[[nodiscard]] ProcessingConfig processing_config_from_json(const nlohmann::json& j);
+
+/// Reads a config file (comments allowed); errors name the file.
+[[nodiscard]] ProcessingConfig read_processing_config(const std::string& path);
+
+/// The defaults (no config file).
+[[nodiscard]] ProcessingConfig default_processing_config();
+
+/// The filter's sensor model of a named IMU profile.
+[[nodiscard]] FilterImuModel filter_imu_model(const std::string& profile);
+
+/// The config as JSON (echoed in the report).
+[[nodiscard]] nlohmann::json to_json(const ProcessingConfig& c);
+
+}  // namespace strapgrav
