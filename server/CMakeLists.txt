@@ -9,3 +9,7 @@ if(TARGET strapgrav_db)
   target_link_libraries(strapgrav PRIVATE strapgrav_db)
 endif()
 target_compile_options(strapgrav PRIVATE ${STRAPGRAV_WARNINGS})
+# Service: Boost.Beast/Asio (header-only, SYSTEM via the imported target), libcrypto.
+find_package(Boost 1.81 REQUIRED)
+find_package(OpenSSL REQUIRED)
+target_link_libraries(strapgrav PRIVATE Boost::headers OpenSSL::Crypto)

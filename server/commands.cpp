@@ -12,6 +12,9 @@ Registry& registry() {
 void register_commands(CLI::App& app) {
   Registry& reg = registry();
   // Subcommands register here, one line each.
+  add_serve(app, reg);
+  add_worker(app, reg);
+  add_token(app, reg);
   add_simulate(app, reg);
   add_navcheck(app, reg);
 }

@@ -30,6 +30,11 @@ void register_commands(CLI::App& app);
 /// Runs the subcommand that was parsed.
 int run_selected(CLI::App& app);
 
+/// `serve`, `worker`, `token create` (server/cmd_serve.cpp, cmd_worker.cpp, cmd_token.cpp).
+void add_serve(CLI::App& app, Registry& reg);
+void add_worker(CLI::App& app, Registry& reg);
+void add_token(CLI::App& app, Registry& reg);
+
 void add_simulate(CLI::App& app, Registry& reg);
 void add_navcheck(CLI::App& app, Registry& reg);
 

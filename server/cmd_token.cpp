@@ -1,0 +1,42 @@
+// `strapgrav token create`: makes an API token, prints it once (last line).
+#include <iostream>
+#include <memory>
+
+#include "api/service.hpp"
+#include "db/connection.hpp"
+#include "server/commands.hpp"
+#include "server/service_database.hpp"
+
+namespace strapgrav::cli {
+
+void add_token(CLI::App& app, Registry& reg) {
+  struct Opts {
+    std::string role;
+    std::string org = "default";
+    std::string label;
+    std::string db;
+    std::string data;
+  };
+  auto o = std::make_shared<Opts>();
+  CLI::App* t = app.add_subcommand("token", "Manage API tokens");
+  t->require_subcommand(1);
+  CLI::App* c = t->add_subcommand("create", "Create a token; prints it once, on the last line");
+  c->add_option("--role", o->role, "crew (upload, process), viewer (read) or admin (everything)")
+      ->required()->check(CLI::IsMember({"crew", "viewer", "admin"}));
+  c->add_option("--org", o->org, "organization the token belongs to")->capture_default_str();
+  c->add_option("--label", o->label, "free text stored with the token (who has it)");
+  auto* dbo = c->add_option("--db", o->db, "PostgreSQL URL or conninfo")->envname("STRAPGRAV_DB");
+  c->add_option("--data", o->data, "data directory of the embedded database (default ./strapgrav-data)")
+      ->excludes(dbo);
+  reg.push_back({t, [o]() {
+    server::ServiceDatabase database(o->db, o->data.empty() ? server::default_data_dir() : std::filesystem::path(o->data));
+    db::Connection conn(database.conninfo());
+    std::string secret = api::create_token(conn, *api::parse_role(o->role), o->org, o->label);
+    std::cerr << "token for role " << o->role << ", organization " << o->org
+              << " (shown once; store it now):\n";
+    std::cout << secret << std::endl;
+    return 0;
+  }});
+}
+
+}  // namespace strapgrav::cli

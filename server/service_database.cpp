@@ -1,0 +1,39 @@
+#include "server/service_database.hpp"
+
+#include <cstdlib>
+#include <regex>
+
+#include "db/connection.hpp"
+#include "db/migrations.hpp"
+
+namespace strapgrav::server {
+
+std::filesystem::path default_data_dir() {
+  if (const char* e = std::getenv("STRAPGRAV_DATA"); e && *e) return e;
+  return std::filesystem::current_path() / "strapgrav-data";
+}
+
+ServiceDatabase::ServiceDatabase(const std::string& url, const std::filesystem::path& data_dir,
+                                 bool migrate) {
+  if (url.empty()) {
+    db::EmbeddedOptions o;
+    o.data_dir = data_dir.empty() ? default_data_dir() : data_dir;
+    embedded_ = std::make_unique<db::EmbeddedPostgres>(o);
+    conninfo_ = embedded_->conninfo();
+  } else {
+    conninfo_ = url;
+  }
+  if (migrate) {
+    db::Connection c(conninfo_);
+    db::migrate(c);
+  }
+}
+
+std::string ServiceDatabase::describe() const {
+  if (embedded_) return "embedded PostgreSQL in " + embedded_->cluster_dir().string();
+  // Hide a password in URLs (postgresql://user:secret@host/db) and conninfo (password=…).
+  std::string s = std::regex_replace(conninfo_, std::regex(R"(://([^:/@]+):[^@]*@)"), "://$1:***@");
+  return std::regex_replace(s, std::regex(R"(password=\S+)"), "password=***");
+}
+
+}  // namespace strapgrav::server

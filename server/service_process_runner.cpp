@@ -1,0 +1,193 @@
+#include "server/service_process_runner.hpp"
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/prctl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <thread>
+
+#include "db/catalog.hpp"
+#include "db/uploads.hpp"
+#include "engine/earth.hpp"
+
+namespace strapgrav::server {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+/// Writes the complete upload of `kind` to a file named after its content.
+fs::path fetch_input(db::Connection& c, std::int64_t flight, const std::string& kind,
+                     const fs::path& dir) {
+  auto u = db::find_upload(c, flight, kind, "complete");
+  if (!u) throw PermanentJobError("flight " + std::to_string(flight) + " has no complete " + kind + " upload");
+  db::ChunkReader reader(c, u->id);
+  std::istream in(&reader);
+  // Name by content: Waypoint IMR header, text (CSV), or the binary IMU format.
+  char head[8] = {0};
+  in.read(head, sizeof head);
+  std::streamsize got = in.gcount();
+  std::string ext = ".csv";
+  if (got >= 7 && std::memcmp(head, "$IMURAW", 7) == 0) {
+    ext = ".imr";
+  } else {
+    for (std::streamsize i = 0; i < got; ++i) {
+      auto ch = static_cast<unsigned char>(head[i]);
+      if (ch < 9 || (ch > 13 && ch < 32)) ext = ".bin";
+    }
+  }
+  fs::path out = dir / (kind + ext);
+  std::ofstream f(out, std::ios::binary);
+  f.write(head, got);
+  f << in.rdbuf();
+  if (!f) throw std::runtime_error("cannot write " + out.string());
+  return out;
+}
+
+/// The job config completed with the campaign's lever arm and the flight's references.
+json effective_config(db::Connection& c, const db::ClaimedJob& job) {
+  json cfg = json::parse(job.config_json);
+  auto flight = db::get_flight(c, *job.flight_id);
+  if (!flight) throw PermanentJobError("flight " + std::to_string(*job.flight_id) + " was deleted");
+  auto campaign = db::get_campaign(c, flight->campaign_id);
+  if (campaign && !cfg.contains("lever_arm_m")) cfg["lever_arm_m"] = campaign->lever_arm_m;
+  if (!cfg.contains("reference")) {
+    json refs = json::array();
+    for (const json& r : json::parse(flight->reference_json)) {
+      json x = {{"lat_deg", r.at("lat_deg")}, {"lon_deg", r.at("lon_deg")}, {"h_m", r.at("h_m")}};
+      if (r.contains("dg_mgal")) {
+        x["dg_mgal"] = r.at("dg_mgal");
+      } else {
+        const double lat = r.at("lat_deg").get<double>() * M_PI / 180.0;
+        const double gamma_mgal = earth::normal_gravity_ned(lat, r.at("h_m").get<double>())(2) * 1e5;
+        x["dg_mgal"] = r.at("g_mgal").get<double>() - gamma_mgal;
+      }
+      refs.push_back(x);
+    }
+    cfg["reference"] = refs;
+  }
+  return cfg;
+}
+
+std::string last_line_of(const fs::path& file) {
+  std::ifstream in(file);
+  std::string line, last;
+  while (std::getline(in, line))
+    if (!line.empty()) last = line;
+  return last.empty() ? "no output" : last;
+}
+
+std::optional<std::string> read_text(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  if (!in) return std::nullopt;
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+/// Runs argv with output to `log`; stops it when the job must stop. Returns the wait status.
+int run_child(const std::vector<std::string>& argv, const fs::path& log, JobContext& ctx) {
+  pid_t parent = ::getpid();
+  pid_t pid = ::fork();
+  if (pid < 0) throw std::runtime_error(std::string("fork: ") + std::strerror(errno));
+  if (pid == 0) {
+    ::setpgid(0, 0);
+    ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+    if (::getppid() != parent) ::_exit(127);
+    int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (fd >= 0) {
+      ::dup2(fd, 1);
+      ::dup2(fd, 2);
+    }
+    int devnull = ::open("/dev/null", O_RDONLY);
+    if (devnull >= 0) ::dup2(devnull, 0);
+    std::vector<char*> args;
+    for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+    args.push_back(nullptr);
+    ::execv(args[0], args.data());
+    ::_exit(127);
+  }
+  int status = 0;
+  auto stop_at = std::chrono::steady_clock::time_point::max();
+  for (;;) {
+    pid_t r = ::waitpid(pid, &status, WNOHANG);
+    if (r == pid) return status;
+    if (r < 0 && errno != EINTR) throw std::runtime_error(std::string("waitpid: ") + std::strerror(errno));
+    if (ctx.stop_requested()) {
+      auto now = std::chrono::steady_clock::now();
+      if (stop_at == std::chrono::steady_clock::time_point::max()) {
+        ::kill(-pid, SIGTERM);
+        stop_at = now + std::chrono::seconds(1);
+      } else if (now > stop_at) {
+        ::kill(-pid, SIGKILL);
+      }
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+}
+
+}  // namespace
+
+JobRunner make_process_runner(ProcessRunnerOptions options) {
+  if (options.executable.empty()) options.executable = fs::read_symlink("/proc/self/exe");
+  return [options](JobContext& ctx) -> db::JobResults {
+    const db::ClaimedJob& job = ctx.job();
+    if (job.kind != "process") throw PermanentJobError("unknown job kind '" + job.kind + "'");
+    if (!job.flight_id) throw PermanentJobError("processing job without a flight");
+    const fs::path dir = ctx.work_dir();
+    ctx.progress("fetching inputs", 0.01);
+    std::vector<std::string> argv = {options.executable.string(), "process"};
+    {
+      auto c = ctx.pool().acquire();
+      argv.push_back("--imu");
+      argv.push_back(fetch_input(*c, *job.flight_id, "imu", dir).string());
+      ctx.check_stop();
+      argv.push_back("--gnss");
+      argv.push_back(fetch_input(*c, *job.flight_id, "gnss", dir).string());
+      std::ofstream(dir / "config.json") << effective_config(*c, job).dump(2);
+      argv.push_back("--config");
+      argv.push_back((dir / "config.json").string());
+      if (job.calibration_id) {
+        auto k = db::get_calibration(*c, *job.calibration_id);
+        if (!k) throw PermanentJobError("calibration " + std::to_string(*job.calibration_id) + " was deleted");
+        std::ofstream(dir / "calibration.json") << k->document_json;
+        argv.push_back("--calibration");
+        argv.push_back((dir / "calibration.json").string());
+      }
+    }
+    ctx.check_stop();
+    argv.push_back("--out");
+    argv.push_back((dir / "out").string());
+    ctx.progress("processing", 0.05);
+    int status = run_child(argv, dir / "process.log", ctx);
+    ctx.check_stop();
+    if (WIFSIGNALED(status))
+      throw std::runtime_error("strapgrav process died of signal " + std::to_string(WTERMSIG(status)) +
+                               ": " + last_line_of(dir / "process.log"));
+    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
+      throw PermanentJobError("strapgrav process failed: " + last_line_of(dir / "process.log"));
+    ctx.progress("storing", 0.95);
+    db::JobResults r;
+    r.gravity_csv = dir / "out" / "gravity.csv";
+    if (!fs::exists(r.gravity_csv)) throw PermanentJobError("strapgrav process wrote no gravity.csv");
+    r.closure_json = read_text(dir / "out" / "closure.json");
+    r.lines_json = read_text(dir / "out" / "lines.json");
+    for (const char* name : {"report.txt", "report.md", "report"})
+      if (auto t = read_text(dir / "out" / name)) {
+        r.report = *t;
+        break;
+      }
+    return r;
+  };
+}
+
+}  // namespace strapgrav::server
