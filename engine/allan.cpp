@@ -1,7 +1,6 @@
 #include "engine/allan.hpp"
 
 #include <cmath>
-#include <numeric>
 #include <stdexcept>
 
 namespace strapgrav {

@@ -1,7 +1,6 @@
 #include "engine/gnss_error_model.hpp"
 
 #include <cmath>
-#include <optional>
 #include <string>
 
 #include "engine/earth.hpp"

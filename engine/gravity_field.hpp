@@ -47,7 +47,7 @@ struct GravityFieldLayer {
 [[nodiscard]] std::vector<GravityFieldLayer> default_gravity_field_layers();
 
 /**
- * @brief Parameters of the synthetic field (scenario JSON, e.g. the "gravity" object).
+ * @brief Parameters of the synthetic field (scenario JSON "gravity_field").
  *
  * JSON keys (all optional; unknown keys are errors):
  * | key | unit | meaning |

@@ -161,7 +161,8 @@ struct TriadErrorSpec {
 
 /// Complete IMU error specification.
 struct ImuErrorSpec {
-  std::string profile = "navigation-grade";  ///< name of the base profile
+  std::string profile = "navigation-grade";  ///< name of the base profile (one of
+                                             ///< imu_profile_names(), for to_json() to round-trip)
   TriadErrorSpec accel;                      ///< accelerometer errors
   TriadErrorSpec gyro;                       ///< gyro errors
   double time_offset_s = 0.0;  ///< output time tag minus true time (time-stamping error), s
