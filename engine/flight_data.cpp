@@ -1,0 +1,71 @@
+#include "engine/flight_data.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <iomanip>
+#include <sstream>
+
+#include "engine/json_reader.hpp"
+#include "engine/series_io.hpp"
+
+namespace strapgrav {
+
+FlightData load_flight_data(const std::string& imu_path, const std::string& gnss_path,
+                            const FlightDataLimits& limits) {
+  FlightData d;
+  std::vector<long> lines;
+  {
+    ImuCsvReader r(imu_path);
+    d.has_temperature = r.has_temperature();
+    ImuSample s;
+    while (r.next(s)) {
+      d.imu.push_back(s);
+      lines.push_back(r.line());
+    }
+  }
+  if (d.imu.size() < 100) throw InputError(imu_path + ": too few IMU samples (" + std::to_string(d.imu.size()) + ")");
+  // Nominal interval: the median of a sample of intervals.
+  std::vector<double> dts;
+  const std::size_t stride = std::max<std::size_t>(1, d.imu.size() / 10000);
+  for (std::size_t i = 1; i < d.imu.size(); i += stride) dts.push_back(d.imu[i].time_s - d.imu[i - 1].time_s);
+  std::nth_element(dts.begin(), dts.begin() + static_cast<long>(dts.size() / 2), dts.end());
+  d.imu_dt_s = dts[dts.size() / 2];
+  const double rate = 1.0 / d.imu_dt_s;
+  if (rate < 20.0 || rate > 2000.0) {
+    std::ostringstream os;
+    os << imu_path << ": IMU rate " << rate << " Hz is outside 20 … 2000 Hz (time_s must be seconds)";
+    throw InputError(os.str());
+  }
+  for (std::size_t i = 1; i < d.imu.size(); ++i) {
+    const double dt = d.imu[i].time_s - d.imu[i - 1].time_s;
+    if (dt > limits.max_gap_factor * d.imu_dt_s) {
+      std::ostringstream os;
+      os << imu_path << ":" << lines[i] << ": gap of " << dt << " s in the IMU data (nominal "
+         << d.imu_dt_s << " s) after t = " << std::setprecision(15) << d.imu[i - 1].time_s;
+      throw InputError(os.str());
+    }
+  }
+  {
+    GnssCsvReader r(gnss_path);
+    GnssFix f;
+    const double t0 = d.imu.front().time_s, t1 = d.imu.back().time_s;
+    while (r.next(f)) {
+      if (f.time_s < t0 || f.time_s > t1) {
+        ++d.gnss_outside;
+        continue;
+      }
+      d.gnss.push_back(f);
+    }
+  }
+  const double overlap = d.gnss.empty() ? 0.0 : d.gnss.back().time_s - d.gnss.front().time_s;
+  if (overlap < limits.min_overlap_s) {
+    std::ostringstream os;
+    os << gnss_path << ": the GNSS fixes overlap the IMU span (" << std::setprecision(15)
+       << d.imu.front().time_s << " … " << d.imu.back().time_s << ") by only " << overlap
+       << " s; the two files must cover the same flight in the same time system (GPS seconds)";
+    throw InputError(os.str());
+  }
+  return d;
+}
+
+}  // namespace strapgrav
