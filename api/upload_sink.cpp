@@ -2,7 +2,11 @@
 
 #include <nlohmann/json.hpp>
 
+#include <condition_variable>
+#include <exception>
 #include <istream>
+#include <mutex>
+#include <thread>
 
 #include "api/crypto.hpp"
 #include "db/uploads.hpp"
@@ -58,6 +62,7 @@ class DbUploadSink final : public UploadSink {
 
   Response finish() override {
     flush();
+    drain();
     done_ = true;
     const std::int64_t total = u_.total_bytes;
     if (offset_ < total) {
@@ -97,6 +102,7 @@ class DbUploadSink final : public UploadSink {
     done_ = true;
     try {
       flush();  // keep every byte that arrived, so the resume offset is exact
+      drain();
     } catch (...) {
       // The stored prefix stays consistent (each chunk commits whole).
     }
@@ -114,16 +120,80 @@ class DbUploadSink final : public UploadSink {
   Sha256 whole_;
   bool done_ = false;
 
+  // Storing runs on its own thread, one chunk behind the network: while
+  // chunk k is hashed and inserted, chunk k+1 is received. At most two
+  // chunks are in memory per request.
+  std::thread storer_;
+  std::mutex m_;
+  std::condition_variable cv_;
+  bool has_pending_ = false;
+  bool quit_ = false;
+  std::string pending_;
+  int pending_seq_ = 0;
+  std::int64_t pending_offset_ = 0;
+  std::exception_ptr store_error_;
+
+  void store_loop() {
+    std::unique_lock lk(m_);
+    for (;;) {
+      cv_.wait(lk, [&] { return has_pending_ || quit_; });
+      if (!has_pending_) return;
+      lk.unlock();
+      try {
+        const std::string chunk_sha = sha256_hex(pending_);
+        auto c = pool_.acquire();
+        db::append_chunk(*c, u_, pending_seq_, pending_offset_, pending_.data(), pending_.size(),
+                         chunk_sha);
+      } catch (...) {
+        lk.lock();
+        store_error_ = std::current_exception();
+        has_pending_ = false;
+        cv_.notify_all();
+        continue;
+      }
+      lk.lock();
+      has_pending_ = false;
+      cv_.notify_all();
+    }
+  }
+
+  /// Waits until the chunk in flight is stored; rethrows its error.
+  void drain() {
+    std::unique_lock lk(m_);
+    cv_.wait(lk, [&] { return !has_pending_; });
+    if (store_error_) std::rethrow_exception(store_error_);
+  }
+
   void flush() {
     if (buf_.empty()) return;
     whole_.update(buf_.data(), buf_.size());
-    const std::string chunk_sha = sha256_hex(buf_);
-    auto c = pool_.acquire();
-    db::append_chunk(*c, u_, seq_, offset_, buf_.data(), buf_.size(), chunk_sha);
-    offset_ += static_cast<std::int64_t>(buf_.size());
+    drain();
+    {
+      std::lock_guard lk(m_);
+      pending_.swap(buf_);
+      pending_seq_ = seq_;
+      pending_offset_ = offset_;
+      has_pending_ = true;
+    }
+    offset_ += static_cast<std::int64_t>(pending_.size());
     ++seq_;
     buf_.clear();
+    buf_.reserve(db::kChunkBytes);
+    if (!storer_.joinable()) storer_ = std::thread([this] { store_loop(); });
+    cv_.notify_all();
   }
+
+  void stop_storer() noexcept {
+    {
+      std::lock_guard lk(m_);
+      quit_ = true;
+    }
+    cv_.notify_all();
+    if (storer_.joinable()) storer_.join();
+  }
+
+ public:
+  ~DbUploadSink() override { stop_storer(); }
 };
 
 }  // namespace

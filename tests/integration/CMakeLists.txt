@@ -30,3 +30,29 @@ endfunction()
 
 strapgrav_integration_test(test_db)
 strapgrav_integration_test(test_job_queue)
+
+# Service code of server/ compiled into the tests that run it in-process
+# (the strapgrav executable globs server/*.cpp itself).
+set(SERVICE_SOURCES ${CMAKE_SOURCE_DIR}/server/http_server.cpp
+                    ${CMAKE_SOURCE_DIR}/server/service_log.cpp
+                    ${CMAKE_SOURCE_DIR}/server/service_worker.cpp)
+set(SERVICE_LIBS strapgrav_api Boost::headers OpenSSL::Crypto)
+
+add_executable(sg_test_worker sg_test_worker.cpp ${CMAKE_SOURCE_DIR}/server/service_log.cpp
+               ${CMAKE_SOURCE_DIR}/server/service_worker.cpp)
+target_link_libraries(sg_test_worker PRIVATE strapgrav_db nlohmann_json::nlohmann_json)
+target_include_directories(sg_test_worker PRIVATE ${CMAKE_SOURCE_DIR})
+target_compile_options(sg_test_worker PRIVATE ${STRAPGRAV_WARNINGS})
+
+strapgrav_integration_test(test_openapi LIBS ${SERVICE_LIBS})
+strapgrav_integration_test(test_http SOURCES ${SERVICE_SOURCES} LIBS ${SERVICE_LIBS})
+strapgrav_integration_test(test_workers LIBS ${SERVICE_LIBS})
+strapgrav_integration_test(test_http_bench SOURCES ${SERVICE_SOURCES} LIBS ${SERVICE_LIBS} LABELS long)
+strapgrav_integration_test(test_serve_cli LIBS ${SERVICE_LIBS})
+if(TARGET test_workers)
+  add_dependencies(test_workers sg_test_worker)
+  target_compile_definitions(test_workers PRIVATE SG_TEST_WORKER="$<TARGET_FILE:sg_test_worker>")
+endif()
+if(TARGET test_serve_cli)
+  add_dependencies(test_serve_cli strapgrav)
+endif()

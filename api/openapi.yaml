@@ -1,0 +1,742 @@
+openapi: 3.0.3
+info:
+  title: strapgrav processing service
+  version: 0.1.0
+  description: |
+    Upload raw strapdown IMU and GNSS recordings of survey flights, queue
+    processing jobs, poll their progress and download gravity products.
+
+    Every `/v1` route needs `Authorization: Bearer TOKEN`. Tokens are made
+    with `strapgrav token create --role ROLE [--org ORG]` (or `POST /v1/tokens`
+    by an admin) and carry a role — `viewer` reads, `crew` also uploads and
+    processes, `admin` does everything — and an organization. Campaigns belong
+    to the organization of the token that created them; only admins see other
+    organizations' data (others get 404 for it).
+
+    Errors are `{"error":{"code":..,"message":..[,"field":..]}}` with a 4xx/5xx
+    status; `field` names the offending request field (JSON path) when there
+    is one. Unknown JSON fields are errors (400).
+
+    **Uploads** (`PUT /v1/flights/{fid}/imu|gnss`) stream the raw file into the
+    database in 1 MiB chunks; the whole file is never held in memory. Send
+    `Content-Length`; `Expect: 100-continue` is answered only after the route,
+    the token, the flight and the size were checked, so a refused upload (401,
+    403, 404, 409, 411, 413) costs no body transfer.
+    - Whole file: no range; `Content-Length` is the file size. This starts a
+      new upload (an earlier unfinished one is discarded).
+    - Resume after a broken connection: `GET` the same path; `partial.received_bytes`
+      is where to continue. Send the rest with
+      `Content-Range: bytes START-END/TOTAL` (START = received_bytes, TOTAL = the
+      size declared when the upload began) or with the query `?offset=START`.
+      A wrong START gives 409 `offset_mismatch`. A piece that does not reach
+      the end gives 202 with the new `received_bytes` (header `Upload-Offset`).
+    - When the last byte is in, the file is checked by the engine's readers:
+      a file that does not parse is deleted whole and refused with 422
+      `invalid_file` and the reader's message. A file identical (SHA-256) to
+      the stored one is a no-op (200, `unchanged: true`); otherwise it
+      replaces the stored file (201).
+servers:
+  - url: http://127.0.0.1:8080
+security:
+  - bearer: []
+
+paths:
+  /healthz:
+    get:
+      summary: liveness and database check
+      security: []
+      responses:
+        "200":
+          description: service and database are up
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/Health"}
+        "503":
+          description: database unreachable
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/Health"}
+
+  /v1/tokens:
+    post:
+      summary: create a token (admin)
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema: {$ref: "#/components/schemas/TokenRequest"}
+      responses:
+        "201":
+          description: the token secret, shown once
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/TokenCreated"}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "403": {$ref: "#/components/responses/Forbidden"}
+
+  /v1/campaigns:
+    post:
+      summary: create a campaign
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema: {$ref: "#/components/schemas/CampaignRequest"}
+      responses:
+        "201": {$ref: "#/components/responses/Created"}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "403": {$ref: "#/components/responses/Forbidden"}
+        "413": {$ref: "#/components/responses/TooLarge"}
+    get:
+      summary: list the campaigns of the caller's organization
+      responses:
+        "200":
+          description: campaigns (all organizations for admins)
+          content:
+            application/json:
+              schema:
+                type: object
+                properties:
+                  campaigns:
+                    type: array
+                    items: {$ref: "#/components/schemas/Campaign"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+
+  /v1/campaigns/{cid}:
+    parameters:
+      - $ref: "#/components/parameters/cid"
+    get:
+      summary: a campaign
+      responses:
+        "200":
+          description: the campaign
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/Campaign"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "404": {$ref: "#/components/responses/NotFound"}
+
+  /v1/campaigns/{cid}/flights:
+    parameters:
+      - $ref: "#/components/parameters/cid"
+    post:
+      summary: create a flight
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema: {$ref: "#/components/schemas/FlightRequest"}
+      responses:
+        "201": {$ref: "#/components/responses/Created"}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "403": {$ref: "#/components/responses/Forbidden"}
+        "404": {$ref: "#/components/responses/NotFound"}
+    get:
+      summary: list the flights of a campaign
+      responses:
+        "200":
+          description: flights by date
+          content:
+            application/json:
+              schema:
+                type: object
+                properties:
+                  flights:
+                    type: array
+                    items: {$ref: "#/components/schemas/Flight"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "404": {$ref: "#/components/responses/NotFound"}
+
+  /v1/campaigns/{cid}/closures:
+    parameters:
+      - $ref: "#/components/parameters/cid"
+    get:
+      summary: closure table of a campaign, one row per flight
+      responses:
+        "200":
+          description: per flight the latest closure without and with thermal correction
+          content:
+            application/json:
+              schema:
+                type: object
+                properties:
+                  campaign_id: {type: integer}
+                  closures:
+                    type: array
+                    items: {$ref: "#/components/schemas/ClosureRow"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "404": {$ref: "#/components/responses/NotFound"}
+
+  /v1/flights/{fid}:
+    parameters:
+      - $ref: "#/components/parameters/fid"
+    get:
+      summary: a flight with its uploads and latest result
+      responses:
+        "200":
+          description: the flight
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/Flight"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "404": {$ref: "#/components/responses/NotFound"}
+
+  /v1/flights/{fid}/imu:
+    parameters:
+      - $ref: "#/components/parameters/fid"
+    put:
+      summary: upload (or resume uploading) the raw IMU file (csv, binary, imr)
+      parameters:
+        - $ref: "#/components/parameters/offset"
+        - $ref: "#/components/parameters/contentRange"
+      requestBody:
+        required: true
+        content:
+          application/octet-stream:
+            schema: {type: string, format: binary}
+      responses:
+        "200": {$ref: "#/components/responses/UploadUnchanged"}
+        "201": {$ref: "#/components/responses/UploadComplete"}
+        "202": {$ref: "#/components/responses/UploadPartial"}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "403": {$ref: "#/components/responses/Forbidden"}
+        "404": {$ref: "#/components/responses/NotFound"}
+        "409": {$ref: "#/components/responses/Conflict"}
+        "411": {$ref: "#/components/responses/LengthRequired"}
+        "413": {$ref: "#/components/responses/TooLarge"}
+        "422": {$ref: "#/components/responses/InvalidFile"}
+    get:
+      summary: state of the IMU upload (size, SHA-256, resume offset)
+      responses:
+        "200":
+          description: complete and partial upload
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/UploadStatus"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "404": {$ref: "#/components/responses/NotFound"}
+
+  /v1/flights/{fid}/gnss:
+    parameters:
+      - $ref: "#/components/parameters/fid"
+    put:
+      summary: upload (or resume uploading) the raw GNSS file
+      parameters:
+        - $ref: "#/components/parameters/offset"
+        - $ref: "#/components/parameters/contentRange"
+      requestBody:
+        required: true
+        content:
+          application/octet-stream:
+            schema: {type: string, format: binary}
+      responses:
+        "200": {$ref: "#/components/responses/UploadUnchanged"}
+        "201": {$ref: "#/components/responses/UploadComplete"}
+        "202": {$ref: "#/components/responses/UploadPartial"}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "403": {$ref: "#/components/responses/Forbidden"}
+        "404": {$ref: "#/components/responses/NotFound"}
+        "409": {$ref: "#/components/responses/Conflict"}
+        "411": {$ref: "#/components/responses/LengthRequired"}
+        "413": {$ref: "#/components/responses/TooLarge"}
+        "422": {$ref: "#/components/responses/InvalidFile"}
+    get:
+      summary: state of the GNSS upload (size, SHA-256, resume offset)
+      responses:
+        "200":
+          description: complete and partial upload
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/UploadStatus"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "404": {$ref: "#/components/responses/NotFound"}
+
+  /v1/calibrations:
+    post:
+      summary: store a calibration document
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema: {$ref: "#/components/schemas/CalibrationRequest"}
+      responses:
+        "201": {$ref: "#/components/responses/Created"}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "403": {$ref: "#/components/responses/Forbidden"}
+
+  /v1/calibrations/{kid}:
+    parameters:
+      - name: kid
+        in: path
+        required: true
+        schema: {type: integer}
+    get:
+      summary: a calibration document
+      responses:
+        "200":
+          description: the calibration
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/Calibration"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "404": {$ref: "#/components/responses/NotFound"}
+
+  /v1/flights/{fid}/jobs:
+    parameters:
+      - $ref: "#/components/parameters/fid"
+    post:
+      summary: queue a processing job
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema: {$ref: "#/components/schemas/JobRequest"}
+      responses:
+        "202":
+          description: queued
+          content:
+            application/json:
+              schema:
+                type: object
+                required: [job_id]
+                properties:
+                  job_id: {type: integer}
+                  state: {type: string, enum: [queued]}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "403": {$ref: "#/components/responses/Forbidden"}
+        "404": {$ref: "#/components/responses/NotFound"}
+        "409": {$ref: "#/components/responses/Conflict"}
+    get:
+      summary: the jobs of a flight, newest first
+      responses:
+        "200":
+          description: jobs
+          content:
+            application/json:
+              schema:
+                type: object
+                properties:
+                  jobs:
+                    type: array
+                    items: {$ref: "#/components/schemas/Job"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "404": {$ref: "#/components/responses/NotFound"}
+
+  /v1/jobs/{jid}:
+    parameters:
+      - $ref: "#/components/parameters/jid"
+    get:
+      summary: state and progress of a job
+      responses:
+        "200":
+          description: the job
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/Job"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "404": {$ref: "#/components/responses/NotFound"}
+
+  /v1/jobs/{jid}/events:
+    parameters:
+      - $ref: "#/components/parameters/jid"
+    get:
+      summary: the log of a job (claims, retries, rescues, cancel, result)
+      responses:
+        "200":
+          description: events, oldest first
+          content:
+            application/json:
+              schema:
+                type: object
+                properties:
+                  job_id: {type: integer}
+                  events:
+                    type: array
+                    items:
+                      type: object
+                      properties:
+                        at: {type: string, format: date-time}
+                        attempt: {type: integer}
+                        kind: {type: string}
+                        message: {type: string}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "404": {$ref: "#/components/responses/NotFound"}
+
+  /v1/jobs/{jid}/cancel:
+    parameters:
+      - $ref: "#/components/parameters/jid"
+    post:
+      summary: cancel a job (a running job stops within about a second)
+      responses:
+        "202":
+          description: cancel requested; state is cancelled for a queued job, running until the worker stopped
+          content:
+            application/json:
+              schema:
+                type: object
+                properties:
+                  job_id: {type: integer}
+                  state: {type: string}
+                  cancel_requested: {type: boolean}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "403": {$ref: "#/components/responses/Forbidden"}
+        "404": {$ref: "#/components/responses/NotFound"}
+
+  /v1/flights/{fid}/gravity:
+    parameters:
+      - $ref: "#/components/parameters/fid"
+      - name: format
+        in: query
+        schema: {type: string, enum: [json, csv], default: json}
+    get:
+      summary: the gravity product of the latest successful job
+      responses:
+        "200":
+          description: gravity.csv columns of DESIGN.md
+          content:
+            application/json:
+              schema:
+                type: object
+                properties:
+                  job_id: {type: integer}
+                  columns:
+                    type: array
+                    items: {type: string}
+                  rows:
+                    type: array
+                    items:
+                      type: array
+                      items: {nullable: true}
+            text/csv:
+              schema: {type: string}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "404": {$ref: "#/components/responses/NotFound"}
+
+  /v1/flights/{fid}/closure:
+    parameters:
+      - $ref: "#/components/parameters/fid"
+    get:
+      summary: closure.json of the latest successful job
+      responses:
+        "200":
+          description: the closure document of DESIGN.md
+          content:
+            application/json:
+              schema: {type: object}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "404": {$ref: "#/components/responses/NotFound"}
+
+  /v1/flights/{fid}/lines:
+    parameters:
+      - $ref: "#/components/parameters/fid"
+    get:
+      summary: lines.json of the latest successful job
+      responses:
+        "200":
+          description: the lines document
+          content:
+            application/json:
+              schema: {type: object}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "404": {$ref: "#/components/responses/NotFound"}
+
+components:
+  securitySchemes:
+    bearer:
+      type: http
+      scheme: bearer
+
+  parameters:
+    cid:
+      name: cid
+      in: path
+      required: true
+      schema: {type: integer}
+    fid:
+      name: fid
+      in: path
+      required: true
+      schema: {type: integer}
+    jid:
+      name: jid
+      in: path
+      required: true
+      schema: {type: integer}
+    offset:
+      name: offset
+      in: query
+      description: resume at this byte (must equal partial.received_bytes)
+      schema: {type: integer, minimum: 0}
+    contentRange:
+      name: Content-Range
+      in: header
+      description: "bytes START-END/TOTAL: the piece sent (START must equal partial.received_bytes)"
+      schema: {type: string}
+
+  responses:
+    Created:
+      description: created
+      content:
+        application/json:
+          schema:
+            type: object
+            required: [id]
+            properties:
+              id: {type: integer}
+    UploadComplete:
+      description: file complete, validated and stored
+      content:
+        application/json:
+          schema: {$ref: "#/components/schemas/UploadResult"}
+    UploadUnchanged:
+      description: identical to the stored file (same SHA-256); nothing changed
+      content:
+        application/json:
+          schema: {$ref: "#/components/schemas/UploadResult"}
+    UploadPartial:
+      description: piece stored; the file is not complete yet
+      headers:
+        Upload-Offset:
+          schema: {type: integer}
+      content:
+        application/json:
+          schema:
+            type: object
+            properties:
+              kind: {type: string}
+              state: {type: string, enum: [partial]}
+              received_bytes: {type: integer}
+              total_bytes: {type: integer}
+    BadRequest:
+      description: malformed request; `field` names the offending field
+      content:
+        application/json:
+          schema: {$ref: "#/components/schemas/Error"}
+    Unauthorized:
+      description: missing, unknown or revoked token
+      content:
+        application/json:
+          schema: {$ref: "#/components/schemas/Error"}
+    Forbidden:
+      description: the token's role may not do this
+      content:
+        application/json:
+          schema: {$ref: "#/components/schemas/Error"}
+    NotFound:
+      description: no such resource in the caller's organization
+      content:
+        application/json:
+          schema: {$ref: "#/components/schemas/Error"}
+    Conflict:
+      description: wrong resume offset, missing inputs, or a concurrent change
+      content:
+        application/json:
+          schema: {$ref: "#/components/schemas/Error"}
+    LengthRequired:
+      description: uploads need Content-Length
+      content:
+        application/json:
+          schema: {$ref: "#/components/schemas/Error"}
+    TooLarge:
+      description: body over the limit; refused before it is read
+      content:
+        application/json:
+          schema: {$ref: "#/components/schemas/Error"}
+    InvalidFile:
+      description: the engine's reader refused the file; nothing was kept
+      content:
+        application/json:
+          schema: {$ref: "#/components/schemas/Error"}
+
+  schemas:
+    Error:
+      type: object
+      required: [error]
+      properties:
+        error:
+          type: object
+          required: [code, message]
+          properties:
+            code: {type: string}
+            message: {type: string}
+            field: {type: string}
+    Health:
+      type: object
+      properties:
+        status: {type: string, enum: [ok, degraded]}
+        db: {type: string, enum: [ok, unavailable]}
+    TokenRequest:
+      type: object
+      additionalProperties: false
+      required: [role]
+      properties:
+        role: {type: string, enum: [viewer, crew, admin]}
+        org: {type: string, default: default}
+        label: {type: string}
+    TokenCreated:
+      type: object
+      properties:
+        token: {type: string}
+        role: {type: string}
+        org: {type: string}
+    CampaignRequest:
+      type: object
+      additionalProperties: false
+      required: [name, imu, lever_arm_m]
+      properties:
+        name: {type: string}
+        imu:
+          type: object
+          additionalProperties: false
+          required: [model, serial]
+          properties:
+            model: {type: string}
+            serial: {type: string}
+        lever_arm_m:
+          description: IMU reference point to GNSS antenna, body FRD, m
+          type: array
+          minItems: 3
+          maxItems: 3
+          items: {type: number}
+    Campaign:
+      type: object
+      properties:
+        id: {type: integer}
+        org: {type: string}
+        name: {type: string}
+        imu:
+          type: object
+          properties:
+            model: {type: string}
+            serial: {type: string}
+        lever_arm_m:
+          type: array
+          items: {type: number}
+        created_at: {type: string, format: date-time}
+    Reference:
+      type: object
+      additionalProperties: false
+      required: [lat_deg, lon_deg, h_m]
+      description: parking-position gravity; exactly one of g_mgal (absolute) and dg_mgal (disturbance)
+      properties:
+        lat_deg: {type: number}
+        lon_deg: {type: number}
+        h_m: {type: number}
+        g_mgal: {type: number}
+        dg_mgal: {type: number}
+    FlightRequest:
+      type: object
+      additionalProperties: false
+      required: [name, date, reference]
+      properties:
+        name: {type: string}
+        date: {type: string, format: date}
+        reference:
+          type: array
+          items: {$ref: "#/components/schemas/Reference"}
+    Flight:
+      type: object
+      properties:
+        id: {type: integer}
+        campaign_id: {type: integer}
+        name: {type: string}
+        date: {type: string, format: date}
+        reference:
+          type: array
+          items: {$ref: "#/components/schemas/Reference"}
+        uploads:
+          type: object
+          properties:
+            imu: {$ref: "#/components/schemas/UploadStatus"}
+            gnss: {$ref: "#/components/schemas/UploadStatus"}
+        latest_result_job_id: {type: integer, nullable: true}
+        created_at: {type: string, format: date-time}
+    UploadInfo:
+      type: object
+      nullable: true
+      properties:
+        id: {type: integer}
+        total_bytes: {type: integer}
+        received_bytes: {type: integer}
+        sha256: {type: string}
+        updated_at: {type: string, format: date-time}
+    UploadStatus:
+      type: object
+      properties:
+        kind: {type: string, enum: [imu, gnss]}
+        complete: {$ref: "#/components/schemas/UploadInfo"}
+        partial: {$ref: "#/components/schemas/UploadInfo"}
+    UploadResult:
+      type: object
+      properties:
+        kind: {type: string}
+        state: {type: string, enum: [complete]}
+        unchanged: {type: boolean}
+        size: {type: integer}
+        sha256: {type: string}
+        upload_id: {type: integer}
+    CalibrationRequest:
+      type: object
+      additionalProperties: false
+      required: [method, imu_serial, document]
+      properties:
+        method: {type: string, enum: [bsc, bssc, thermal, lut]}
+        imu_serial: {type: string}
+        document:
+          type: object
+          description: the calibration document (engine format, versioned)
+    Calibration:
+      type: object
+      properties:
+        id: {type: integer}
+        method: {type: string}
+        imu_serial: {type: string}
+        document: {type: object}
+        created_at: {type: string, format: date-time}
+    JobRequest:
+      type: object
+      additionalProperties: false
+      properties:
+        config:
+          type: object
+          description: processing config (DESIGN.md); lever_arm_m and reference default to the campaign's and the flight's
+        calibration_id: {type: integer, nullable: true}
+    Job:
+      type: object
+      properties:
+        job_id: {type: integer}
+        flight_id: {type: integer, nullable: true}
+        kind: {type: string}
+        state: {type: string, enum: [queued, running, succeeded, failed, cancelled]}
+        progress: {type: number, minimum: 0, maximum: 1}
+        stage: {type: string}
+        error: {type: string, nullable: true}
+        attempt: {type: integer}
+        failures: {type: integer}
+        max_attempts: {type: integer}
+        cancel_requested: {type: boolean}
+        created_at: {type: string, format: date-time}
+        started_at: {type: string, format: date-time, nullable: true}
+        finished_at: {type: string, format: date-time, nullable: true}
+    ClosureRow:
+      type: object
+      properties:
+        flight_id: {type: integer}
+        flight: {type: string}
+        date: {type: string, format: date}
+        day_of_year: {type: integer}
+        sensor_temp_min_c: {type: number, nullable: true}
+        sensor_temp_max_c: {type: number, nullable: true}
+        closure_mgal: {type: number, nullable: true, description: without thermal correction}
+        closure_thermal_mgal: {type: number, nullable: true, description: with thermal correction}
+        duration_h: {type: number, nullable: true}
+        drift_mgal_per_h: {type: number, nullable: true}
+        drift_thermal_mgal_per_h: {type: number, nullable: true}
