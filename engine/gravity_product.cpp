@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include <algorithm>
+
 #include "engine/csv.hpp"
 #include "engine/earth.hpp"
 #include "engine/lowpass.hpp"
@@ -96,32 +98,55 @@ GravityProducts build_products(const std::vector<SmoothedEpoch>& e,
                                const ProcessingConfig& c) {
   GravityProducts out;
   if (e.size() < 2) return out;
-  const double dt = (e.back().nav.time_s - e.front().nav.time_s) / static_cast<double>(e.size() - 1);
-  const auto step = static_cast<std::size_t>(std::max(1.0, std::round(1.0 / (c.output_rate_hz * dt))));
-  std::vector<std::size_t> at;
-  for (std::size_t i = 0; i < e.size(); i += step) at.push_back(i);
+  // The output grid: whole multiples of the output interval.
+  const double step = 1.0 / c.output_rate_hz;
+  std::vector<double> t_out;
+  for (double t = std::ceil(e.front().nav.time_s / step) * step; t <= e.back().nav.time_s; t += step)
+    t_out.push_back(t);
+  // Bracketing epoch of each output time (for positions and raw values).
+  std::vector<std::size_t> below(t_out.size());
+  {
+    std::size_t j = 0;
+    for (std::size_t o = 0; o < t_out.size(); ++o) {
+      while (j + 2 < e.size() && e[j + 1].nav.time_s <= t_out[o]) ++j;
+      below[o] = j;
+    }
+  }
+  auto interp = [&](std::size_t o, auto&& get) {
+    const SmoothedEpoch& a = e[below[o]];
+    const SmoothedEpoch& b = e[below[o] + 1];
+    const double u = std::clamp((t_out[o] - a.nav.time_s) / (b.nav.time_s - a.nav.time_s), 0.0, 1.0);
+    return get(a) + u * (get(b) - get(a));
+  };
+  auto parked = [&](double t) {
+    for (const auto& st : statics)
+      if (t >= st.t_start_s && t <= st.t_end_s) return true;
+    return false;
+  };
 
-  // Low-pass each component at the output epochs; static periods are cut out
-  // of the series (NaN) so that ground values do not leak into the air.
+  // Low-pass each component at the output times; static periods are cut out
+  // of the airborne series (NaN) so that ground values do not leak into it.
+  std::vector<double> t_in(e.size());
+  for (std::size_t i = 0; i < e.size(); ++i) t_in[i] = e[i].nav.time_s;
   std::array<std::vector<double>, 3> dg, sd;
   for (int k = 0; k < 3; ++k) {
+    auto& d = dg[static_cast<std::size_t>(k)];
+    auto& q = sd[static_cast<std::size_t>(k)];
+    if (c.raw) {
+      for (std::size_t o = 0; o < t_out.size(); ++o) {
+        d.push_back(interp(o, [k](const SmoothedEpoch& x) { return x.dg_mps2[k] / kMgal; }));
+        q.push_back(interp(o, [k](const SmoothedEpoch& x) { return x.sdg_mps2[k] / kMgal; }));
+      }
+      continue;
+    }
     std::vector<double> x(e.size()), s(e.size());
     for (std::size_t i = 0; i < e.size(); ++i) {
-      x[i] = e[i].dg_mps2[k] / kMgal;
-      s[i] = e[i].sdg_mps2[k] / kMgal;
+      const bool cut = parked(e[i].nav.time_s);
+      x[i] = cut ? std::nan("") : e[i].dg_mps2[k] / kMgal;
+      s[i] = cut ? std::nan("") : e[i].sdg_mps2[k] / kMgal;
     }
-    if (c.raw) {
-      for (std::size_t i : at) {
-        dg[static_cast<std::size_t>(k)].push_back(x[i]);
-        sd[static_cast<std::size_t>(k)].push_back(s[i]);
-      }
-    } else {
-      for (std::size_t i = 0; i < e.size(); ++i)
-        for (const auto& st : statics)
-          if (e[i].nav.time_s >= st.t_start_s && e[i].nav.time_s <= st.t_end_s) x[i] = std::nan("");
-      dg[static_cast<std::size_t>(k)] = gaussian_lowpass_at(x, dt, c.filter_length_s, at);
-      sd[static_cast<std::size_t>(k)] = gaussian_lowpass_at(s, dt, c.filter_length_s, at);
-    }
+    d = gaussian_lowpass_times(t_in, x, c.filter_length_s, t_out);
+    q = gaussian_lowpass_times(t_in, s, c.filter_length_s, t_out);
   }
 
   // Closure from the first and the last static period.
@@ -136,6 +161,7 @@ GravityProducts build_products(const std::vector<SmoothedEpoch>& e,
     cl.sensor_temp_min_c = tmin;
     cl.sensor_temp_max_c = tmax;
   }
+  cl.pre.dgd_mgal = std::nan("");
   if (statics.size() >= 2) {
     std::string note;
     cl.pre = static_estimate(e, statics.front(), c.reference, note);
@@ -151,21 +177,27 @@ GravityProducts build_products(const std::vector<SmoothedEpoch>& e,
 
   // Rows, with the optional linear drift correction.
   std::vector<TrackSample> track;
-  for (std::size_t o = 0; o < at.size(); ++o) {
-    const SmoothedEpoch& x = e[at[o]];
+  for (std::size_t o = 0; o < t_out.size(); ++o) {
     ProductRow r;
-    r.time_s = x.nav.time_s;
-    r.lat_deg = x.nav.lat_rad / kDeg;
-    r.lon_deg = x.nav.lon_rad / kDeg;
-    r.h_m = x.nav.h_m;
+    r.time_s = t_out[o];
+    r.lat_deg = interp(o, [](const SmoothedEpoch& x) { return x.nav.lat_rad; }) / kDeg;
+    r.lon_deg = interp(o, [](const SmoothedEpoch& x) { return x.nav.lon_rad; }) / kDeg;
+    r.h_m = interp(o, [](const SmoothedEpoch& x) { return x.nav.h_m; });
     r.dg_mgal = {dg[0][o], dg[1][o], dg[2][o]};
     r.sdg_mgal = {sd[0][o], sd[1][o], sd[2][o]};
+    // Level tie: the pre-flight static estimate is made to equal its
+    // reference (the Z-accelerometer bias and δg_D cannot be told apart on the
+    // ground, so the pre-flight reference fixes their split); the optional
+    // drift correction then removes the closure linearly in time.
+    if (c.tie_to_reference && std::isfinite(cl.pre.dgd_mgal)) r.dg_mgal.z() -= cl.pre.dgd_mgal;
     if (c.drift_correction && cl.valid) {
       const double t_pre = 0.5 * (cl.pre.t0_s + cl.pre.t1_s);
-      r.dg_mgal.z() -= cl.pre.dgd_mgal + cl.drift_mgal_per_h * (r.time_s - t_pre) / 3600.0;
+      r.dg_mgal.z() -= cl.drift_mgal_per_h * (r.time_s - t_pre) / 3600.0;
     }
     out.rows.push_back(r);
-    track.push_back({x.nav.time_s, x.nav.vel_ned_mps.x(), x.nav.vel_ned_mps.y(), x.nav.vel_ned_mps.z()});
+    track.push_back({r.time_s, interp(o, [](const SmoothedEpoch& x) { return x.nav.vel_ned_mps.x(); }),
+                     interp(o, [](const SmoothedEpoch& x) { return x.nav.vel_ned_mps.y(); }),
+                     interp(o, [](const SmoothedEpoch& x) { return x.nav.vel_ned_mps.z(); })});
   }
 
   // Lines.

@@ -93,12 +93,14 @@ struct GravityProducts {
                                                     double lat_deg, double lon_deg);
 
 /**
- * @brief Builds the products: resamples the smoothed epochs to the output
- *        rate, low-passes δg (zero-phase Gaussian of the config's length,
- *        over each contiguous airborne stretch), detects the lines, computes
- *        the closure at the first and last static periods and, if the config
- *        asks, removes the closure drift linearly in time.
- * @param epochs  smoothed epochs in time order, regularly spaced
+ * @brief Builds the products: low-passes δg (zero-phase Gaussian of the
+ *        config's length, static periods cut out) at the output grid (whole
+ *        multiples of 1/output.rate_hz), interpolates the positions, detects
+ *        the lines, computes the closure at the first and last static
+ *        periods, ties the down component to the pre-flight reference
+ *        (tie_to_reference) and, if the config asks, removes the closure
+ *        drift linearly in time.
+ * @param epochs  smoothed epochs in time order (any spacing)
  * @param statics parked periods
  */
 [[nodiscard]] GravityProducts build_products(const std::vector<SmoothedEpoch>& epochs,

@@ -46,6 +46,31 @@ std::vector<double> gaussian_lowpass(const std::vector<double>& x, double dt_s, 
   return gaussian_lowpass_at(x, dt_s, length_s, all);
 }
 
+std::vector<double> gaussian_lowpass_times(const std::vector<double>& t, const std::vector<double>& x,
+                                           double length_s, const std::vector<double>& t_out) {
+  if (t.size() != x.size()) throw std::invalid_argument("gaussian_lowpass_times: sizes differ");
+  if (!(length_s > 0.0)) throw std::invalid_argument("gaussian_lowpass_times: length_s must be positive");
+  const double sigma = gaussian_sigma_for_length(length_s);
+  const double reach = 4.0 * sigma;
+  std::vector<double> y(t_out.size(), std::nan(""));
+  std::size_t lo = 0;
+  for (std::size_t o = 0; o < t_out.size(); ++o) {
+    const double to = t_out[o];
+    while (lo < t.size() && t[lo] < to - reach) ++lo;
+    double s = 0.0, ws = 0.0, nearest = reach;
+    for (std::size_t j = lo; j < t.size() && t[j] <= to + reach; ++j) {
+      if (std::isnan(x[j])) continue;
+      const double u = (t[j] - to) / sigma;
+      const double wj = std::exp(-0.5 * u * u);
+      s += wj * x[j];
+      ws += wj;
+      nearest = std::min(nearest, std::abs(t[j] - to));
+    }
+    if (ws > 0.0 && nearest <= sigma) y[o] = s / ws;
+  }
+  return y;
+}
+
 std::vector<double> gaussian_lowpass_sigma(const std::vector<double>& sigma, double dt_s,
                                            double length_s) {
   return gaussian_lowpass(sigma, dt_s, length_s);

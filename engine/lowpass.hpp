@@ -41,6 +41,17 @@ namespace strapgrav {
                                                       const std::vector<std::size_t>& at);
 
 /**
+ * @brief The same low-pass of an irregularly sampled series (t ascending),
+ *        evaluated at the times t_out: a normalised Gaussian-weighted mean of
+ *        the samples within ±4σ_t (Nadaraya–Watson form of the same kernel).
+ *        NaN where no sample lies within ±σ_t.
+ */
+[[nodiscard]] std::vector<double> gaussian_lowpass_times(const std::vector<double>& t,
+                                                         const std::vector<double>& x,
+                                                         double length_s,
+                                                         const std::vector<double>& t_out);
+
+/**
  * @brief Low-pass of a 1-σ series: the σ of a weighted mean of correlated
  *        smoother errors is not known from σ alone, so the conservative
  *        choice is the weighted mean of σ (perfect correlation within the

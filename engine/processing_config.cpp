@@ -108,7 +108,7 @@ ProcessingConfig processing_config_from_json(const nlohmann::json& j) {
     c.gnss_sigma_pos_m = positive3(g, "sigma_pos_m", c.gnss_sigma_pos_m);
     c.gnss_sigma_vel_mps = positive3(g, "sigma_vel_mps", c.gnss_sigma_vel_mps);
     c.use_gnss_velocity = g.boolean_or("use_velocity", c.use_gnss_velocity);
-    c.gate_sigma = g.number_or("gate_sigma", c.gate_sigma, 2.0, 1e6);
+    c.gate_chi2 = g.number_or("gate_chi2", c.gate_chi2, 1.0, 1e9);
     g.finish();
   }
   c.covariance_rate_hz = o.number_or("covariance_rate_hz", c.covariance_rate_hz, 0.5, 1000.0);
@@ -132,6 +132,7 @@ ProcessingConfig processing_config_from_json(const nlohmann::json& j) {
     l.finish();
   }
   c.drift_correction = o.boolean_or("drift_correction", c.drift_correction);
+  c.tie_to_reference = o.boolean_or("tie_to_reference", c.tie_to_reference);
   if (o.has("output")) {
     JsonObject out = o.object("output");
     c.output_rate_hz = out.number_or("rate_hz", c.output_rate_hz, 0.01, 100.0);
@@ -170,7 +171,7 @@ nlohmann::json to_json(const ProcessingConfig& c) {
           {"gravity", {{"sigma_mgal", c.gravity_sigma_mgal}, {"correlation_km", c.gravity_correlation_km}}},
           {"gnss",
            {{"sigma_pos_m", c.gnss_sigma_pos_m}, {"sigma_vel_mps", c.gnss_sigma_vel_mps},
-            {"use_velocity", c.use_gnss_velocity}, {"gate_sigma", c.gate_sigma}}},
+            {"use_velocity", c.use_gnss_velocity}, {"gate_chi2", c.gate_chi2}}},
           {"covariance_rate_hz", c.covariance_rate_hz},
           {"static",
            {{"max_speed_mps", c.static_max_speed_mps}, {"min_duration_s", c.static_min_duration_s},
@@ -181,6 +182,7 @@ nlohmann::json to_json(const ProcessingConfig& c) {
             {"min_duration_s", l.min_duration_s}, {"trim_s", l.trim_s},
             {"max_track_dev_deg", l.max_track_dev_deg}}},
           {"drift_correction", c.drift_correction},
+          {"tie_to_reference", c.tie_to_reference},
           {"output", {{"rate_hz", c.output_rate_hz}}}};
 }
 

@@ -23,13 +23,14 @@
  * | gnss.sigma_pos_m | m [N,E,D] | [0.02,0.02,0.04] | used where the file has no σ |
  * | gnss.sigma_vel_mps | m/s [N,E,D] | [0.01,0.01,0.02] | used where the file has no σ |
  * | gnss.use_velocity | bool | true | also update with the GNSS velocity |
- * | gnss.gate_sigma | σ | 6 | innovation gate (per-component normalised innovation) |
+ * | gnss.gate_chi2 | χ²(3) | 21.108 | innovation gate (p = 0.9999), applied to every 3-D update |
  * | covariance_rate_hz | Hz | 10 | covariance propagation rate (mechanization stays at the IMU rate) |
  * | static.max_speed_mps | m/s | 0.05 | GNSS speed below which the aircraft is parked |
  * | static.min_duration_s | s | 60 | shortest static period used (ZUPT, closure) |
  * | static.zupt_sigma_mps | m/s | 0.001 | zero-velocity update σ |
  * | lines.* | | | see engine/line_detection.hpp |
  * | drift_correction | bool | false | remove the closure drift linearly from the product |
+ * | tie_to_reference | bool | true | shift δg_D so the pre-flight static estimate equals its reference |
  * | output.rate_hz | Hz | 1 | rate of gravity.csv |
  */
 #pragma once
@@ -73,13 +74,14 @@ struct ProcessingConfig {
   std::vector<double> gnss_sigma_pos_m{0.02, 0.02, 0.04};     ///< default position σ
   std::vector<double> gnss_sigma_vel_mps{0.01, 0.01, 0.02};   ///< default velocity σ
   bool use_gnss_velocity = true;                    ///< velocity updates
-  double gate_sigma = 6.0;                          ///< innovation gate
+  double gate_chi2 = 21.108;                        ///< innovation gate, χ² with 3 dof
   double covariance_rate_hz = 10.0;                 ///< covariance propagation rate
   double static_max_speed_mps = 0.05;               ///< parked threshold
   double static_min_duration_s = 60.0;              ///< shortest static period
   double zupt_sigma_mps = 0.001;                    ///< ZUPT σ
   LineDetectionConfig lines;                        ///< line detection
   bool drift_correction = false;                    ///< linear drift removal
+  bool tie_to_reference = true;                     ///< level tie to the pre-flight reference
   double output_rate_hz = 1.0;                      ///< gravity.csv rate
 };
 
