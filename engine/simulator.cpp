@@ -146,6 +146,29 @@ class FileSink final : public SimulationSink {
 };
 }  // namespace
 
+namespace {
+class MemorySink final : public SimulationSink {
+ public:
+  explicit MemorySink(SimulatedRecordings& r) : r_(r) {}
+  void imu(const ImuSample& s) override { r_.imu.push_back(s); }
+  void gnss(const GnssFix& f) override { r_.gnss.push_back(f); }
+  void truth(const TruthPoint& p) override {
+    r_.truth.push_back({p.nav, p.euler_rad, p.dg_ned_mps2 / earth::kMgal_mps2});
+  }
+
+ private:
+  SimulatedRecordings& r_;
+};
+}  // namespace
+
+SimulatedRecordings simulate_to_memory(const Simulation& sim) {
+  SimulatedRecordings r;
+  r.imu.reserve(static_cast<std::size_t>(sim.imu_count()));
+  MemorySink sink(r);
+  sim.run(sink);
+  return r;
+}
+
 void simulate_to_directory(const Simulation& sim, const std::string& dir,
                            const std::function<void(double)>& progress) {
   std::error_code ec;

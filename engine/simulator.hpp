@@ -15,6 +15,7 @@
 #include "engine/flight_path.hpp"
 #include "engine/gravity_field.hpp"
 #include "engine/scenario.hpp"
+#include "engine/series_io.hpp"
 #include "engine/trajectory.hpp"
 
 namespace strapgrav {
@@ -79,6 +80,16 @@ class Simulation {
 /// Writes imu.csv, gnss.csv, truth.csv and scenario.json into `dir` (created).
 void simulate_to_directory(const Simulation& sim, const std::string& dir,
                            const std::function<void(double)>& progress = {});
+
+/// The simulated recordings kept in memory (what the files would hold).
+struct SimulatedRecordings {
+  std::vector<ImuSample> imu;      ///< measured IMU samples
+  std::vector<GnssFix> gnss;       ///< GNSS fixes (antenna)
+  std::vector<TruthRecord> truth;  ///< truth at truth_rate_hz (dg in mGal)
+};
+
+/// Runs the simulation into memory.
+[[nodiscard]] SimulatedRecordings simulate_to_memory(const Simulation& sim);
 
 /// Scenario with the error-free switch applied (ideal sensors and GNSS).
 [[nodiscard]] Scenario make_ideal(Scenario s);
