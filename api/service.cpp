@@ -128,9 +128,13 @@ void check_date(const std::string& d) {
   bool ok = d.size() == 10 && digits(0, 4) && d[4] == '-' && digits(5, 2) && d[7] == '-' &&
             digits(8, 2);
   if (ok) {
-    int m = std::stoi(d.substr(5, 2));
-    int day = std::stoi(d.substr(8, 2));
-    ok = m >= 1 && m <= 12 && day >= 1 && day <= 31;
+    const int y = std::stoi(d.substr(0, 4));
+    const int m = std::stoi(d.substr(5, 2));
+    const int day = std::stoi(d.substr(8, 2));
+    static const int days[] = {31, 28, 31, 30, 31, 30, 31, 31, 30, 31, 30, 31};
+    const bool leap = (y % 4 == 0 && y % 100 != 0) || y % 400 == 0;
+    ok = y >= 1900 && m >= 1 && m <= 12 && day >= 1 &&
+         day <= days[m - 1] + (m == 2 && leap ? 1 : 0);
   }
   if (!ok) throw InputError("date: expected YYYY-MM-DD, got '" + d + "'");
 }

@@ -1,0 +1,579 @@
+// The HTTP API end to end on loopback: the Beast server and the worker pool
+// in-process, on a real PostgreSQL started by the launcher.
+#include <chrono>
+#include <random>
+#include <thread>
+
+#include "api/crypto.hpp"
+#include "api/service.hpp"
+#include "db/pool.hpp"
+#include "server/http_server.hpp"
+#include "server/service_log.hpp"
+#include "server/service_worker.hpp"
+#include "tests/integration/http_client.hpp"
+#include "tests/integration/pg_fixture.hpp"
+#include "tests/integration/test_runner.hpp"
+
+using namespace strapgrav;
+using namespace std::chrono_literals;
+using nlohmann::json;
+using strapgrav::testing::Client;
+using strapgrav::testing::PgEnvironment;
+using strapgrav::testing::Reply;
+
+namespace {
+
+constexpr std::uint64_t kUploadLimit = 16u << 20;
+
+std::string pseudo_random(std::size_t n, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::string s(n, '\0');
+  for (auto& ch : s) ch = static_cast<char>(rng() & 0xff);
+  s[0] = 't';  // not "BAD": passes the test validator
+  return s;
+}
+
+class Http : public ::testing::Test {
+ protected:
+  static inline db::Pool* pool = nullptr;
+  static inline api::Service* service = nullptr;
+  static inline server::HttpServer* http = nullptr;
+  static inline server::WorkerPool* workers = nullptr;
+  static inline std::string crew_a, viewer_a, crew_b, viewer_b, admin;
+  static inline unsigned short port = 0;
+
+  static void SetUpTestSuite() {
+    server::set_log_quiet(true);
+    pool = new db::Pool(PgEnvironment::conninfo(), 32);
+    {
+      auto c = pool->acquire();
+      strapgrav::testing::truncate_all(*c);
+      crew_a = api::create_token(*c, api::Role::Crew, "org-a", "crew a");
+      viewer_a = api::create_token(*c, api::Role::Viewer, "org-a", "viewer a");
+      crew_b = api::create_token(*c, api::Role::Crew, "org-b", "crew b");
+      viewer_b = api::create_token(*c, api::Role::Viewer, "org-b", "viewer b");
+      admin = api::create_token(*c, api::Role::Admin, "ops", "admin");
+    }
+    api::ServiceOptions so;
+    so.max_upload_bytes = kUploadLimit;
+    api::Validators v;
+    v.file = [](std::istream& in, const std::string& kind) {
+      std::string line;
+      std::getline(in, line);
+      if (line.rfind("BAD", 0) == 0)
+        throw std::runtime_error(kind + " line 1: expected the header 'time_s,...'");
+    };
+    service = new api::Service(*pool, so, v);
+    server::HttpOptions h;
+    h.port = 0;
+    h.header_timeout = 3s;
+    h.body_timeout = 2s;
+    http = new server::HttpServer(*service, h);
+    http->start();
+    port = http->port();
+    server::WorkerOptions w;
+    w.workers = 2;
+    w.lease_s = 10;
+    w.heartbeat_s = 2;  // cancel must not wait for it (NOTIFY pokes the heartbeat)
+    w.poll_s = 0.2;
+    w.rescue_s = 0.5;
+    workers = new server::WorkerPool(*pool, w, strapgrav::testing::make_test_runner());
+    workers->start();
+  }
+
+  static void TearDownTestSuite() {
+    workers->stop();
+    http->stop();
+    delete workers;
+    delete http;
+    delete service;
+    delete pool;
+  }
+
+  static std::int64_t make_campaign(Client& c) {
+    Reply r = c.post("/v1/campaigns", {{"name", "survey"}, {"imu", {{"model", "iNAV-FMS"}, {"serial", "S1"}}},
+                                       {"lever_arm_m", {0.1, 0.0, -1.2}}});
+    EXPECT_EQ(r.status, 201) << r.body;
+    return r.json().value("id", std::int64_t{0});
+  }
+  static std::int64_t make_flight(Client& c, std::int64_t cid, const std::string& date = "2024-06-01") {
+    Reply r = c.post("/v1/campaigns/" + std::to_string(cid) + "/flights",
+                     {{"name", "F1"}, {"date", date},
+                      {"reference", {{{"lat_deg", 50.1}, {"lon_deg", 8.6}, {"h_m", 110.0}, {"g_mgal", 981000.0}}}}});
+    EXPECT_EQ(r.status, 201) << r.body;
+    return r.json().value("id", std::int64_t{0});
+  }
+  static Reply upload(Client& c, std::int64_t fid, const std::string& kind, const std::string& data,
+                      const std::map<std::string, std::string>& headers = {}) {
+    return c.send("PUT", "/v1/flights/" + std::to_string(fid) + "/" + kind, data, headers);
+  }
+  static std::int64_t scalar(const std::string& sql) {
+    auto c = pool->acquire();
+    return c->exec(sql).int64(0, 0);
+  }
+  static json wait_job(Client& c, std::int64_t jid, const std::string& state, std::chrono::milliseconds limit) {
+    auto t0 = std::chrono::steady_clock::now();
+    json j;
+    while (std::chrono::steady_clock::now() - t0 < limit) {
+      j = c.get("/v1/jobs/" + std::to_string(jid)).json();
+      if (j.value("state", "") == state) return j;
+      std::this_thread::sleep_for(20ms);
+    }
+    return j;
+  }
+  /// Writes a raw request head (and optional body prefix) and returns the connection.
+  static boost::beast::tcp_stream raw_request(const std::string& head, const std::string& body_prefix = {}) {
+    auto s = Client::raw(port);
+    boost::asio::write(s.socket(), boost::asio::buffer(head));
+    if (!body_prefix.empty()) boost::asio::write(s.socket(), boost::asio::buffer(body_prefix));
+    return s;
+  }
+};
+
+}  // namespace
+
+TEST_F(Http, HealthzNeedsNoToken) {
+  Client c(port);
+  Reply r = c.get("/healthz");
+  EXPECT_EQ(r.status, 200);
+  EXPECT_EQ(r.json(), json({{"status", "ok"}, {"db", "ok"}}));
+  EXPECT_EQ(c.get("/nowhere").status, 404);
+  EXPECT_EQ(c.send("DELETE", "/healthz").status, 405);
+}
+
+TEST_F(Http, EveryRouteChecksTokenRoleAndOrganization) {
+  Client a(port, crew_a);
+  std::int64_t cid = make_campaign(a);
+  std::int64_t fid = make_flight(a, cid);
+  ASSERT_EQ(upload(a, fid, "imu", "time_s,dvx\n1,2\n").status, 201);
+  ASSERT_EQ(upload(a, fid, "gnss", "time_s,lat\n1,2\n").status, 201);
+  Reply cal = a.post("/v1/calibrations", {{"method", "thermal"}, {"imu_serial", "S1"}, {"document", {{"version", 1}}}});
+  ASSERT_EQ(cal.status, 201) << cal.body;
+  Reply job = a.post("/v1/flights/" + std::to_string(fid) + "/jobs", {{"config", {{"test_duration_s", 0.05}}}});
+  ASSERT_EQ(job.status, 202) << job.body;
+  std::int64_t jid = job.json()["job_id"];
+  ASSERT_EQ(wait_job(a, jid, "succeeded", 10s).value("state", ""), "succeeded");
+
+  auto target = [&](std::string p) {
+    auto put = [&](const std::string& key, std::int64_t v) {
+      auto pos = p.find(key);
+      if (pos != std::string::npos) p.replace(pos, key.size(), std::to_string(v));
+    };
+    put("{cid}", cid);
+    put("{fid}", fid);
+    put("{jid}", jid);
+    put("{kid}", cal.json()["id"]);
+    return p;
+  };
+  int checked = 0;
+  for (const api::Route& r : service->router().routes()) {
+    if (r.access == api::Access::Public) continue;
+    const std::string t = target(r.pattern);
+    const std::string body = r.body == api::BodyKind::Json ? "{}" : "";
+    Client anon(port);
+    SCOPED_TRACE(r.method + " " + t);
+    Reply none = anon.send(r.method, t, body);
+    EXPECT_EQ(none.status, 401);
+    EXPECT_EQ(none.code(), "unauthorized");
+    EXPECT_EQ(anon.send(r.method, t, body, {}, std::string("sgt_wrong")).status, 401);
+    EXPECT_EQ(anon.send(r.method, t, body, {{"Authorization", "Basic eDp5"}}, std::string()).status, 401);
+    if (r.access != api::Access::Read) {
+      EXPECT_EQ(anon.send(r.method, t, body, {}, viewer_a).status, 403);
+    }
+    if (r.access == api::Access::Admin) {
+      EXPECT_EQ(anon.send(r.method, t, body, {}, crew_a).status, 403);
+    }
+    if (r.pattern.find('{') != std::string::npos) {
+      // Another organization's token: the resource does not exist for it.
+      const std::string& other = r.access == api::Access::Read ? viewer_b : crew_b;
+      Reply foreign = anon.send(r.method, t, body, {}, other);
+      EXPECT_EQ(foreign.status, 404) << foreign.body;
+      if (r.method == "GET") {
+        Reply own = anon.send(r.method, t, body, {}, viewer_a);
+        EXPECT_EQ(own.status, 200) << own.body;
+        Reply adm = anon.send(r.method, t, body, {}, admin);
+        EXPECT_EQ(adm.status, 200) << adm.body;
+      }
+    }
+    ++checked;
+  }
+  EXPECT_GE(checked, 20);
+  // Listing shows only the caller's organization (admins see all).
+  Client b(port, crew_b);
+  EXPECT_TRUE(b.get("/v1/campaigns").json()["campaigns"].empty() ||
+              b.get("/v1/campaigns").json()["campaigns"][0]["org"] == "org-b");
+  bool admin_sees_a = false;
+  Reply all = Client(port, admin).get("/v1/campaigns");
+  ASSERT_EQ(all.status, 200) << all.body;
+  const json listed = all.json();
+  for (const auto& k : listed["campaigns"])
+    admin_sees_a = admin_sees_a || k["id"] == cid;
+  EXPECT_TRUE(admin_sees_a) << all.body << " cid " << cid;
+  // Admins create tokens through the API too.
+  Reply tok = Client(port, admin).post("/v1/tokens", {{"role", "viewer"}, {"org", "org-a"}});
+  ASSERT_EQ(tok.status, 201);
+  EXPECT_EQ(Client(port, tok.json()["token"]).get("/v1/campaigns/" + std::to_string(cid)).status, 200);
+}
+
+TEST_F(Http, MalformedJsonAndUnknownFieldsAre400WithTheFieldNamed) {
+  Client a(port, crew_a);
+  auto post_raw = [&](const std::string& t, const std::string& body) {
+    return a.send("POST", t, body, {{"Content-Type", "application/json"}});
+  };
+  Reply r = post_raw("/v1/campaigns", "{\"name\": \"x\", ");
+  EXPECT_EQ(r.status, 400);
+  EXPECT_EQ(r.field(), "body");
+  EXPECT_NE(r.json()["error"]["message"].get<std::string>().find("invalid JSON"), std::string::npos);
+  json good = {{"name", "c"}, {"imu", {{"model", "m"}, {"serial", "s"}}}, {"lever_arm_m", {0, 0, 0}}};
+  auto with = [&](const std::function<void(json&)>& f) {
+    json j = good;
+    f(j);
+    return a.post("/v1/campaigns", j);
+  };
+  EXPECT_EQ(with([](json& j) { j["colour"] = "red"; }).field(), "colour");
+  EXPECT_EQ(with([](json& j) { j["imu"]["foo"] = 1; }).field(), "imu.foo");
+  EXPECT_EQ(with([](json& j) { j["lever_arm_m"] = {1, 2}; }).field(), "lever_arm_m");
+  EXPECT_EQ(with([](json& j) { j.erase("name"); }).field(), "name");
+  EXPECT_EQ(with([](json& j) { j["imu"]["serial"] = 7; }).field(), "imu.serial");
+  EXPECT_EQ(with([](json& j) { j["imu"]["serial"] = 7; }).status, 400);
+  EXPECT_EQ(post_raw("/v1/campaigns", "[1,2]").status, 400);
+  EXPECT_EQ(post_raw("/v1/campaigns", "").field(), "body");
+
+  std::int64_t cid = make_campaign(a);
+  const std::string flights = "/v1/campaigns/" + std::to_string(cid) + "/flights";
+  json f = {{"name", "F"}, {"date", "2024-02-29"}, {"reference", {{{"lat_deg", 1}, {"lon_deg", 2}, {"h_m", 3}, {"dg_mgal", 0}}}}};
+  EXPECT_EQ(a.post(flights, f).status, 201);
+  f["date"] = "2024-13-01";
+  EXPECT_EQ(a.post(flights, f).field(), "date");
+  f["date"] = "2023-02-29";
+  EXPECT_EQ(a.post(flights, f).field(), "date");
+  f["date"] = "2024-01-01";
+  f["reference"][0]["x"] = 1;
+  EXPECT_EQ(a.post(flights, f).field(), "reference[0].x");
+  f["reference"][0].erase("x");
+  f["reference"][0]["g_mgal"] = 981000;
+  EXPECT_EQ(a.post(flights, f).field(), "reference[0].g_mgal");
+  f["reference"][0].erase("g_mgal");
+  f["reference"][0]["lat_deg"] = 91;
+  EXPECT_EQ(a.post(flights, f).field(), "reference[0].lat_deg");
+
+  std::int64_t fid = make_flight(a, cid);
+  const std::string jobs = "/v1/flights/" + std::to_string(fid) + "/jobs";
+  EXPECT_EQ(a.post(jobs, {{"priority", 1}}).field(), "priority");
+  EXPECT_EQ(a.post(jobs, {{"calibration_id", "x"}}).field(), "calibration_id");
+  EXPECT_EQ(a.post(jobs, {{"config", 3}}).field(), "config");
+  Reply missing = a.post(jobs, json::object());
+  EXPECT_EQ(missing.status, 409);
+  EXPECT_EQ(missing.code(), "missing_input");
+  EXPECT_EQ(a.post("/v1/calibrations", {{"method", "magic"}, {"imu_serial", "s"}, {"document", json::object()}}).field(),
+            "method");
+}
+
+TEST_F(Http, OversizeBodiesAre413WithoutBeingRead) {
+  Client a(port, crew_a);
+  std::int64_t fid = make_flight(a, make_campaign(a));
+  // JSON route, 50 MiB announced, waiting for 100-continue: refused at once.
+  {
+    auto s = raw_request("POST /v1/campaigns HTTP/1.1\r\nHost: x\r\nAuthorization: Bearer " + crew_a +
+                         "\r\nContent-Type: application/json\r\nContent-Length: 52428800\r\n"
+                         "Expect: 100-continue\r\n\r\n");
+    Reply r = Client::read_reply(s);
+    EXPECT_EQ(r.status, 413);
+    EXPECT_EQ(r.code(), "payload_too_large");
+  }
+  // Upload of 64 MiB over a 16 MiB limit, body already flowing: 413 after the head.
+  {
+    const std::string head = "PUT /v1/flights/" + std::to_string(fid) + "/imu HTTP/1.1\r\nHost: x\r\nAuthorization: Bearer " +
+                             crew_a + "\r\nContent-Length: 67108864\r\n\r\n";
+    auto s = raw_request(head, std::string(256 * 1024, 'x'));
+    auto t0 = std::chrono::steady_clock::now();
+    Reply r = Client::read_reply(s);
+    EXPECT_EQ(r.status, 413) << r.body;
+    EXPECT_EQ(r.headers["connection"], "close");
+    EXPECT_LT(std::chrono::steady_clock::now() - t0, 2s);
+  }
+  // Nothing was stored.
+  EXPECT_EQ(scalar("SELECT count(*) FROM uploads WHERE flight_id = " + std::to_string(fid)), 0);
+  // Without Content-Length an upload is refused (411).
+  {
+    auto s = raw_request("PUT /v1/flights/" + std::to_string(fid) + "/imu HTTP/1.1\r\nHost: x\r\nAuthorization: Bearer " +
+                         crew_a + "\r\nTransfer-Encoding: chunked\r\n\r\n");
+    EXPECT_EQ(Client::read_reply(s).status, 411);
+  }
+  // Oversize request head.
+  {
+    auto s = raw_request("GET /healthz HTTP/1.1\r\nHost: x\r\nX-Big: " + std::string(20000, 'a') + "\r\n\r\n");
+    EXPECT_EQ(Client::read_reply(s).status, 431);
+  }
+}
+
+TEST_F(Http, InterruptedUploadResumesToTheSameSha256) {
+  Client a(port, crew_a);
+  std::int64_t cid = make_campaign(a);
+  const std::string data = pseudo_random(5 * (1 << 20) + 12345, 7);
+  const std::string expect = api::sha256_hex(data);
+
+  std::int64_t whole = make_flight(a, cid);
+  Reply w = upload(a, whole, "imu", data);
+  ASSERT_EQ(w.status, 201) << w.body;
+  EXPECT_EQ(w.json()["sha256"], expect);
+
+  for (const bool by_range : {true, false}) {
+    SCOPED_TRACE(by_range ? "Content-Range" : "?offset");
+    std::int64_t fid = make_flight(a, cid);
+    const std::string path = "/v1/flights/" + std::to_string(fid) + "/imu";
+    const std::size_t cut = by_range ? data.size() / 2 : data.size() / 3;
+    {
+      auto s = raw_request("PUT " + path + " HTTP/1.1\r\nHost: x\r\nAuthorization: Bearer " + crew_a +
+                               "\r\nContent-Length: " + std::to_string(data.size()) + "\r\n\r\n",
+                           data.substr(0, cut));
+      boost::beast::error_code ec;
+      s.socket().shutdown(boost::asio::ip::tcp::socket::shutdown_both, ec);
+      s.close();
+    }
+    // The server keeps every byte that arrived.
+    json st;
+    for (int i = 0; i < 200; ++i) {
+      st = a.get(path).json();
+      if (st["partial"].is_object() && st["partial"]["received_bytes"] == cut) break;
+      std::this_thread::sleep_for(20ms);
+    }
+    ASSERT_TRUE(st["partial"].is_object()) << st.dump();
+    ASSERT_EQ(st["partial"]["received_bytes"], cut);
+    EXPECT_EQ(st["partial"]["total_bytes"], data.size());
+    EXPECT_TRUE(st["complete"].is_null());
+    // A wrong offset is refused with the offset to use.
+    Reply wrong = upload(a, fid, "imu", data.substr(cut + 1), {{"Content-Range", "bytes " + std::to_string(cut + 1) + "-" +
+                                                                std::to_string(data.size() - 1) + "/" + std::to_string(data.size())}});
+    EXPECT_EQ(wrong.status, 409);
+    EXPECT_EQ(wrong.code(), "offset_mismatch");
+    Reply done = by_range
+        ? upload(a, fid, "imu", data.substr(cut),
+                 {{"Content-Range", "bytes " + std::to_string(cut) + "-" + std::to_string(data.size() - 1) + "/" +
+                                        std::to_string(data.size())}})
+        : a.send("PUT", path + "?offset=" + std::to_string(cut), data.substr(cut));
+    ASSERT_EQ(done.status, 201) << done.body;
+    EXPECT_EQ(done.json()["sha256"], expect);
+    EXPECT_EQ(done.json()["size"], data.size());
+    EXPECT_TRUE(a.get(path).json()["partial"].is_null());
+  }
+}
+
+TEST_F(Http, StalledUploadTimesOutAndKeepsWhatArrived) {
+  Client a(port, crew_a);
+  std::int64_t fid = make_flight(a, make_campaign(a));
+  const std::string data = pseudo_random(3 << 20, 3);
+  const std::size_t sent = (1 << 20) + 1000;
+  auto s = raw_request("PUT /v1/flights/" + std::to_string(fid) + "/gnss HTTP/1.1\r\nHost: x\r\nAuthorization: Bearer " +
+                           crew_a + "\r\nContent-Length: " + std::to_string(data.size()) + "\r\n\r\n",
+                       data.substr(0, sent));
+  auto t0 = std::chrono::steady_clock::now();
+  Client::read_reply(s);  // the server closes after its 2 s body time-out
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, 5s);
+  json st;
+  for (int i = 0; i < 100; ++i) {
+    st = a.get("/v1/flights/" + std::to_string(fid) + "/gnss").json();
+    if (st["partial"].is_object() && st["partial"]["received_bytes"] == sent) break;
+    std::this_thread::sleep_for(20ms);
+  }
+  ASSERT_TRUE(st["partial"].is_object());
+  EXPECT_EQ(st["partial"]["received_bytes"], sent);
+  Reply done = a.send("PUT", "/v1/flights/" + std::to_string(fid) + "/gnss?offset=" + std::to_string(sent), data.substr(sent));
+  EXPECT_EQ(done.status, 201);
+  EXPECT_EQ(done.json()["sha256"], api::sha256_hex(data));
+}
+
+TEST_F(Http, RepeatedIdenticalUploadIsIdempotent) {
+  Client a(port, crew_a);
+  std::int64_t fid = make_flight(a, make_campaign(a));
+  const std::string data = pseudo_random(2 * (1 << 20) + 5, 11);
+  Reply first = upload(a, fid, "imu", data);
+  ASSERT_EQ(first.status, 201);
+  auto chunks = [&] {
+    return scalar("SELECT count(*) FROM upload_chunks k JOIN uploads u ON u.id = k.upload_id WHERE u.flight_id = " +
+                  std::to_string(fid));
+  };
+  EXPECT_EQ(chunks(), 3);
+  Reply again = upload(a, fid, "imu", data);
+  EXPECT_EQ(again.status, 200);
+  EXPECT_TRUE(again.json()["unchanged"].get<bool>());
+  EXPECT_EQ(again.json()["upload_id"], first.json()["upload_id"]);
+  EXPECT_EQ(again.json()["sha256"], first.json()["sha256"]);
+  EXPECT_EQ(chunks(), 3);
+  EXPECT_EQ(scalar("SELECT count(*) FROM uploads WHERE flight_id = " + std::to_string(fid)), 1);
+  // A different file replaces it.
+  Reply other = upload(a, fid, "imu", data.substr(1));
+  EXPECT_EQ(other.status, 201);
+  EXPECT_NE(other.json()["sha256"], first.json()["sha256"]);
+  EXPECT_EQ(scalar("SELECT count(*) FROM uploads WHERE flight_id = " + std::to_string(fid)), 1);
+}
+
+TEST_F(Http, FileRefusedByTheReaderLeavesNothingBehind) {
+  Client a(port, crew_a);
+  std::int64_t fid = make_flight(a, make_campaign(a));
+  const std::string path = "/v1/flights/" + std::to_string(fid) + "/imu";
+  Reply bad = upload(a, fid, "imu", "BAD,header\n" + std::string(1500000, '1'));
+  EXPECT_EQ(bad.status, 422);
+  EXPECT_EQ(bad.code(), "invalid_file");
+  EXPECT_NE(bad.json()["error"]["message"].get<std::string>().find("line 1"), std::string::npos);
+  json st = a.get(path).json();
+  EXPECT_TRUE(st["complete"].is_null());
+  EXPECT_TRUE(st["partial"].is_null());
+  EXPECT_EQ(scalar("SELECT count(*) FROM uploads WHERE flight_id = " + std::to_string(fid)), 0);
+  // A refused file does not disturb the stored good one.
+  ASSERT_EQ(upload(a, fid, "imu", "time_s\n1\n").status, 201);
+  EXPECT_EQ(upload(a, fid, "imu", "BAD\n").status, 422);
+  EXPECT_EQ(a.get(path).json()["complete"]["sha256"], api::sha256_hex("time_s\n1\n"));
+}
+
+TEST_F(Http, JobRunsAndResultsAreServedAsJsonAndCsv) {
+  Client a(port, crew_a);
+  std::int64_t cid = make_campaign(a);
+  std::int64_t fid = make_flight(a, cid, "2024-03-05");
+  const std::string imu = pseudo_random(1 << 20, 5);
+  ASSERT_EQ(upload(a, fid, "imu", imu).status, 201);
+  ASSERT_EQ(upload(a, fid, "gnss", "time_s\n").status, 201);
+  const std::string f = "/v1/flights/" + std::to_string(fid);
+  EXPECT_EQ(a.get(f + "/gravity").status, 404);
+  Reply q = a.post(f + "/jobs", {{"config", {{"test_duration_s", 2.5}, {"rows", 40}}}, {"calibration_id", nullptr}});
+  ASSERT_EQ(q.status, 202) << q.body;
+  std::int64_t jid = q.json()["job_id"];
+  json running = wait_job(a, jid, "running", 5s);
+  ASSERT_EQ(running["state"], "running");
+  // Progress arrives with the heartbeat.
+  json mid;
+  for (int i = 0; i < 150; ++i) {
+    mid = a.get("/v1/jobs/" + std::to_string(jid)).json();
+    if (mid["progress"].get<double>() > 0) break;
+    std::this_thread::sleep_for(20ms);
+  }
+  EXPECT_GT(mid["progress"].get<double>(), 0.0);
+  EXPECT_EQ(mid["stage"], "integrating");
+  json done = wait_job(a, jid, "succeeded", 10s);
+  ASSERT_EQ(done["state"], "succeeded") << done.dump();
+  EXPECT_EQ(done["progress"], 1.0);
+  EXPECT_TRUE(done["error"].is_null());
+
+  json g = a.get(f + "/gravity").json();
+  EXPECT_EQ(g["job_id"], jid);
+  EXPECT_EQ(g["rows"].size(), 40u);
+  EXPECT_EQ(g["columns"][4], "line");
+  EXPECT_DOUBLE_EQ(g["rows"][3][0].get<double>(), 1001.5);
+  EXPECT_EQ(g["rows"][0][4], "L1");
+  EXPECT_TRUE(g["rows"][39][4].is_null());
+  Reply csv = a.get(f + "/gravity?format=csv");
+  EXPECT_EQ(csv.status, 200);
+  EXPECT_EQ(csv.headers["content-type"], "text/csv");
+  EXPECT_EQ(csv.body.substr(0, csv.body.find('\n')),
+            "time_s,lat_deg,lon_deg,h_m,line,dgn_mgal,dge_mgal,dgd_mgal,sdgn_mgal,sdge_mgal,sdgd_mgal");
+  EXPECT_NE(csv.body.find("\n1001.5,50.00003,10,1500.25,L1,0.30000000000000004,-0.2,12.53,1,1,0.5\n"), std::string::npos)
+      << csv.body.substr(0, 400);
+  EXPECT_EQ(std::count(csv.body.begin(), csv.body.end(), '\n'), 41);
+  EXPECT_EQ(a.get(f + "/gravity?format=xml").field(), "format");
+
+  json closure = a.get(f + "/closure").json();
+  EXPECT_EQ(closure["closure_mgal"], 0.5);
+  EXPECT_EQ(closure["imu_bytes"], imu.size());  // the runner read the stored upload
+  EXPECT_EQ(a.get(f + "/lines").json()["lines"][0]["id"], "L1");
+  json table = a.get("/v1/campaigns/" + std::to_string(cid) + "/closures").json();
+  ASSERT_EQ(table["closures"].size(), 1u);
+  EXPECT_EQ(table["closures"][0]["day_of_year"], 65);
+  EXPECT_EQ(table["closures"][0]["closure_mgal"], 0.5);
+  EXPECT_TRUE(table["closures"][0]["closure_thermal_mgal"].is_null());
+  EXPECT_EQ(table["closures"][0]["sensor_temp_max_c"], 31.0);
+  json events = a.get("/v1/jobs/" + std::to_string(jid) + "/events").json()["events"];
+  ASSERT_GE(events.size(), 3u);
+  EXPECT_EQ(events[0]["kind"], "queued");
+  EXPECT_EQ(events[1]["kind"], "claimed");
+  EXPECT_EQ(events.back()["kind"], "succeeded");
+  EXPECT_EQ(a.get(f + "/jobs").json()["jobs"][0]["job_id"], jid);
+  EXPECT_EQ(a.get(f).json()["latest_result_job_id"], jid);
+}
+
+TEST_F(Http, CancelStopsARunningJobWithinTwoSeconds) {
+  Client a(port, crew_a);
+  std::int64_t fid = make_flight(a, make_campaign(a));
+  ASSERT_EQ(upload(a, fid, "imu", "time_s\n").status, 201);
+  ASSERT_EQ(upload(a, fid, "gnss", "time_s\n").status, 201);
+  Reply q = a.post("/v1/flights/" + std::to_string(fid) + "/jobs", {{"config", {{"test_duration_s", 60}}}});
+  ASSERT_EQ(q.status, 202);
+  std::int64_t jid = q.json()["job_id"];
+  ASSERT_EQ(wait_job(a, jid, "running", 5s)["state"], "running");
+  std::this_thread::sleep_for(300ms);
+  Client viewer(port, viewer_a);
+  EXPECT_EQ(viewer.send("POST", "/v1/jobs/" + std::to_string(jid) + "/cancel").status, 403);
+  auto t0 = std::chrono::steady_clock::now();
+  Reply c = a.send("POST", "/v1/jobs/" + std::to_string(jid) + "/cancel");
+  EXPECT_EQ(c.status, 202);
+  json j = wait_job(a, jid, "cancelled", 2s);
+  auto took = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_EQ(j["state"], "cancelled");
+  EXPECT_LT(took, 2.0);
+  std::cout << "[ measure ] cancel of a running job took " << took << " s (heartbeat period 2 s)\n";
+  EXPECT_EQ(scalar("SELECT count(*) FROM result_sets WHERE job_id = " + std::to_string(jid)), 0);
+  // A queued job is cancelled at once.
+  Reply q2 = a.post("/v1/flights/" + std::to_string(fid) + "/jobs", {{"config", {{"test_duration_s", 60}}}});
+  Reply q3 = a.post("/v1/flights/" + std::to_string(fid) + "/jobs", {{"config", {{"test_duration_s", 60}}}});
+  Reply q4 = a.post("/v1/flights/" + std::to_string(fid) + "/jobs", {{"config", {{"test_duration_s", 60}}}});
+  for (const Reply* r : {&q2, &q3, &q4}) a.send("POST", "/v1/jobs/" + std::to_string(r->json()["job_id"].get<std::int64_t>()) + "/cancel");
+  for (const Reply* r : {&q2, &q3, &q4})
+    EXPECT_EQ(wait_job(a, r->json()["job_id"], "cancelled", 2s)["state"], "cancelled");
+}
+
+TEST_F(Http, KeepAliveAndHead) {
+  Client a(port, viewer_a);
+  for (int i = 0; i < 5; ++i) {
+    Reply r = a.get("/healthz");
+    EXPECT_EQ(r.status, 200);
+    EXPECT_NE(r.headers["connection"], "close");
+  }
+  Reply h = a.send("HEAD", "/healthz");
+  EXPECT_EQ(h.status, 200);
+  EXPECT_TRUE(h.body.empty());
+}
+
+TEST_F(Http, ConnectionCapAndGracefulStop) {
+  Client a(port, crew_a);
+  std::int64_t fid = make_flight(a, make_campaign(a));
+  server::HttpOptions h;
+  h.port = 0;
+  h.max_connections = 3;
+  h.drain_timeout = 5s;
+  server::HttpServer small(*service, h);
+  small.start();
+  const unsigned short p = small.port();
+  Client keep1(p), keep2(p);
+  ASSERT_EQ(keep1.get("/healthz").status, 200);
+  ASSERT_EQ(keep2.get("/healthz").status, 200);
+  // A request in flight: an upload whose body is half sent.
+  const std::string data = pseudo_random(2 << 20, 9);
+  auto up = Client::raw(p);
+  const std::string head = "PUT /v1/flights/" + std::to_string(fid) + "/imu HTTP/1.1\r\nHost: x\r\nAuthorization: Bearer " +
+                           crew_a + "\r\nContent-Length: " + std::to_string(data.size()) + "\r\n\r\n";
+  boost::asio::write(up.socket(), boost::asio::buffer(head + data.substr(0, data.size() / 2)));
+  for (int i = 0; i < 100 && small.connections() < 3; ++i) std::this_thread::sleep_for(10ms);
+  ASSERT_EQ(small.connections(), 3u);
+  {
+    auto s = Client::raw(p);
+    Reply busy = Client::read_reply(s);
+    EXPECT_EQ(busy.status, 503);
+    EXPECT_EQ(busy.code(), "unavailable");
+  }
+  auto t0 = std::chrono::steady_clock::now();
+  std::thread stopper([&] { small.stop(); });
+  std::this_thread::sleep_for(300ms);
+  // Idle keep-alive connections are gone, the upload is still being served.
+  for (int i = 0; i < 100 && small.connections() > 1; ++i) std::this_thread::sleep_for(10ms);
+  EXPECT_EQ(small.connections(), 1u);
+  boost::asio::write(up.socket(), boost::asio::buffer(data.substr(data.size() / 2)));
+  Reply r = Client::read_reply(up);
+  EXPECT_EQ(r.status, 201) << r.body;
+  EXPECT_EQ(r.headers["connection"], "close");
+  EXPECT_EQ(r.json()["sha256"], api::sha256_hex(data));
+  stopper.join();
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, 3s);
+  EXPECT_EQ(small.connections(), 0u);
+  EXPECT_THROW(Client(p).get("/healthz"), std::exception);
+}
+
+STRAPGRAV_PG_TEST_MAIN()
