@@ -1,0 +1,194 @@
+// Worker processes against one PostgreSQL: exactly-once execution across
+// processes, a SIGKILL'd worker's job completing elsewhere with exactly one
+// result set, and a SIGTERM'd worker handing its job back.
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <set>
+#include <thread>
+
+#include "db/catalog.hpp"
+#include "db/job_queue.hpp"
+#include "db/pool.hpp"
+#include "tests/integration/pg_fixture.hpp"
+
+using namespace strapgrav;
+using namespace std::chrono_literals;
+using strapgrav::testing::PgEnvironment;
+
+namespace {
+
+class Workers : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    pool = std::make_unique<db::Pool>(PgEnvironment::conninfo(), 4);
+    auto c = pool->acquire();
+    strapgrav::testing::truncate_all(*c);
+    db::Campaign k;
+    k.org = "org";
+    k.name = "c";
+    k.imu_model = "m";
+    k.imu_serial = "s";
+    db::Flight f;
+    f.campaign_id = db::create_campaign(*c, k);
+    f.name = "f";
+    f.date = "2024-01-01";
+    f.reference_json = "[]";
+    flight = db::create_flight(*c, f);
+    runs = (PgEnvironment::dir() / ("runs-" + std::to_string(::getpid()) + "-" +
+                                    ::testing::UnitTest::GetInstance()->current_test_info()->name()))
+               .string();
+    std::remove(runs.c_str());
+  }
+  void TearDown() override {
+    for (pid_t p : pids) {
+      ::kill(p, SIGKILL);
+      ::waitpid(p, nullptr, 0);
+    }
+  }
+
+  pid_t spawn(double lease_s, double heartbeat_s) {
+    pid_t pid = ::fork();
+    if (pid == 0) {
+      int devnull = ::open("/dev/null", O_WRONLY);
+      ::dup2(devnull, 1);
+      ::dup2(devnull, 2);
+      std::string conn = PgEnvironment::conninfo();
+      std::string l = std::to_string(lease_s), h = std::to_string(heartbeat_s);
+      ::execl(SG_TEST_WORKER, SG_TEST_WORKER, conn.c_str(), l.c_str(), h.c_str(), runs.c_str(),
+              static_cast<char*>(nullptr));
+      ::_exit(127);
+    }
+    pids.insert(pid);
+    return pid;
+  }
+  int stop(pid_t pid, int sig) {
+    ::kill(pid, sig);
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+    pids.erase(pid);
+    return status;
+  }
+  std::int64_t enqueue(const std::string& config) {
+    db::JobQueue q(*pool);
+    db::JobSpec s;
+    s.flight_id = flight;
+    s.org = "org";
+    s.config_json = config;
+    return q.enqueue(s);
+  }
+  std::int64_t scalar(const std::string& sql) {
+    auto c = pool->acquire();
+    return c->exec(sql).int64(0, 0);
+  }
+  std::string text(const std::string& sql) {
+    auto c = pool->acquire();
+    return c->exec(sql).text(0, 0);
+  }
+  bool wait_for(const std::function<bool()>& cond, std::chrono::milliseconds limit) {
+    auto t0 = std::chrono::steady_clock::now();
+    while (std::chrono::steady_clock::now() - t0 < limit) {
+      if (cond()) return true;
+      std::this_thread::sleep_for(20ms);
+    }
+    return cond();
+  }
+  /// job id -> (attempt, pid) of each execution, from the runs file.
+  std::multimap<std::int64_t, std::pair<int, int>> executions() {
+    std::multimap<std::int64_t, std::pair<int, int>> out;
+    std::ifstream in(runs);
+    std::int64_t job;
+    int attempt, pid;
+    while (in >> job >> attempt >> pid) out.emplace(job, std::make_pair(attempt, pid));
+    return out;
+  }
+
+  std::unique_ptr<db::Pool> pool;
+  std::int64_t flight = 0;
+  std::string runs;
+  std::set<pid_t> pids;
+};
+
+}  // namespace
+
+TEST_F(Workers, TwoWorkerProcessesRunTenJobsEachExactlyOnce) {
+  for (int i = 0; i < 10; ++i) enqueue(R"({"test_duration_s": 0.3, "rows": 10})");
+  pid_t a = spawn(5, 1), b = spawn(5, 1);
+  ASSERT_TRUE(wait_for([&] { return scalar("SELECT count(*) FROM jobs WHERE state = 'succeeded'") == 10; }, 30s))
+      << scalar("SELECT count(*) FROM jobs WHERE state = 'succeeded'");
+  auto ex = executions();
+  EXPECT_EQ(ex.size(), 10u);
+  std::set<std::int64_t> jobs;
+  std::set<int> workers;
+  for (auto& [job, run] : ex) {
+    jobs.insert(job);
+    workers.insert(run.second);
+    EXPECT_EQ(run.first, 1);
+  }
+  EXPECT_EQ(jobs.size(), 10u);
+  EXPECT_EQ(workers.size(), 2u);  // both processes took jobs
+  EXPECT_EQ(scalar("SELECT count(*) FROM result_sets"), 10);
+  EXPECT_EQ(scalar("SELECT count(*) FROM gravity_rows"), 100);
+  EXPECT_EQ(scalar("SELECT max(attempt) FROM jobs"), 1);
+  // SIGTERM: clean exit.
+  int sa = stop(a, SIGTERM), sb = stop(b, SIGTERM);
+  EXPECT_TRUE(WIFEXITED(sa) && WEXITSTATUS(sa) == 0);
+  EXPECT_TRUE(WIFEXITED(sb) && WEXITSTATUS(sb) == 0);
+}
+
+TEST_F(Workers, KilledWorkersJobCompletesElsewhereWithExactlyOneResultSet) {
+  const double lease = 2.0;
+  std::int64_t job = enqueue(R"({"test_duration_s": 2.0, "rows": 25})");
+  pid_t a = spawn(lease, 0.5);
+  ASSERT_TRUE(wait_for([&] {
+    return scalar("SELECT count(*) FROM jobs WHERE state = 'running' AND lease_owner LIKE '%:" + std::to_string(a) + "/%'") == 1;
+  }, 10s));
+  // Mid-job, with progress already written by a heartbeat.
+  ASSERT_TRUE(wait_for([&] { return scalar("SELECT (progress > 0)::int FROM jobs WHERE id = " + std::to_string(job)) == 1; }, 5s));
+  const int killed = stop(a, SIGKILL);
+  EXPECT_TRUE(WIFSIGNALED(killed));
+  auto t_kill = std::chrono::steady_clock::now();
+  pid_t b = spawn(lease, 0.5);
+  ASSERT_TRUE(wait_for([&] { return scalar("SELECT attempt FROM jobs WHERE id = " + std::to_string(job)) == 2; }, 15s));
+  const double lost = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_kill).count();
+  ASSERT_TRUE(wait_for([&] { return text("SELECT state FROM jobs WHERE id = " + std::to_string(job)) == "succeeded"; }, 15s));
+  std::cout << "[ measure ] SIGKILL'd worker: job re-run " << lost << " s after the kill (lease " << lease << " s)\n";
+  EXPECT_LT(lost, lease + 1.5);  // at most one lease (+ rescuer period and polling)
+  // Exactly one result set, from attempt 2, by the second worker.
+  EXPECT_EQ(scalar("SELECT count(*) FROM result_sets"), 1);
+  EXPECT_EQ(scalar("SELECT count(*) FROM gravity_rows"), 25);
+  EXPECT_EQ(scalar("SELECT count(*) FROM gravity_rows WHERE job_id = " + std::to_string(job)), 25);
+  EXPECT_EQ(scalar("SELECT count(*) FROM closures"), 1);
+  auto ex = executions();
+  ASSERT_EQ(ex.size(), 2u);
+  auto it = ex.begin();
+  EXPECT_EQ(it->second, std::make_pair(1, static_cast<int>(a)));
+  ++it;
+  EXPECT_EQ(it->second, std::make_pair(2, static_cast<int>(b)));
+  EXPECT_EQ(scalar("SELECT count(*) FROM job_events WHERE kind = 'rescued' AND job_id = " + std::to_string(job)), 1);
+  EXPECT_EQ(scalar("SELECT failures FROM jobs WHERE id = " + std::to_string(job)), 1);
+}
+
+TEST_F(Workers, StoppedWorkerHandsItsJobBack) {
+  std::int64_t job = enqueue(R"({"test_duration_s": 1.5, "rows": 5})");
+  pid_t a = spawn(10, 1);
+  ASSERT_TRUE(wait_for([&] { return text("SELECT state FROM jobs WHERE id = " + std::to_string(job)) == "running"; }, 10s));
+  auto t0 = std::chrono::steady_clock::now();
+  int st = stop(a, SIGTERM);  // grace 0.2 s < the job's remaining time
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, 3s);
+  EXPECT_TRUE(WIFEXITED(st) && WEXITSTATUS(st) == 0);
+  EXPECT_EQ(text("SELECT state FROM jobs WHERE id = " + std::to_string(job)), "queued");
+  EXPECT_EQ(scalar("SELECT failures FROM jobs WHERE id = " + std::to_string(job)), 0);
+  spawn(10, 1);
+  ASSERT_TRUE(wait_for([&] { return text("SELECT state FROM jobs WHERE id = " + std::to_string(job)) == "succeeded"; }, 10s));
+  EXPECT_EQ(scalar("SELECT attempt FROM jobs WHERE id = " + std::to_string(job)), 2);
+  EXPECT_EQ(scalar("SELECT count(*) FROM result_sets"), 1);
+}
+
+STRAPGRAV_PG_TEST_MAIN()
