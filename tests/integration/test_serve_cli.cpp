@@ -1,0 +1,155 @@
+// The `strapgrav serve`, `worker` and `token create` commands as a user runs
+// them: embedded PostgreSQL created in a fresh data directory, a token made
+// while the service runs, SIGTERM shutdown stopping the database, reuse of
+// the cluster on the next start.
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <stdlib.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include "tests/integration/http_client.hpp"
+
+using namespace std::chrono_literals;
+using strapgrav::testing::Client;
+namespace fs = std::filesystem;
+
+namespace {
+
+/// Runs a command, returns (exit status, stdout).
+std::pair<int, std::string> run(const std::vector<std::string>& argv) {
+  int out[2];
+  EXPECT_EQ(::pipe(out), 0);
+  pid_t pid = ::fork();
+  if (pid == 0) {
+    ::dup2(out[1], 1);
+    ::close(out[0]);
+    int devnull = ::open("/dev/null", O_WRONLY);
+    ::dup2(devnull, 2);
+    std::vector<char*> a;
+    for (auto& s : argv) a.push_back(const_cast<char*>(s.c_str()));
+    a.push_back(nullptr);
+    ::execv(a[0], a.data());
+    ::_exit(127);
+  }
+  ::close(out[1]);
+  std::string text;
+  char buf[4096];
+  for (ssize_t n; (n = ::read(out[0], buf, sizeof buf)) > 0;) text.append(buf, static_cast<std::size_t>(n));
+  ::close(out[0]);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : 128, text};
+}
+
+std::string last_line(const std::string& s) {
+  std::istringstream in(s);
+  std::string line, last;
+  while (std::getline(in, line))
+    if (!line.empty()) last = line;
+  return last;
+}
+
+pid_t spawn(const std::vector<std::string>& argv, const fs::path& log) {
+  pid_t pid = ::fork();
+  if (pid == 0) {
+    int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    ::dup2(fd, 1);
+    ::dup2(fd, 2);
+    std::vector<char*> a;
+    for (auto& s : argv) a.push_back(const_cast<char*>(s.c_str()));
+    a.push_back(nullptr);
+    ::execv(a[0], a.data());
+    ::_exit(127);
+  }
+  return pid;
+}
+
+int wait_exit(pid_t pid, std::chrono::seconds limit) {
+  auto t0 = std::chrono::steady_clock::now();
+  int status = 0;
+  while (std::chrono::steady_clock::now() - t0 < limit) {
+    if (::waitpid(pid, &status, WNOHANG) == pid) return WIFEXITED(status) ? WEXITSTATUS(status) : 128;
+    std::this_thread::sleep_for(50ms);
+  }
+  ::kill(pid, SIGKILL);
+  ::waitpid(pid, &status, 0);
+  return -1;
+}
+
+unsigned short wait_port(const fs::path& file, std::chrono::seconds limit) {
+  auto t0 = std::chrono::steady_clock::now();
+  while (std::chrono::steady_clock::now() - t0 < limit) {
+    std::ifstream in(file);
+    int p = 0;
+    if (in >> p && p > 0) return static_cast<unsigned short>(p);
+    std::this_thread::sleep_for(50ms);
+  }
+  return 0;
+}
+
+}  // namespace
+
+TEST(ServeCli, EmbeddedDatabaseTokenWhileRunningSigtermAndReuse) {
+  char tmpl[] = "/tmp/sgserve-XXXXXX";
+  ASSERT_NE(::mkdtemp(tmpl), nullptr);
+  ::chmod(tmpl, 0755);
+  const fs::path dir = tmpl;
+  const fs::path data = dir / "data";
+  const std::string exe = STRAPGRAV_EXE;
+
+  for (int round = 0; round < 2; ++round) {
+    const std::string nr = std::to_string(round);
+    SCOPED_TRACE(nr);
+    fs::remove(dir / "port");
+    pid_t serve = spawn({exe, "serve", "--data", data.string(), "--listen", "127.0.0.1:0", "--workers", "1",
+                         "--port-file", (dir / "port").string()},
+                        dir / (nr + ".log"));
+    unsigned short port = wait_port(dir / "port", 60s);
+    ASSERT_NE(port, 0) << "serve did not start";
+    EXPECT_TRUE(fs::exists(data / "pg" / "PG_VERSION"));
+    // A token made while the service runs, printed on the last line.
+    auto [rc, out] = run({exe, "token", "create", "--role", "crew", "--org", "field", "--data", data.string()});
+    ASSERT_EQ(rc, 0) << out;
+    const std::string token = last_line(out);
+    EXPECT_EQ(token.rfind("sgt_", 0), 0u) << out;
+    Client c(port, token);
+    EXPECT_EQ(c.get("/healthz").status, 200);
+    auto created = c.post("/v1/campaigns", {{"name", nr},
+                                            {"imu", {{"model", "m"}, {"serial", "s"}}},
+                                            {"lever_arm_m", {0, 0, 0}}});
+    EXPECT_EQ(created.status, 201) << created.body;
+    auto listed = c.get("/v1/campaigns").json();
+    EXPECT_EQ(listed["campaigns"].size(), static_cast<std::size_t>(round + 1));  // data survived the restart
+    EXPECT_EQ(Client(port).get("/v1/campaigns").status, 401);
+    // SIGTERM: graceful exit, embedded PostgreSQL stopped.
+    ::kill(serve, SIGTERM);
+    EXPECT_EQ(wait_exit(serve, 60s), 0);
+    EXPECT_FALSE(fs::exists(data / "pg" / "postmaster.pid"));
+  }
+
+  // `worker` on the same data directory starts, and stops on SIGTERM.
+  pid_t worker = spawn({exe, "worker", "--data", data.string(), "--workers", "1"}, dir / "worker.log");
+  std::this_thread::sleep_for(3s);
+  ::kill(worker, SIGTERM);
+  EXPECT_EQ(wait_exit(worker, 60s), 0);
+  EXPECT_FALSE(fs::exists(data / "pg" / "postmaster.pid"));
+
+  // Bad input: one-line reason, non-zero exit.
+  EXPECT_NE(run({exe, "token", "create", "--role", "pilot", "--data", data.string()}).first, 0);
+  EXPECT_NE(run({exe, "serve", "--listen", "nonsense", "--data", data.string()}).first, 0);
+  fs::remove_all(dir);
+}
+
+int main(int argc, char** argv) {
+  ::testing::InitGoogleTest(&argc, argv);
+  return RUN_ALL_TESTS();
+}
