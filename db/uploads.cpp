@@ -50,6 +50,11 @@ UploadInfo begin_upload(Connection& c, std::int64_t flight_id, const std::string
 void append_chunk(Connection& c, const UploadInfo& u, int seq, std::int64_t offset,
                   const char* data, std::size_t size, const std::string& chunk_sha256_hex) {
   Transaction tx(c);
+  // A chunk and received_bytes commit together, so a crash can only lose a
+  // suffix that the client then re-sends (it resumes at the stored offset):
+  // no need to wait for the WAL flush here. complete_upload() commits
+  // synchronously, so a 201 response means the whole file is durable.
+  c.exec("SET LOCAL synchronous_commit = off");
   Result r = c.exec(
       "UPDATE uploads SET received_bytes = received_bytes + $3, updated_at = now()"
       " WHERE id = $1 AND state = 'partial' AND received_bytes = $2 AND received_bytes + $3 <= total_bytes",
