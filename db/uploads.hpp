@@ -51,7 +51,8 @@ UploadInfo begin_upload(Connection& c, std::int64_t flight_id, const std::string
  * @brief Appends one chunk at `offset` (must equal received_bytes) and
  *        advances received_bytes, in one transaction. Throws DbError with
  *        SQLSTATE "40001" when the offset no longer matches (a concurrent
- *        upload of the same file).
+ *        upload of the same file). Commits without waiting for the WAL
+ *        flush: a crash loses at most a suffix, and received_bytes with it.
  */
 void append_chunk(Connection& c, const UploadInfo& u, int seq, std::int64_t offset,
                   const char* data, std::size_t size, const std::string& chunk_sha256_hex);
