@@ -251,6 +251,31 @@ void write_gravity_csv(const std::vector<ProductRow>& rows, const std::string& p
   w.close();
 }
 
+std::vector<ProductRow> read_gravity_csv(const std::string& path) {
+  CsvReader r(path, {"time_s", "lat_deg", "lon_deg", "h_m", "dgn_mgal", "dge_mgal", "dgd_mgal"},
+              {"line", "sdgn_mgal", "sdge_mgal", "sdgd_mgal"});
+  std::vector<ProductRow> rows;
+  while (r.next()) {
+    ProductRow p;
+    p.time_s = r.value(0);
+    p.lat_deg = r.value(1);
+    p.lon_deg = r.value(2);
+    p.h_m = r.value(3);
+    // Product values may be missing (NaN) where the filter has no support.
+    auto opt = [&](std::size_t i) {
+      const std::string_view t = r.text(i);
+      double v = std::nan("");
+      if (!t.empty() && t != "nan" && !parse_double(t, v)) r.fail("not a number: '" + std::string(t) + "'");
+      return v;
+    };
+    p.dg_mgal = {opt(4), opt(5), opt(6)};
+    p.line = std::string(r.text(7));
+    p.sdg_mgal = {opt(8), opt(9), opt(10)};
+    rows.push_back(p);
+  }
+  return rows;
+}
+
 nlohmann::json to_json(const Closure& c) {
   auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
   auto st = [&](const StaticEstimate& s) {

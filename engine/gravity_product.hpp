@@ -109,6 +109,8 @@ struct GravityProducts {
 
 /// Writes gravity.csv.
 void write_gravity_csv(const std::vector<ProductRow>& rows, const std::string& path);
+/// Reads gravity.csv (as written by write_gravity_csv). @throws InputError with file:line
+[[nodiscard]] std::vector<ProductRow> read_gravity_csv(const std::string& path);
 /// closure.json content.
 [[nodiscard]] nlohmann::json to_json(const Closure& c);
 /// lines.json content.

@@ -169,6 +169,18 @@ SimulatedRecordings simulate_to_memory(const Simulation& sim) {
   return r;
 }
 
+nlohmann::json processing_config_for(const Simulation& sim) {
+  nlohmann::json refs = nlohmann::json::array();
+  for (const ReferencePoint& r : sim.references())
+    refs.push_back({{"lat_deg", r.lat_deg}, {"lon_deg", r.lon_deg}, {"h_m", r.h_m}, {"dg_mgal", r.dg_mgal.z()}});
+  const Scenario& s = sim.scenario();
+  const std::string profile = s.imu.profile == "ideal" ? "navigation-grade" : s.imu.profile;
+  return {{"lever_arm_m", s.aircraft.lever_arm_m},
+          {"imu", {{"profile", profile}}},
+          {"filter", {{"length_s", 120}}},
+          {"reference", refs}};
+}
+
 void simulate_to_directory(const Simulation& sim, const std::string& dir,
                            const std::function<void(double)>& progress) {
   std::error_code ec;
@@ -182,6 +194,9 @@ void simulate_to_directory(const Simulation& sim, const std::string& dir,
   std::ofstream out(dir + "/scenario.json");
   out << j.dump(2) << "\n";
   if (!out) throw InputError(dir + "/scenario.json: write failed");
+  std::ofstream cfg(dir + "/config.json");
+  cfg << processing_config_for(sim).dump(2) << "\n";
+  if (!cfg) throw InputError(dir + "/config.json: write failed");
 }
 
 }  // namespace strapgrav

@@ -77,7 +77,15 @@ class Simulation {
   std::unique_ptr<Trajectory> traj_;
 };
 
-/// Writes imu.csv, gnss.csv, truth.csv and scenario.json into `dir` (created).
+/**
+ * @brief A processing config that matches the simulation: its lever arm,
+ *        the IMU profile and the reference gravity of the parking positions
+ *        (what a survey crew would know).
+ */
+[[nodiscard]] nlohmann::json processing_config_for(const Simulation& sim);
+
+/// Writes imu.csv, gnss.csv, truth.csv, scenario.json and the matching
+/// processing config (config.json) into `dir` (created).
 void simulate_to_directory(const Simulation& sim, const std::string& dir,
                            const std::function<void(double)>& progress = {});
 

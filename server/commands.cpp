@@ -17,6 +17,9 @@ void register_commands(CLI::App& app) {
   add_token(app, reg);
   add_simulate(app, reg);
   add_navcheck(app, reg);
+  add_observability(app, reg);
+  add_process(app, reg);
+  add_evaluate(app, reg);
 }
 
 int run_selected(CLI::App& /*app*/) {

@@ -37,6 +37,10 @@ void add_token(CLI::App& app, Registry& reg);
 
 void add_simulate(CLI::App& app, Registry& reg);
 void add_navcheck(CLI::App& app, Registry& reg);
+/// `observability` (server/cmd_observability.cpp).
+void add_observability(CLI::App& app, Registry& reg);
+void add_process(CLI::App& app, Registry& reg);
+void add_evaluate(CLI::App& app, Registry& reg);
 
 
 }  // namespace strapgrav::cli

@@ -1,0 +1,58 @@
+// `strapgrav evaluate`: accuracy of a gravity product against a simulation's
+// truth, on the lines, with the product's filter applied to the truth.
+#include <iomanip>
+#include <iostream>
+
+#include "engine/json_reader.hpp"
+#include "engine/product_evaluation.hpp"
+#include "server/commands.hpp"
+
+namespace strapgrav::cli {
+
+void add_evaluate(CLI::App& app, Registry& reg) {
+  struct Opts {
+    std::string product, truth;
+    double length_s = 120;
+    bool json = false;
+  };
+  auto o = std::make_shared<Opts>();
+  CLI::App* c = app.add_subcommand("evaluate", "Accuracy of gravity.csv against a simulation's truth.csv on the lines");
+  c->add_option("--product", o->product, "gravity.csv written by process")->required();
+  c->add_option("--truth", o->truth, "truth.csv written by simulate")->required();
+  c->add_option("--length", o->length_s, "filter length applied to the truth, s (0 = none; default 120)");
+  c->add_flag("--json", o->json, "print JSON");
+  reg.push_back({c, [o]() {
+    const auto rows = read_gravity_csv(o->product);
+    const auto truth = read_truth_csv(o->truth);
+    // Parked periods: where the truth does not move (the product cuts them too).
+    std::vector<StaticInterval> statics;
+    for (std::size_t i = 0; i < truth.size();) {
+      std::size_t j = i;
+      while (j + 1 < truth.size() && truth[j + 1].nav.vel_ned_mps.norm() < 1e-3) ++j;
+      if (truth[j].nav.time_s - truth[i].nav.time_s > 30.0) statics.push_back({truth[i].nav.time_s, truth[j].nav.time_s});
+      i = j + 1;
+    }
+    const ProductAccuracy a = evaluate_product(rows, truth, o->length_s, statics);
+    if (a.samples == 0) throw InputError(o->product + ": no product epochs on lines to compare");
+    auto v3 = [](const Eigen::Vector3d& v) { return nlohmann::json{v.x(), v.y(), v.z()}; };
+    if (o->json) {
+      std::cout << nlohmann::json{{"samples", a.samples}, {"rms_error_mgal", v3(a.rms_error_mgal)},
+                                  {"mean_error_mgal", v3(a.mean_error_mgal)}, {"max_error_mgal", v3(a.max_error_mgal)},
+                                  {"rms_sigma_mgal", v3(a.rms_sigma_mgal)}, {"rms_signal_mgal", v3(a.rms_truth_mgal)},
+                                  {"filter_length_s", o->length_s}}.dump(2)
+                << "\n";
+      return 0;
+    }
+    std::cout << std::fixed << std::setprecision(3) << "accuracy on the lines (" << a.samples
+              << " epochs, truth filtered with L = " << std::setprecision(0) << o->length_s << " s):\n"
+              << std::setprecision(3)
+              << "  RMS error   N/E/D: " << a.rms_error_mgal.transpose() << " mGal\n"
+              << "  mean error  N/E/D: " << a.mean_error_mgal.transpose() << " mGal\n"
+              << "  max |error| N/E/D: " << a.max_error_mgal.transpose() << " mGal\n"
+              << "  RMS sigma   N/E/D: " << a.rms_sigma_mgal.transpose() << " mGal\n"
+              << "  RMS signal  N/E/D: " << a.rms_truth_mgal.transpose() << " mGal\n";
+    return 0;
+  }});
+}
+
+}  // namespace strapgrav::cli
