@@ -56,3 +56,9 @@ endif()
 if(TARGET test_serve_cli)
   add_dependencies(test_serve_cli strapgrav)
 endif()
+strapgrav_integration_test(test_end_to_end SOURCES ${SERVICE_SOURCES}
+                           ${CMAKE_SOURCE_DIR}/server/service_process_runner.cpp
+                           LIBS ${SERVICE_LIBS} LABELS long TIMEOUT 900)
+if(TARGET test_end_to_end)
+  add_dependencies(test_end_to_end strapgrav)
+endif()

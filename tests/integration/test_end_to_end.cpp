@@ -1,0 +1,174 @@
+// End to end through HTTP (CTest label "long"): simulate a 1.2-hour 300 Hz
+// survey flight, create campaign and flight, upload its files, queue a job,
+// poll progress to completion, download the product — identical to
+// `strapgrav process` on the same files. The worker pool uses the product
+// runner (server/service_process_runner), which runs `strapgrav process`.
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <thread>
+
+#include "api/crypto.hpp"
+#include "api/service.hpp"
+#include "db/pool.hpp"
+#include "server/http_server.hpp"
+#include "server/service_log.hpp"
+#include "server/service_process_runner.hpp"
+#include "server/service_worker.hpp"
+#include "tests/integration/http_client.hpp"
+#include "tests/integration/pg_fixture.hpp"
+
+using namespace strapgrav;
+using namespace std::chrono_literals;
+using nlohmann::json;
+using strapgrav::testing::Client;
+using strapgrav::testing::PgEnvironment;
+namespace fs = std::filesystem;
+
+namespace {
+
+int run(const std::vector<std::string>& argv) {
+  pid_t pid = ::fork();
+  if (pid == 0) {
+    std::vector<char*> a;
+    for (auto& s : argv) a.push_back(const_cast<char*>(s.c_str()));
+    a.push_back(nullptr);
+    ::execv(a[0], a.data());
+    ::_exit(127);
+  }
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+/// CSV as rows of fields; numbers compared as doubles (the text format may differ).
+std::vector<std::vector<std::string>> rows_of(const std::string& csv) {
+  std::vector<std::vector<std::string>> out;
+  std::istringstream in(csv);
+  for (std::string line; std::getline(in, line);) {
+    std::vector<std::string> f;
+    std::stringstream ls(line);
+    for (std::string cell; std::getline(ls, cell, ',');) f.push_back(cell);
+    if (!line.empty() && line.back() == ',') f.emplace_back();
+    out.push_back(f);
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST(EndToEnd, UploadQueuePollDownloadMatchesProcess) {
+  server::set_log_quiet(true);
+  const fs::path dir = PgEnvironment::dir() / "e2e";
+  fs::create_directories(dir);
+  const std::string exe = STRAPGRAV_EXE;
+  ASSERT_EQ(run({exe, "simulate", "--scenario", std::string(STRAPGRAV_SOURCE_DIR) + "/tests/data/short_survey.json",
+                 "--out", (dir / "sim").string(), "--quiet"}),
+            0);
+  ASSERT_EQ(run({exe, "process", "--imu", (dir / "sim" / "imu.csv").string(), "--gnss",
+                 (dir / "sim" / "gnss.csv").string(), "--config", (dir / "sim" / "config.json").string(),
+                 "--out", (dir / "reference").string(), "--quiet"}),
+            0);
+
+  db::Pool pool(PgEnvironment::conninfo(), 16);
+  std::string token;
+  {
+    auto c = pool.acquire();
+    strapgrav::testing::truncate_all(*c);
+    token = api::create_token(*c, api::Role::Crew, "survey", "e2e");
+  }
+  api::Service service(pool);
+  server::HttpOptions h;
+  h.port = 0;
+  server::HttpServer http(service, h);
+  http.start();
+  server::WorkerOptions w;
+  w.workers = 1;
+  w.lease_s = 30;
+  w.heartbeat_s = 1;
+  w.poll_s = 0.2;
+  server::ProcessRunnerOptions ro;
+  ro.executable = exe;
+  server::WorkerPool workers(pool, w, server::make_process_runner(ro));
+  workers.start();
+
+  Client c(http.port(), token);
+  auto k = c.post("/v1/campaigns", {{"name", "short survey"}, {"imu", {{"model", "sim"}, {"serial", "SIM-1"}}},
+                                    {"lever_arm_m", {0.0, 0.0, -1.5}}});
+  ASSERT_EQ(k.status, 201) << k.body;
+  auto f = c.post("/v1/campaigns/" + std::to_string(k.json()["id"].get<std::int64_t>()) + "/flights",
+                  {{"name", "day 1"}, {"date", "2013-03-15"},
+                   {"reference", {{{"lat_deg", 50.0}, {"lon_deg", 10.0}, {"h_m", 301.5}, {"dg_mgal", 67.26537142151727}}}}});
+  ASSERT_EQ(f.status, 201) << f.body;
+  const std::string flight = "/v1/flights/" + std::to_string(f.json()["id"].get<std::int64_t>());
+
+  for (const char* kind : {"imu", "gnss"}) {
+    const std::string data = slurp(dir / "sim" / (std::string(kind) + ".csv"));
+    auto t0 = std::chrono::steady_clock::now();
+    auto r = c.send("PUT", flight + "/" + kind, data);
+    double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    ASSERT_EQ(r.status, 201) << r.body;
+    EXPECT_EQ(r.json()["sha256"], api::sha256_hex(data));
+    std::cout << "[ measure ] upload " << kind << ".csv " << static_cast<double>(data.size()) / 1e6 << " MB in " << s << " s = "
+              << static_cast<double>(data.size()) / 1e6 / s << " MB/s\n";
+  }
+  const json config = json::parse(slurp(dir / "sim" / "config.json"));
+  auto q = c.post(flight + "/jobs", {{"config", config}});
+  ASSERT_EQ(q.status, 202) << q.body;
+  const std::string job = "/v1/jobs/" + std::to_string(q.json()["job_id"].get<std::int64_t>());
+  json st;
+  std::set<std::string> stages;
+  auto t0 = std::chrono::steady_clock::now();
+  while (std::chrono::steady_clock::now() - t0 < 300s) {
+    st = c.get(job).json();
+    stages.insert(st["stage"].get<std::string>());
+    if (st["state"] == "succeeded" || st["state"] == "failed") break;
+    std::this_thread::sleep_for(100ms);
+  }
+  ASSERT_EQ(st["state"], "succeeded") << st.dump();
+  std::cout << "[ measure ] job: queued to succeeded in "
+            << std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() << " s\n";
+  EXPECT_TRUE(stages.count("processing")) << "progress stages seen: " << json(stages).dump();
+
+  // The product equals `strapgrav process` on the same files, value for value.
+  auto csv = c.get(flight + "/gravity?format=csv");
+  ASSERT_EQ(csv.status, 200);
+  auto got = rows_of(csv.body);
+  auto want = rows_of(slurp(dir / "reference" / "gravity.csv"));
+  ASSERT_EQ(got.size(), want.size());
+  ASSERT_GT(got.size(), 1000u);
+  EXPECT_EQ(got[0], std::vector<std::string>(want[0].begin(), want[0].begin() + 11));
+  std::size_t differing = 0;
+  for (std::size_t i = 1; i < got.size(); ++i)
+    for (std::size_t j = 0; j < 11; ++j) {
+      const std::string& a = got[i][j];
+      const std::string& b = j < want[i].size() ? want[i][j] : std::string();
+      bool same = j == 4 ? a == b
+                         : (a.empty() && (b.empty() || b == "nan")) ||
+                               (!a.empty() && !b.empty() && std::stod(a) == std::stod(b));
+      if (!same && differing++ < 5) ADD_FAILURE() << "row " << i << " column " << got[0][j] << ": " << a << " vs " << b;
+    }
+  EXPECT_EQ(differing, 0u);
+  EXPECT_EQ(json::parse(c.get(flight + "/closure").body), json::parse(slurp(dir / "reference" / "closure.json")));
+  EXPECT_EQ(json::parse(c.get(flight + "/lines").body), json::parse(slurp(dir / "reference" / "lines.json")));
+  auto table = c.get("/v1/campaigns/" + std::to_string(k.json()["id"].get<std::int64_t>()) + "/closures").json();
+  ASSERT_EQ(table["closures"].size(), 1u);
+  EXPECT_EQ(table["closures"][0]["day_of_year"], 74);
+  EXPECT_DOUBLE_EQ(table["closures"][0]["closure_mgal"].get<double>(),
+                   json::parse(slurp(dir / "reference" / "closure.json"))["closure_mgal"].get<double>());
+  workers.stop();
+  http.stop();
+}
+
+STRAPGRAV_PG_TEST_MAIN()
