@@ -6,7 +6,6 @@
 #include <string>
 
 #include "engine/earth.hpp"
-#include "engine/mechanization.hpp"
 
 namespace strapgrav {
 
@@ -83,9 +82,9 @@ ErrorVector sqrt_diagonal(const ErrorMatrix& p) {
 
 }  // namespace
 
-Vector3d detail::EstimatedGravityModel::gravity_ned(double lat_rad, double /*lon_rad*/,
+Vector3d detail::EstimatedGravityModel::gravity_ned(double lat_rad, double lon_rad,
                                                     double h_m) const {
-  return earth::normal_gravity_ned(lat_rad, h_m) + disturbance;
+  return normal_.gravity_ned(lat_rad, lon_rad, h_m) + disturbance;
 }
 
 void GravityFilterConfig::validate() const {
@@ -153,6 +152,34 @@ void GravityFilter::add_static_interval(const TimeInterval& iv) {
   std::sort(static_.begin(), static_.end(),
             [](const TimeInterval& a, const TimeInterval& b) { return a.t0_s < b.t0_s; });
   static_index_ = 0;
+}
+
+void GravityFilter::add_gravity_reference(const TimeInterval& iv, const Vector3d& dg,
+                                          const Vector3d& sigma) {
+  require_open("add_gravity_reference");
+  if (!(iv.t1_s > iv.t0_s)) throw std::invalid_argument("GravityFilter: gravity reference interval is empty");
+  for (int k = 0; k < 3; ++k)
+    if (std::isfinite(dg[k]) && !(sigma[k] > 0.0))
+      throw std::invalid_argument("GravityFilter: gravity reference sigma must be > 0");
+  references_.push_back({iv, dg, sigma});
+}
+
+void GravityFilter::update_gravity_reference(double t) {
+  for (const GravityReference& ref : references_) {
+    if (!ref.interval.contains(t)) continue;
+    // y = δĝ − δg_ref; unconstrained components get a σ of 1 m/s² (no information).
+    ObservationMatrix3 h = ObservationMatrix3::Zero();
+    h.block<3, 3>(0, es::kDg).setIdentity();
+    Vector3d y = Vector3d::Zero();
+    Matrix3d r = Matrix3d::Zero();
+    const Vector3d est = aux_.gravity_disturbance();  // nominal; the filter subtracts H·x
+    for (int k = 0; k < 3; ++k) {
+      const bool known = std::isfinite(ref.dg_ned_mps2[k]);
+      y[k] = known ? est[k] - ref.dg_ned_mps2[k] : 0.0;
+      r(k, k) = known ? ref.sigma_mps2[k] * ref.sigma_mps2[k] : 1.0;
+    }
+    apply_update<3>(MeasurementKind::kGravityReference, h, y, r, stats_.gravity_reference_updates);
+  }
 }
 
 bool GravityFilter::in_static(double t) {
@@ -223,7 +250,7 @@ void GravityFilter::step(const ImuSample& part) {
   cur.dv_mps -= aux_.accel_bias_mps2 * dt;
   cur.dtheta_rad -= aux_.gyro_bias_radps * dt;
   const NavState before = nav_;
-  nav_ = mechanize(before, have_prev_ ? prev_part_ : cur, cur, gravity_);
+  nav_ = mechanize(before, have_prev_ ? prev_part_ : cur, cur, gravity_, mech_cache_);
   acc_.add(before, nav_, cur.dv_mps, config_.model);
   prev_part_ = cur;
   have_prev_ = true;
@@ -253,6 +280,7 @@ void GravityFilter::handle_epoch() {
   }
   if (zupt_due) {
     update_zero_velocity();
+    update_gravity_reference(t);
     if (config_.use_zaru && dt_static_ > 0.0) update_zero_rate();
     dtheta_static_.setZero();
     dt_static_ = 0.0;
@@ -263,6 +291,7 @@ void GravityFilter::handle_epoch() {
     apply_correction(dx, nav_, aux_);
     kf_.reset_state();
     gravity_.disturbance = aux_.gravity_disturbance();
+    mech_cache_.valid = false;  // as Strapdown::set_state
   }
   if (epoch_flags_ != 0 || t - last_store_time_ >= config_.store_interval_s - kTimeTolerance_s)
     store_epoch(epoch_flags_ != 0 ? dx : ErrorVector::Zero());
@@ -275,7 +304,14 @@ void GravityFilter::close_interval() {
   kf_.predict(phi, qd);
   aux_ = propagate_auxiliary(aux_, phi);
   gravity_.disturbance = aux_.gravity_disturbance();
-  phi_since_store_ = (phi * phi_since_store_).eval();
+  if (phi_since_store_.isIdentity(0.0)) {
+    phi_since_store_ = phi;
+  } else {
+    using Rm = SparseRows<kNumErrorStates>::RowMajorMatrix;
+    Rm out;
+    SparseRows<kNumErrorStates>(phi).multiply(Rm(phi_since_store_), out);
+    phi_since_store_ = out;
+  }
   acc_.reset();
   ++stats_.covariance_epochs;
 }

@@ -38,6 +38,7 @@
 
 #include "engine/error_state_model.hpp"
 #include "engine/gravity_model.hpp"
+#include "engine/mechanization.hpp"
 #include "engine/rts_smoother.hpp"
 #include "engine/types.hpp"
 
@@ -88,12 +89,17 @@ class KalmanFilter {
       throw std::invalid_argument("KalmanFilter: initial covariance has a negative variance");
   }
 
-  /// x ← Φx, P ← ΦPΦᵀ + Q_d.
+  /// x ← Φx, P ← ΦPΦᵀ + Q_d (sparse products when Φ is at most 60 % full).
   void predict(const Matrix& phi, const Matrix& qd) {
     x_ = (phi * x_).eval();
-    Matrix tmp;
-    tmp.noalias() = phi * p_;
-    p_.noalias() = tmp * phi.transpose();
+    const SparseRows<N> sparse(phi);
+    if (sparse.nonzeros() <= kSparseFraction * N * N) {
+      p_ = sparse.sandwich(p_);
+    } else {
+      Matrix tmp;
+      tmp.noalias() = phi * p_;
+      p_.noalias() = tmp * phi.transpose();
+    }
     p_ += qd;
     p_ = (0.5 * (p_ + p_.transpose())).eval();
   }
@@ -145,6 +151,8 @@ class KalmanFilter {
  private:
   /// Relative asymmetry of an initial covariance accepted as rounding.
   static constexpr double kSymmetryTolerance = 1e-12;
+  /// Largest fill of Φ for which the sparse products are used.
+  static constexpr double kSparseFraction = 0.6;
   Vector x_ = Vector::Zero();
   Matrix p_ = Matrix::Zero();
 };
@@ -158,6 +166,7 @@ enum class MeasurementKind : std::uint8_t {
   kVelocity = 2,      ///< GNSS antenna velocity
   kZeroVelocity = 4,  ///< ZUPT
   kZeroRate = 8,      ///< zero angular rate w.r.t. the Earth (ZARU)
+  kGravityReference = 16,  ///< known gravity disturbance at a parking position
 };
 
 /// A measurement the χ² gate rejected.
@@ -243,6 +252,7 @@ struct FilterStatistics {
   std::size_t velocity_updates = 0;     ///< accepted GNSS velocity updates
   std::size_t zupt_updates = 0;         ///< accepted zero-velocity updates
   std::size_t zaru_updates = 0;         ///< accepted zero-rate updates
+  std::size_t gravity_reference_updates = 0;  ///< accepted gravity-reference updates
   std::size_t rejected = 0;             ///< gated-out updates (see rejected())
   std::size_t unused_fixes = 0;         ///< fixes after the last IMU sample
   std::size_t stored_epochs = 0;        ///< epochs stored for the smoother
@@ -251,13 +261,17 @@ struct FilterStatistics {
 };
 
 namespace detail {
-/// The mechanization's gravity: normal gravity plus the fed-back δĝ.
+/// The mechanization's gravity: normal gravity (the cached expansion of
+/// NormalGravityModel) plus the fed-back δĝ.
 class EstimatedGravityModel final : public GravityModel {
  public:
   /// δĝ N, E, D, m/s².
   Eigen::Vector3d disturbance = Eigen::Vector3d::Zero();
-  [[nodiscard]] Eigen::Vector3d gravity_ned(double lat_rad, double /*lon_rad*/,
+  [[nodiscard]] Eigen::Vector3d gravity_ned(double lat_rad, double lon_rad,
                                             double h_m) const override;
+
+ private:
+  NormalGravityModel normal_;
 };
 
 /// The total state stored with each smoother epoch (raw doubles).
@@ -295,6 +309,18 @@ class GravityFilter {
    * @throws std::invalid_argument when t1 ≤ t0 or t1 is already behind the filter
    */
   void add_static_interval(const TimeInterval& interval);
+
+  /**
+   * @brief Declare a known gravity disturbance over (part of) a static
+   *        period: a δg pseudo-measurement at every zero-velocity epoch in
+   *        the interval. On the ground δg_D and the Z-accelerometer bias (and
+   *        δg_N/E and the tilt) cannot be told apart; the reference fixes
+   *        the split. NaN components are left unconstrained.
+   * @param dg_ned_mps2 reference δg N, E, D
+   * @param sigma_mps2  its 1-σ per component (> 0)
+   */
+  void add_gravity_reference(const TimeInterval& interval, const Eigen::Vector3d& dg_ned_mps2,
+                             const Eigen::Vector3d& sigma_mps2);
 
   /**
    * @brief Process one IMU sample (increments over (t_prev, time_s]).
@@ -361,6 +387,7 @@ class GravityFilter {
   NavState nav_;
   AuxiliaryState aux_;
   detail::EstimatedGravityModel gravity_;
+  MechanizationCache mech_cache_;
   ErrorStateKalmanFilter kf_;
   TransitionAccumulator acc_;
   ErrorMatrix phi_since_store_ = ErrorMatrix::Identity();
@@ -374,6 +401,13 @@ class GravityFilter {
   std::deque<GnssFix> pending_;
   double last_fix_time_ = -std::numeric_limits<double>::infinity();
   std::vector<TimeInterval> static_;
+  struct GravityReference {
+    TimeInterval interval;
+    Eigen::Vector3d dg_ned_mps2;
+    Eigen::Vector3d sigma_mps2;
+  };
+  std::vector<GravityReference> references_;
+  void update_gravity_reference(double t);
   std::size_t static_index_ = 0;
   double last_zupt_time_ = -std::numeric_limits<double>::infinity();
   double last_store_time_ = -std::numeric_limits<double>::infinity();

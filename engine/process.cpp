@@ -7,6 +7,7 @@
 #include <iomanip>
 #include <sstream>
 
+#include "engine/alignment.hpp"
 #include "engine/earth.hpp"
 #include "engine/json_reader.hpp"
 
@@ -22,33 +23,6 @@ double temperature_at(const std::vector<ImuSample>& imu, double t) {
                              [](const ImuSample& s, double x) { return s.time_s < x; });
   if (it == imu.end()) it = imu.end() - 1;
   return it->temp_c;
-}
-
-/// Attitude from a static period: levelling and gyrocompassing.
-struct StaticAlignment {
-  Eigen::Quaterniond q_nb;
-  Eigen::Vector3d sigma_ned_rad;
-};
-StaticAlignment align_static(const std::vector<ImuSample>& still, double lat_rad) {
-  Eigen::Vector3d dv = Eigen::Vector3d::Zero(), dth = Eigen::Vector3d::Zero();
-  for (const ImuSample& s : still) {
-    dv += s.dv_mps;
-    dth += s.dtheta_rad;
-  }
-  const double roll = std::atan2(-dv.y(), -dv.z());
-  const double pitch = std::atan2(dv.x(), std::hypot(dv.y(), dv.z()));
-  const Eigen::Vector3d w_l = (earth::euler_to_quaternion(roll, pitch, 0.0) * dth);
-  const double yaw = std::atan2(-w_l.y(), w_l.x());
-  (void)lat_rad;
-  return {earth::euler_to_quaternion(roll, pitch, yaw), Eigen::Vector3d(1e-4, 1e-4, 5e-3)};
-}
-struct MotionAlignment {
-  Eigen::Quaterniond q_nb;
-  Eigen::Vector3d sigma_ned_rad;
-};
-MotionAlignment align_in_motion(const GnssFix& f) {
-  return {earth::euler_to_quaternion(0.0, 0.0, std::atan2(f.vel_ned_mps.y(), f.vel_ned_mps.x())),
-          Eigen::Vector3d(0.05, 0.05, 0.1)};
 }
 
 /// Index of the first IMU sample ending after t.
@@ -119,7 +93,12 @@ ProcessResult process_flight(const FlightData& data, const ProcessingConfig& con
         still.push_back(c);
       }
     }
-    const StaticAlignment al = align_static(still, f0.lat_rad);
+    StaticAlignment al;
+    try {
+      al = align_static(still, f0.lat_rad, f0.h_m, fc.model.sensor);
+    } catch (const std::invalid_argument& e) {
+      throw InputError(std::string("process: static alignment on the first parked period failed: ") + e.what());
+    }
     init.q_nb = al.q_nb;
     fc.initial.attitude_ned_rad = al.sigma_ned_rad.cwiseMax(Eigen::Vector3d::Constant(1e-5));
     init.vel_ned_mps.setZero();
@@ -138,7 +117,9 @@ ProcessResult process_flight(const FlightData& data, const ProcessingConfig& con
     if (fm == nullptr)
       throw InputError("process: no static period at the start and no GNSS velocity above 10 m/s "
                        "for an in-motion alignment");
-    const MotionAlignment al = align_in_motion(*fm);
+    MotionAlignmentOptions mo;
+    mo.lever_arm_b_m = lever;
+    const MotionAlignment al = align_in_motion(*fm, mo);
     init.q_nb = al.q_nb;
     fc.initial.attitude_ned_rad = al.sigma_ned_rad;
     init.vel_ned_mps = fm->vel_ned_mps;
@@ -166,6 +147,25 @@ ProcessResult process_flight(const FlightData& data, const ProcessingConfig& con
   GravityFilter filter(fc, init);
   for (const StaticInterval& st : res.statics)
     if (st.t_end_s > t_start) filter.add_static_interval({std::max(st.t_start_s, t_start), st.t_end_s});
+
+  // The reference gravity of the first parked period fixes the split of
+  // δg and the accelerometer biases (and the tilt) on the ground; the last
+  // one is left free, so that the post-flight estimate measures the closure.
+  if (!res.statics.empty()) {
+    const StaticInterval& st = res.statics.front();
+    const GnssFix* fs = &gnss.front();
+    for (const GnssFix& f : gnss)
+      if (f.time_s >= st.t_start_s) {
+        fs = &f;
+        break;
+      }
+    if (const ReferenceGravity* ref = reference_for(config.reference, fs->lat_rad / kDeg, fs->lon_rad / kDeg)) {
+      const Eigen::Vector3d dg(ref->dgn_mgal * kMgal, ref->dge_mgal * kMgal, ref->dg_mgal * kMgal);
+      filter.add_gravity_reference({std::max(st.t_start_s, t_start), st.t_end_s}, dg,
+                                   Eigen::Vector3d::Constant(config.reference_sigma_mgal * kMgal));
+      res.reference_used = true;
+    }
+  }
 
   // Forward pass.
   std::size_t g = 0;
@@ -208,6 +208,7 @@ ProcessResult process_flight(const FlightData& data, const ProcessingConfig& con
 
   report("products", 0.95);
   res.products = build_products(epochs, res.statics, config);
+  res.epochs = std::move(epochs);
   report("done", 1.0);
   return res;
 }

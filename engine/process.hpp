@@ -39,6 +39,8 @@ struct ProcessResult {
   FilterStatistics statistics;                  ///< filter counters
   std::vector<RejectedMeasurement> rejected;    ///< gated-out measurements
   std::string alignment;                        ///< how the initial attitude was found
+  bool reference_used = false;                  ///< a reference fixed the pre-flight gravity
+  std::vector<SmoothedEpoch> epochs;            ///< the smoothed epochs the products were built from
   double imu_rate_hz = 0;                       ///< nominal IMU rate
   std::size_t imu_samples = 0;                  ///< samples processed
   std::size_t gnss_fixes = 0;                   ///< fixes used

@@ -32,16 +32,22 @@ FilterImuModel filter_imu_model(const std::string& profile) {
   m.profile = profile;
   const double gm_a = s.accel.bias_instability.maxCoeff() * kGaussMarkovSigmaPerBiasInstability;
   const double gm_g = s.gyro.bias_instability.maxCoeff() * kGaussMarkovSigmaPerBiasInstability;
-  m.vrw_mps_per_rts = std::max(s.accel.white_noise.maxCoeff(), 1e-9);
-  m.arw_rad_per_rts = std::max(s.gyro.white_noise.maxCoeff(), 1e-12);
-  m.accel_bias_sigma_mps2 = std::max(30.0 * kMicroG_mps2, 3.0 * s.accel.bias.cwiseAbs().maxCoeff());
+  // Floors keep the filter well-conditioned for the "ideal" profile (error-free
+  // data): 0.1 µg/√Hz, 1e-5 °/√h, 1 µg and 1e-4 °/h a-priori biases,
+  // 0.01 µg/√h and 1e-6 °/h/√h bias random walks.
+  const bool ideal = s.ideal || profile == "ideal";
+  m.vrw_mps_per_rts = std::max(s.accel.white_noise.maxCoeff(), 0.1 * kMicroG_mps2);
+  m.arw_rad_per_rts = std::max(s.gyro.white_noise.maxCoeff(), 1e-5 * kDegPerRootHour_radprts);
+  m.accel_bias_sigma_mps2 = ideal ? 1.0 * kMicroG_mps2
+                                  : std::max(30.0 * kMicroG_mps2, 3.0 * s.accel.bias.cwiseAbs().maxCoeff());
   m.accel_bias_rw_mps2_per_rts =
       std::max(gm_as_random_walk(gm_a, s.accel.bias_corr_time_s) + s.accel.random_walk.maxCoeff(),
-               1e-3 * kMicroG_mps2);
-  m.gyro_bias_sigma_radps = std::max(0.01 * kDegPerHour_radps, 3.0 * s.gyro.bias.cwiseAbs().maxCoeff());
+               0.01 * kMicroG_mps2 / 60.0);
+  m.gyro_bias_sigma_radps = ideal ? 1e-4 * kDegPerHour_radps
+                                  : std::max(0.01 * kDegPerHour_radps, 3.0 * s.gyro.bias.cwiseAbs().maxCoeff());
   m.gyro_bias_rw_radps_per_rts =
       std::max(gm_as_random_walk(gm_g, s.gyro.bias_corr_time_s) + s.gyro.random_walk.maxCoeff(),
-               1e-6 * kDegPerHour_radps);
+               1e-6 * kDegPerHourPerRootHour_radpsprts);
   return m;
 }
 
@@ -93,10 +99,13 @@ ProcessingConfig processing_config_from_json(const nlohmann::json& j) {
         const double gamma = -earth::normal_gravity_ned(g.lat_deg * M_PI / 180.0, g.h_m).z();
         g.dg_mgal = g_mgal - gamma / earth::kMgal_mps2;
       }
+      if (r.has("dgn_mgal")) g.dgn_mgal = r.number("dgn_mgal", -2000.0, 2000.0);
+      if (r.has("dge_mgal")) g.dge_mgal = r.number("dge_mgal", -2000.0, 2000.0);
       r.finish();
       c.reference.push_back(g);
     }
   }
+  c.reference_sigma_mgal = o.number_or("reference_sigma_mgal", c.reference_sigma_mgal, 1e-4, 1000.0);
   if (o.has("gravity")) {
     JsonObject g = o.object("gravity");
     c.gravity_sigma_mgal = positive3(g, "sigma_mgal", c.gravity_sigma_mgal);
@@ -154,7 +163,12 @@ ProcessingConfig read_processing_config(const std::string& path) {
 nlohmann::json to_json(const ProcessingConfig& c) {
   nlohmann::json refs = nlohmann::json::array();
   for (const auto& r : c.reference)
-    refs.push_back({{"lat_deg", r.lat_deg}, {"lon_deg", r.lon_deg}, {"h_m", r.h_m}, {"dg_mgal", r.dg_mgal}});
+  {
+    nlohmann::json x{{"lat_deg", r.lat_deg}, {"lon_deg", r.lon_deg}, {"h_m", r.h_m}, {"dg_mgal", r.dg_mgal}};
+    if (std::isfinite(r.dgn_mgal)) x["dgn_mgal"] = r.dgn_mgal;
+    if (std::isfinite(r.dge_mgal)) x["dge_mgal"] = r.dge_mgal;
+    refs.push_back(x);
+  }
   const auto& m = c.imu;
   const auto& l = c.lines;
   return {{"lever_arm_m", c.lever_arm_m},
@@ -168,6 +182,7 @@ nlohmann::json to_json(const ProcessingConfig& c) {
             {"gyro_bias_rw_deg_per_h_rth", m.gyro_bias_rw_radps_per_rts / kDegPerHourPerRootHour_radpsprts}}},
           {"filter", {{"length_s", c.filter_length_s}, {"raw", c.raw}}},
           {"reference", refs},
+          {"reference_sigma_mgal", c.reference_sigma_mgal},
           {"gravity", {{"sigma_mgal", c.gravity_sigma_mgal}, {"correlation_km", c.gravity_correlation_km}}},
           {"gnss",
            {{"sigma_pos_m", c.gnss_sigma_pos_m}, {"sigma_vel_mps", c.gnss_sigma_vel_mps},

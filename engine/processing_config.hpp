@@ -17,7 +17,8 @@
  * | imu.gyro_bias_rw_deg_per_h_rth | °/h/√h | profile | gyro bias random walk |
  * | filter.length_s | s | 120 | product low-pass: period passed at half amplitude |
  * | filter.raw | bool | false | write the unfiltered smoother output instead |
- * | reference[] | {lat_deg, lon_deg, h_m, dg_mgal or g_mgal} | [] | parking-position gravity |
+ * | reference[] | {lat_deg, lon_deg, h_m, dg_mgal or g_mgal[, dgn_mgal, dge_mgal]} | [] | parking-position gravity (optional horizontal components from the deflection of the vertical) |
+ * | reference_sigma_mgal | mGal | 0.1 | 1-σ of the reference values in the filter |
  * | gravity.sigma_mgal | mGal [N,E,D] | [10,10,20] | a-priori 1-σ of δg |
  * | gravity.correlation_km | km [N,E,D] | [5,5,5] | correlation distance of the 3rd-order GM process |
  * | gnss.sigma_pos_m | m [N,E,D] | [0.02,0.02,0.04] | used where the file has no σ |
@@ -35,6 +36,7 @@
  */
 #pragma once
 
+#include <cmath>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -49,6 +51,8 @@ struct ReferenceGravity {
   double lon_deg;  ///< position
   double h_m;      ///< ellipsoidal height
   double dg_mgal;  ///< gravity disturbance (down), mGal
+  double dgn_mgal = std::nan("");  ///< optional north component (deflection of the vertical), mGal
+  double dge_mgal = std::nan("");  ///< optional east component, mGal
 };
 
 /// Sensor noise as the filter models it (SI).
@@ -69,6 +73,7 @@ struct ProcessingConfig {
   double filter_length_s = 120.0;                   ///< product low-pass length
   bool raw = false;                                 ///< unfiltered product
   std::vector<ReferenceGravity> reference;          ///< parking-position gravity
+  double reference_sigma_mgal = 0.1;                ///< σ of the references
   std::vector<double> gravity_sigma_mgal{10.0, 10.0, 20.0};   ///< a-priori σ of δg
   std::vector<double> gravity_correlation_km{5.0, 5.0, 5.0};  ///< GM3 correlation distance
   std::vector<double> gnss_sigma_pos_m{0.02, 0.02, 0.04};     ///< default position σ

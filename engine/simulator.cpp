@@ -172,9 +172,10 @@ SimulatedRecordings simulate_to_memory(const Simulation& sim) {
 nlohmann::json processing_config_for(const Simulation& sim) {
   nlohmann::json refs = nlohmann::json::array();
   for (const ReferencePoint& r : sim.references())
-    refs.push_back({{"lat_deg", r.lat_deg}, {"lon_deg", r.lon_deg}, {"h_m", r.h_m}, {"dg_mgal", r.dg_mgal.z()}});
+    refs.push_back({{"lat_deg", r.lat_deg}, {"lon_deg", r.lon_deg}, {"h_m", r.h_m}, {"dg_mgal", r.dg_mgal.z()},
+                    {"dgn_mgal", r.dg_mgal.x()}, {"dge_mgal", r.dg_mgal.y()}});
   const Scenario& s = sim.scenario();
-  const std::string profile = s.imu.profile == "ideal" ? "navigation-grade" : s.imu.profile;
+  const std::string profile = s.ideal ? std::string("ideal") : s.imu.profile;
   return {{"lever_arm_m", s.aircraft.lever_arm_m},
           {"imu", {{"profile", profile}}},
           {"filter", {{"length_s", 120}}},
