@@ -167,6 +167,47 @@ TEST(EndToEnd, UploadQueuePollDownloadMatchesProcess) {
   EXPECT_EQ(table["closures"][0]["day_of_year"], 74);
   EXPECT_DOUBLE_EQ(table["closures"][0]["closure_mgal"].get<double>(),
                    json::parse(slurp(dir / "reference" / "closure.json"))["closure_mgal"].get<double>());
+
+  // Cancel while `strapgrav process` runs: the child is killed, the job is
+  // cancelled within 2 s and stores nothing.
+  auto q2 = c.post(flight + "/jobs", {{"config", config}});
+  ASSERT_EQ(q2.status, 202);
+  const std::string job2 = "/v1/jobs/" + std::to_string(q2.json()["job_id"].get<std::int64_t>());
+  for (int i = 0; i < 600 && c.get(job2).json()["stage"] != "processing"; ++i) std::this_thread::sleep_for(20ms);
+  ASSERT_EQ(c.get(job2).json()["stage"], "processing");
+  std::this_thread::sleep_for(500ms);
+  auto tc = std::chrono::steady_clock::now();
+  ASSERT_EQ(c.send("POST", job2 + "/cancel").status, 202);
+  json s2;
+  while (std::chrono::steady_clock::now() - tc < 3s) {
+    s2 = c.get(job2).json();
+    if (s2["state"] != "running") break;
+    std::this_thread::sleep_for(20ms);
+  }
+  const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - tc).count();
+  EXPECT_EQ(s2["state"], "cancelled") << s2.dump();
+  EXPECT_LT(took, 2.0);
+  std::cout << "[ measure ] cancel during `strapgrav process`: " << took << " s\n";
+  {
+    auto conn = pool.acquire();
+    EXPECT_EQ(conn->exec("SELECT count(*) FROM result_sets").int64(0, 0), 1);
+  }
+
+  // A config the engine refuses: failed with its message, not retried.
+  json bad = config;
+  bad["no_such_key"] = 1;
+  auto q3 = c.post(flight + "/jobs", {{"config", bad}});
+  ASSERT_EQ(q3.status, 202);
+  const std::string job3 = "/v1/jobs/" + std::to_string(q3.json()["job_id"].get<std::int64_t>());
+  json s3;
+  for (int i = 0; i < 1500; ++i) {
+    s3 = c.get(job3).json();
+    if (s3["state"] == "failed" || s3["state"] == "succeeded") break;
+    std::this_thread::sleep_for(20ms);
+  }
+  EXPECT_EQ(s3["state"], "failed") << s3.dump();
+  EXPECT_NE(s3["error"].get<std::string>().find("no_such_key"), std::string::npos) << s3.dump();
+  EXPECT_EQ(s3["attempt"], 1);
   workers.stop();
   http.stop();
 }
