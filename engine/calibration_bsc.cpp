@@ -44,6 +44,18 @@ std::string join_names(const std::vector<std::string>& v) {
 
 Eigen::Vector3d vec3(const std::vector<double>& v) { return {v[0], v[1], v[2]}; }
 
+/// A number or null (NaN) as JSON.
+nlohmann::json num_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+
+/// Reads a number or null (NaN); the key is required.
+double number_or_null(JsonObject& o, const std::string& key) {
+  const nlohmann::json* v = o.raw(key);
+  if (v == nullptr) o.fail(key, "missing required field");
+  if (v->is_null()) return kNaN;
+  if (!v->is_number()) o.fail(key, "expected a number or null");
+  return v->get<double>();
+}
+
 }  // namespace
 
 // ----------------------------------------------------------------------------
@@ -148,6 +160,7 @@ void fit_gyro_bias(const std::vector<StaticAverage>& iv, const AccelBscModel& ac
   r.gyro_bias_sigma_radps = cov.diagonal().cwiseSqrt();
   r.gyro_estimated = true;
   r.gyro_observable = (b.cwiseAbs().array() > kGyroSignificance * r.gyro_bias_sigma_radps.array()).any();
+  r.gyro_applied = r.gyro_observable;
 }
 
 }  // namespace
@@ -313,6 +326,102 @@ AccelBscModel accel_bsc_model_from_json(JsonObject& o, bool asymmetric) {
   if (asymmetric) m.scale_negative = vec3(o.numbers("scale_negative_ppm", 3)) * 1e-6;
   o.finish();
   return m;
+}
+
+nlohmann::json to_json(const BscResult& r) {
+  AccelBscModel sig = bsc_model_from_vector(r.sigmas());
+  nlohmann::json cov = nlohmann::json::array();
+  for (Eigen::Index i = 0; i < r.covariance.rows(); ++i) {
+    nlohmann::json row = nlohmann::json::array();
+    for (Eigen::Index k = 0; k < r.covariance.cols(); ++k) row.push_back(r.covariance(i, k));
+    cov.push_back(row);
+  }
+  nlohmann::json res = nlohmann::json::array();
+  for (double x : r.residuals_mps2) res.push_back(x / kMicroG_mps2);
+  const Eigen::Vector3d bg = r.gyro_bias_radps / kDegPerHour_radps;
+  const Eigen::Vector3d sg = r.gyro_bias_sigma_radps / kDegPerHour_radps;
+  return {{"model", r.asymmetric ? "bssc" : "bsc"},
+          {"gravity_mps2", r.gravity_mps2},
+          {"accel", to_json(r.accel, r.asymmetric)},
+          {"accel_sigma", to_json(sig, r.asymmetric)},
+          {"gyro",
+           {{"estimated", r.gyro_estimated},
+            {"bias_deg_per_h", {bg.x(), bg.y(), bg.z()}},
+            {"sigma_deg_per_h", {num_or_null(sg.x()), num_or_null(sg.y()), num_or_null(sg.z())}},
+            {"observable", r.gyro_observable},
+            {"applied", r.gyro_applied}}},
+          {"fit",
+           {{"intervals", r.intervals},
+            {"distinct_poses", r.distinct_poses},
+            {"iterations", r.iterations},
+            {"sigma0", num_or_null(r.sigma0)},
+            {"rms_residual_ug", num_or_null(r.rms_residual_mps2 / kMicroG_mps2)},
+            {"temp_mean_c", num_or_null(r.temp_mean_c)},
+            {"temp_min_c", num_or_null(r.temp_min_c)},
+            {"temp_max_c", num_or_null(r.temp_max_c)},
+            {"residuals_ug", res},
+            {"pose_of_interval", r.pose_of_interval}}},
+          {"covariance_si", cov}};
+}
+
+BscResult bsc_result_from_json(JsonObject& o) {
+  BscResult r;
+  const std::string model = o.string_or("model", "bsc", {"bsc", "bssc"});
+  r.asymmetric = model == "bssc";
+  r.parameter_names = bsc_parameter_names(r.asymmetric);
+  r.gravity_mps2 = o.number("gravity_mps2", 9.7, 9.9);
+  {
+    JsonObject a = o.object("accel");
+    r.accel = accel_bsc_model_from_json(a, r.asymmetric);
+  }
+  {
+    JsonObject a = o.object("accel_sigma");
+    (void)accel_bsc_model_from_json(a, r.asymmetric);  // informational (the covariance holds it)
+  }
+  {
+    JsonObject g = o.object("gyro");
+    r.gyro_estimated = g.boolean_or("estimated", false);
+    r.gyro_bias_radps = vec3(g.numbers("bias_deg_per_h", 3)) * kDegPerHour_radps;
+    const nlohmann::json* sv = g.raw("sigma_deg_per_h");
+    if (sv != nullptr && sv->is_array() && sv->size() == 3)
+      for (std::size_t i = 0; i < 3; ++i)
+        r.gyro_bias_sigma_radps[static_cast<Eigen::Index>(i)] =
+            (*sv)[i].is_number() ? (*sv)[i].get<double>() * kDegPerHour_radps : kNaN;
+    r.gyro_observable = g.boolean_or("observable", false);
+    r.gyro_applied = g.boolean_or("applied", false);
+    g.finish();
+  }
+  {
+    JsonObject f = o.object("fit");
+    r.intervals = static_cast<int>(f.integer("intervals", 0));
+    r.distinct_poses = static_cast<int>(f.integer("distinct_poses", 0));
+    r.iterations = static_cast<int>(f.integer("iterations", 0));
+    r.sigma0 = number_or_null(f, "sigma0");
+    r.rms_residual_mps2 = number_or_null(f, "rms_residual_ug") * kMicroG_mps2;
+    r.temp_mean_c = number_or_null(f, "temp_mean_c");
+    r.temp_min_c = number_or_null(f, "temp_min_c");
+    r.temp_max_c = number_or_null(f, "temp_max_c");
+    for (double x : f.number_list("residuals_ug")) r.residuals_mps2.push_back(x * kMicroG_mps2);
+    for (double x : f.number_list("pose_of_interval")) r.pose_of_interval.push_back(static_cast<int>(x));
+    f.finish();
+  }
+  const int u = r.parameter_count();
+  r.covariance = Eigen::MatrixXd::Zero(u, u);
+  const nlohmann::json* cv = o.raw("covariance_si");
+  if (cv == nullptr || !cv->is_array() || cv->size() != static_cast<std::size_t>(u))
+    o.fail("covariance_si", "expected a " + std::to_string(u) + "x" + std::to_string(u) + " array");
+  for (int i = 0; i < u; ++i) {
+    const auto& row = (*cv)[static_cast<std::size_t>(i)];
+    if (!row.is_array() || row.size() != static_cast<std::size_t>(u))
+      o.fail("covariance_si", "row " + std::to_string(i) + ": expected " + std::to_string(u) + " numbers");
+    for (int k = 0; k < u; ++k) {
+      if (!row[static_cast<std::size_t>(k)].is_number()) o.fail("covariance_si", "expected numbers");
+      r.covariance(i, k) = row[static_cast<std::size_t>(k)].get<double>();
+    }
+  }
+  r.parameters = bsc_parameter_vector(r.accel, r.asymmetric);
+  o.finish();
+  return r;
 }
 
 }  // namespace strapgrav

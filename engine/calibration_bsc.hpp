@@ -65,6 +65,18 @@
 namespace strapgrav {
 
 /**
+ * @brief Bits returned by every calibration correction (apply(), the
+ *        models' correct functions): what the correction could not do exactly.
+ */
+enum CorrectionFlag : unsigned {
+  kCorrectionTemperatureClamped = 1u,  ///< temperature outside the calibrated range: edge value used
+  kCorrectionNoTemperature = 2u,       ///< the sample has no temperature: middle of the range used
+  kCorrectionAttitudeClamped = 4u,     ///< roll or pitch outside the table: edge value used
+  kCorrectionReadingClamped = 8u,      ///< sensor reading (S) outside the table: edge value used
+  kCorrectionUncovered = 16u,          ///< a table node without nearby lab samples (filled) was used
+};
+
+/**
  * @brief The BSC/BSSC accelerometer model (forward: true → measured) and
  *        its inverse (measured → corrected).
  */
@@ -128,6 +140,7 @@ struct BscResult {
   Eigen::Vector3d gyro_bias_sigma_radps = Eigen::Vector3d::Constant(kNaN);  ///< σ(b_g)
   bool gyro_estimated = false;   ///< gyro biases were estimated
   bool gyro_observable = false;  ///< some |b_g,i| > 3σ
+  bool gyro_applied = false;     ///< corrections subtract b_g (default: gyro_observable)
   std::vector<double> residuals_mps2;  ///< r_k per interval (‖x̂_k‖ − g)
   std::vector<int> pose_of_interval;   ///< distinct-pose index of each interval
   double sigma0 = kNaN;          ///< √ of the a-posteriori variance factor
@@ -165,5 +178,21 @@ struct BscResult {
 [[nodiscard]] nlohmann::json to_json(const AccelBscModel& m, bool asymmetric);
 /// Reads what to_json(AccelBscModel) writes (strict). @throws InputError
 [[nodiscard]] AccelBscModel accel_bsc_model_from_json(JsonObject& o, bool asymmetric);
+
+/**
+ * @brief The result as a calibration-document payload:
+ * ```
+ * {"model": "bsc"|"bssc", "gravity_mps2": g,
+ *  "accel": {bias_ug, scale_ppm, nonorth_arcsec{yx,zx,zy}[, scale_negative_ppm]},
+ *  "accel_sigma": {same keys: 1-σ},
+ *  "gyro": {"estimated", "bias_deg_per_h", "sigma_deg_per_h", "observable", "applied"},
+ *  "fit": {"intervals", "distinct_poses", "iterations", "sigma0", "rms_residual_ug",
+ *          "temp_mean_c", "temp_min_c", "temp_max_c", "residuals_ug": [..], "pose_of_interval": [..]},
+ *  "covariance_si": [[..]..]}          // parameters in the order of bsc_parameter_names()
+ * ```
+ */
+[[nodiscard]] nlohmann::json to_json(const BscResult& r);
+/// Reads what to_json(BscResult) writes (strict). @throws InputError
+[[nodiscard]] BscResult bsc_result_from_json(JsonObject& o);
 
 }  // namespace strapgrav
