@@ -178,15 +178,30 @@ void Service::authorize(const Route& route, Request& request) const {
     throw ApiError(401, "unauthorized", "missing bearer token (Authorization: Bearer TOKEN)");
   std::string token = h.substr(scheme.size());
   while (!token.empty() && token.back() == ' ') token.pop_back();
-  std::optional<db::TokenRecord> t;
+  const std::string hash = sha256_hex(token);
+  const auto now = std::chrono::steady_clock::now();
+  std::optional<Principal> known;
   {
-    auto c = pool_.acquire();
-    t = db::find_token(*c, sha256_hex(token));
+    std::lock_guard lk(cache_m_);
+    if (auto it = token_cache_.find(hash); it != token_cache_.end() && it->second.expires > now)
+      known = it->second.principal;
   }
-  if (!t) throw ApiError(401, "unauthorized", "unknown or revoked token");
-  auto role = parse_role(t->role);
-  if (!role) throw ApiError(401, "unauthorized", "token has an unknown role");
-  request.principal = {t->id, *role, t->org};
+  if (!known) {
+    std::optional<db::TokenRecord> t;
+    {
+      auto c = pool_.acquire();
+      t = db::find_token(*c, hash);
+    }
+    if (!t) throw ApiError(401, "unauthorized", "unknown or revoked token");
+    auto parsed = parse_role(t->role);
+    if (!parsed) throw ApiError(401, "unauthorized", "token has an unknown role");
+    known = Principal{t->id, *parsed, t->org};
+    std::lock_guard lk(cache_m_);
+    if (token_cache_.size() > 10000) token_cache_.clear();
+    token_cache_[hash] = {*known, now + std::chrono::milliseconds(static_cast<long>(opt_.token_cache_s * 1000))};
+  }
+  request.principal = *known;
+  const auto role = std::optional<Role>(known->role);
   bool allowed = route.access == Access::Read ||
                  (route.access == Access::Write && *role != Role::Viewer) ||
                  (route.access == Access::Admin && *role == Role::Admin);

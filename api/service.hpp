@@ -20,8 +20,11 @@
  */
 #pragma once
 
+#include <chrono>
 #include <cstdint>
 #include <functional>
+#include <mutex>
+#include <unordered_map>
 #include <istream>
 #include <memory>
 #include <string>
@@ -46,6 +49,7 @@ struct ServiceOptions {
   std::uint64_t max_upload_bytes = 4ull << 30;  ///< largest raw file (413 above)
   std::size_t json_body_limit = 1 << 20;        ///< largest JSON body (413 above)
   int job_max_attempts = 3;                     ///< failed attempts before a job is failed
+  double token_cache_s = 5;                     ///< known tokens are re-checked after this (revocation delay)
 };
 
 /// Hooks by which the engine plugs its checks in (all optional).
@@ -85,6 +89,12 @@ class Service {
   ServiceOptions opt_;
   Validators validators_;
   Router router_;
+  struct CachedToken {
+    Principal principal;
+    std::chrono::steady_clock::time_point expires;
+  };
+  mutable std::mutex cache_m_;
+  mutable std::unordered_map<std::string, CachedToken> token_cache_;
   void build_routes();
 };
 
