@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <grp.h>
 #include <pwd.h>
+#include <sys/file.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -100,8 +101,33 @@ EmbeddedPostgres::EmbeddedPostgres(EmbeddedOptions options) : opt_(std::move(opt
     throw std::runtime_error("embedded database: data directory must not contain quotes, "
                              "spaces or backslashes: " + pgdata_.string());
   prepare_directory();
-  if (!fs::exists(pgdata_ / "PG_VERSION")) initdb();
-  if (!running()) start();
+  // Ownership (see the header): whoever holds the lock stops the cluster.
+  lock_fd_ = ::open((opt_.data_dir / "pg.owner.lock").c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0600);
+  const bool owner = lock_fd_ >= 0 && ::flock(lock_fd_, LOCK_EX | LOCK_NB) == 0;
+  if (!owner && lock_fd_ >= 0) {
+    ::close(lock_fd_);
+    lock_fd_ = -1;
+  }
+  try {
+    launch(owner);
+  } catch (...) {
+    if (lock_fd_ >= 0) ::close(lock_fd_);
+    throw;
+  }
+}
+
+void EmbeddedPostgres::launch(bool owner) {
+  if (!fs::exists(pgdata_ / "PG_VERSION")) {
+    if (!owner)
+      throw std::runtime_error("embedded database: " + pgdata_.string() +
+                               " is being initialised by another process; try again");
+    initdb();
+  }
+  if (!running()) {
+    start();
+  } else if (owner) {
+    started_here_ = true;  // left running by a process that died: ours to stop
+  }
   try {
     create_database();
   } catch (...) {
@@ -116,6 +142,7 @@ EmbeddedPostgres::~EmbeddedPostgres() {
   } catch (...) {
     // Destructors must not throw; the next start reuses or recovers the cluster.
   }
+  if (lock_fd_ >= 0) ::close(lock_fd_);
 }
 
 std::string EmbeddedPostgres::conninfo() const {

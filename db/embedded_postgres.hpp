@@ -10,10 +10,12 @@
  * root: when strapgrav runs as root, initdb, pg_ctl and postgres run as the
  * unprivileged system user `postgres` (Debian's), which owns `<data>/pg`.
  *
- * A cluster that is already running (started by another strapgrav process,
- * e.g. `serve` while `token create` runs) is reused and left running; one
- * started here is stopped with `pg_ctl stop -m fast` by stop() or the
- * destructor.
+ * Ownership: the first launcher of a data directory takes an exclusive
+ * lock (`<data>/pg.owner.lock`, flock) and stops the cluster with
+ * `pg_ctl stop -m fast` in stop() or its destructor — also a cluster left
+ * running by a process that was killed. A launcher that finds the lock
+ * taken (e.g. `token create` while `serve` runs) reuses the running
+ * cluster and leaves it running.
  */
 #pragma once
 
@@ -48,7 +50,7 @@ class EmbeddedPostgres {
   [[nodiscard]] std::string conninfo() const;
   /// Directory of the cluster (PGDATA, also the socket directory).
   [[nodiscard]] const std::filesystem::path& cluster_dir() const noexcept { return pgdata_; }
-  /// True when this object started the server (and will stop it).
+  /// True when this object owns the server and will stop it.
   [[nodiscard]] bool started_here() const noexcept { return started_here_; }
   /// True when this object ran initdb.
   [[nodiscard]] bool initialised_here() const noexcept { return initialised_here_; }
@@ -66,10 +68,12 @@ class EmbeddedPostgres {
   std::filesystem::path pgdata_;
   bool started_here_ = false;
   bool initialised_here_ = false;
+  int lock_fd_ = -1;
 
   int run(const std::vector<std::string>& args, std::string* output, bool detach = false) const;
   bool running() const;
   void prepare_directory();
+  void launch(bool owner);
   void initdb();
   void start();
   void create_database();

@@ -1,6 +1,8 @@
 // The libpq layer, pool, migrations and the embedded launcher against a real
 // PostgreSQL started by the launcher itself.
+#include <signal.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <thread>
@@ -156,6 +158,24 @@ TEST(Db, EmbeddedClusterIsReusedAndStopsCleanly) {
       EXPECT_NE(st.st_uid, 0u);
     }
   }
+  // A cluster left running by a launcher that was killed is adopted (and
+  // stopped) by the next owner.
+  pid_t child = ::fork();
+  if (child == 0) {
+    db::EmbeddedPostgres orphan(o);
+    ::kill(::getpid(), SIGKILL);
+  }
+  int status = 0;
+  ::waitpid(child, &status, 0);
+  ASSERT_TRUE(WIFSIGNALED(status));
+  EXPECT_TRUE(std::filesystem::exists(dir / "pg" / "postmaster.pid"));
+  {
+    db::EmbeddedPostgres adopt(o);
+    EXPECT_TRUE(adopt.started_here());
+    db::Connection c(adopt.conninfo());
+    EXPECT_EQ(c.exec("SELECT v FROM keep").text(0, 0), "still here");
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir / "pg" / "postmaster.pid"));
   std::filesystem::remove_all(dir);
 }
 
