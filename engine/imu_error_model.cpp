@@ -236,8 +236,8 @@ ImuErrorSpec navigation_grade() {
   s.profile = "navigation-grade";
   TriadErrorSpec& a = s.accel;
   a.bias = Eigen::Vector3d(15.0, -10.0, 20.0) * kMicroG_mps2;
-  a.bias_instability = Eigen::Vector3d::Constant(3.0 * kMicroG_mps2);
-  a.bias_corr_time_s = 600.0;
+  a.bias_instability = Eigen::Vector3d::Constant(2.0 * kMicroG_mps2);
+  a.bias_corr_time_s = 8.0 * 3600.0;
   a.white_noise = Eigen::Vector3d::Constant(4.0 * kMicroG_mps2);
   a.scale_ppm = Eigen::Vector3d(40.0, -30.0, 50.0);
   a.scale_negative_ppm = Eigen::Vector3d(5.0, -5.0, 8.0);

@@ -32,7 +32,7 @@
  * |---|---|---|
  * | class | RLG + quartz servo accelerometers: iMAR iNAT-RQH, Honeywell HG9900 | FOG/MEMS tactical: Honeywell HG1700, KVH 1750, iMAR iIMU-FSAS class |
  * | accel white noise (VRW) | 4 µg/√Hz | 55 µg/√Hz |
- * | accel bias instability B | 3 µg (τ_c 600 s) | 50 µg (τ_c 300 s) |
+ * | accel bias instability B | 2 µg (τ_c 8 h) | 50 µg (τ_c 300 s) |
  * | accel turn-on bias | (15, −10, 20) µg | (800, −600, 1000) µg |
  * | accel scale factor | (40, −30, 50) ppm | (300, −250, 350) ppm |
  * | accel asymmetry | (5, −5, 8) ppm | (50, −40, 60) ppm |
@@ -55,7 +55,12 @@
  * Correlation times τ_c put the maximum of the Gauss–Markov Allan curve
  * (0.664·B at τ ≈ 1.9·τ_c) where the white noise has fallen below the
  * floor, as on the sensors' measured curves: for the RLG (ARW 0.002 °/√h →
- * 0.12/√τ °/h) that is hours, hence τ_c = 2 h.
+ * 0.12/√τ °/h) that is hours, hence τ_c = 2 h. The quartz accelerometers'
+ * in-run wander at constant temperature is slow (hours: after thermal
+ * calibration the Chile flights drift 0.3 mGal/h RMS, METHODS.md), hence
+ * τ_c = 8 h; a 600 s τ_c would make 2–3 µg changes within a survey line,
+ * which no filter can tell from gravity and which the published 1 mGal
+ * results rule out.
  * Quantization is zero in the profiles (set quantization_mps/_rad to add it).
  * Turn-on biases, scale factors and misalignments are fixed representative
  * residuals after factory calibration (not random), so that a profile

@@ -19,7 +19,7 @@
  * | filter.raw | bool | false | write the unfiltered smoother output instead |
  * | reference[] | {lat_deg, lon_deg, h_m, dg_mgal or g_mgal[, dgn_mgal, dge_mgal]} | [] | parking-position gravity (optional horizontal components from the deflection of the vertical) |
  * | reference_sigma_mgal | mGal | 0.1 | 1-σ of the reference values in the filter |
- * | gravity.sigma_mgal | mGal [N,E,D] | [10,10,20] | a-priori 1-σ of δg |
+ * | gravity.sigma_mgal | mGal [N,E,D] | [30,30,30] | a-priori 1-σ of δg (the RMS of a typical field at flight level) |
  * | gravity.correlation_km | km [N,E,D] | [5,5,5] | correlation distance of the 3rd-order GM process |
  * | gnss.sigma_pos_m | m [N,E,D] | [0.02,0.02,0.04] | used where the file has no σ |
  * | gnss.sigma_vel_mps | m/s [N,E,D] | [0.01,0.01,0.02] | used where the file has no σ |
@@ -74,7 +74,7 @@ struct ProcessingConfig {
   bool raw = false;                                 ///< unfiltered product
   std::vector<ReferenceGravity> reference;          ///< parking-position gravity
   double reference_sigma_mgal = 0.1;                ///< σ of the references
-  std::vector<double> gravity_sigma_mgal{10.0, 10.0, 20.0};   ///< a-priori σ of δg
+  std::vector<double> gravity_sigma_mgal{30.0, 30.0, 30.0};   ///< a-priori σ of δg
   std::vector<double> gravity_correlation_km{5.0, 5.0, 5.0};  ///< GM3 correlation distance
   std::vector<double> gnss_sigma_pos_m{0.02, 0.02, 0.04};     ///< default position σ
   std::vector<double> gnss_sigma_vel_mps{0.01, 0.01, 0.02};   ///< default velocity σ

@@ -154,13 +154,13 @@ void check_floor(const std::string& profile, const std::vector<int>& axes, doubl
   const ImuErrorSpec s = imu_profile(profile);
   // The floor lies at τ ≈ 1.9·τ_c ≫ 1 s, so the generator runs at a low rate
   // (its Gauss–Markov discretisation is exact at any dt, the white noise
-  // σ = N√dt): accel at 1 Hz, gyro at 0.1–0.2 Hz.
+  // σ = N√dt): 720 samples per correlation time for both triads.
   struct Case {
     const TriadErrorSpec* t;
     bool accel;
     double dt;
   };
-  for (const Case c : {Case{&s.accel, true, 1.0}, Case{&s.gyro, false, s.gyro.bias_corr_time_s / 720.0}}) {
+  for (const Case c : {Case{&s.accel, true, s.accel.bias_corr_time_s / 720.0}, Case{&s.gyro, false, s.gyro.bias_corr_time_s / 720.0}}) {
     const double duration = cycles * kGaussMarkovPeakTauPerCorrTime * c.t->bias_corr_time_s;
     const RateSeries r = run_zero_truth(s, c.dt, duration, 5, c.accel ? Keep::kAccel : Keep::kGyro);
     for (int k : axes) {
@@ -391,7 +391,8 @@ TEST(ImuErrorModel, TimeOffsetIdealAndDeterminism) {
 TEST(ImuErrorModel, Profiles) {
   const ImuErrorSpec nav = imu_profile("navigation-grade");
   EXPECT_NEAR(nav.accel.white_noise.z() / kMicroG_mps2, 4.0, 1e-12);
-  EXPECT_NEAR(nav.accel.bias_instability.z() / kMicroG_mps2, 3.0, 1e-12);
+  EXPECT_NEAR(nav.accel.bias_instability.z() / kMicroG_mps2, 2.0, 1e-12);
+  EXPECT_NEAR(nav.accel.bias_corr_time_s, 8.0 * 3600.0, 1e-9);
   EXPECT_NEAR(nav.gyro.white_noise.x() / kDegPerRootHour_radprts, 0.002, 1e-15);
   EXPECT_NEAR(nav.gyro.bias_instability.x() / kDegPerHour_radps, 0.003, 1e-15);
   EXPECT_FALSE(nav.ideal);
