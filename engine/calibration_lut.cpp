@@ -116,15 +116,14 @@ double sample_spacing(const std::vector<std::array<double, 3>>& x, const std::ve
   return gaps[gaps.size() / 2];
 }
 
-/// One odd-reflected value of a line: f(−j) = 2f(0) − f(j), f(n−1+j) = 2f(n−1) − f(n−1−j).
-double reflected(const std::vector<double>& line, long idx) {
-  const long n = static_cast<long>(line.size());
-  if (idx < 0) return 2.0 * line.front() - line[static_cast<std::size_t>(std::min(-idx, n - 1))];
-  if (idx >= n) return 2.0 * line.back() - line[static_cast<std::size_t>(std::max(2 * (n - 1) - idx, 0L))];
-  return line[static_cast<std::size_t>(idx)];
-}
-
-/// Separable Gaussian smoothing of the grid, axis by axis, odd reflection at the edges.
+/**
+ * Separable Gaussian smoothing of the grid, axis by axis: at each node a
+ * Gaussian-weighted local-linear fit along the axis (weights e^{−j²/2σ²},
+ * |j| ≤ 3σ). In the interior, where the kernel is symmetric, this is
+ * exactly the Gaussian convolution; near the edges the linear term removes
+ * the bias that a truncated (renormalised) kernel gives to trends, so
+ * functions linear along the axis pass unchanged.
+ */
 void smooth_grid(RegularGrid& g, const std::vector<double>& sigma) {
   const std::size_t d = g.axes().size();
   const auto comps = static_cast<std::size_t>(g.components());
@@ -133,35 +132,36 @@ void smooth_grid(RegularGrid& g, const std::vector<double>& sigma) {
     if (!(sigma[k] > 0.0) || ax.count < 2) continue;
     const double s_nodes = sigma[k] / ax.step;
     const long radius = static_cast<long>(std::ceil(kSmoothRadiusSigmas * s_nodes));
-    std::vector<double> kern(static_cast<std::size_t>(2 * radius + 1));
-    double ksum = 0.0;
-    for (long j = -radius; j <= radius; ++j) {
-      const double z = static_cast<double>(j) / s_nodes;
-      kern[static_cast<std::size_t>(j + radius)] = std::exp(-0.5 * z * z);
-      ksum += kern[static_cast<std::size_t>(j + radius)];
-    }
-    for (double& w : kern) w /= ksum;
-    const auto n = static_cast<std::size_t>(ax.count);
-    std::vector<double> line(n), out(n);
-    // Every line along axis k: nodes whose index k is 0.
+    const auto n = static_cast<long>(ax.count);
+    std::vector<double> line(static_cast<std::size_t>(n)), out(static_cast<std::size_t>(n));
+    // Every line along axis k: the nodes whose index k is 0.
     for (std::size_t node = 0; node < g.nodes(); ++node) {
       const auto idx = g.node_indices(node);
       if (idx[k] != 0) continue;
       std::array<int, 3> cur = idx;
       for (std::size_t c = 0; c < comps; ++c) {
-        for (std::size_t i = 0; i < n; ++i) {
+        for (long i = 0; i < n; ++i) {
           cur[k] = static_cast<int>(i);
-          line[i] = g.values[g.node_index(cur) * comps + c];
+          line[static_cast<std::size_t>(i)] = g.values[g.node_index(cur) * comps + c];
         }
-        for (std::size_t i = 0; i < n; ++i) {
-          double acc = 0.0;
-          for (long j = -radius; j <= radius; ++j)
-            acc += kern[static_cast<std::size_t>(j + radius)] * reflected(line, static_cast<long>(i) + j);
-          out[i] = acc;
+        for (long i = 0; i < n; ++i) {
+          double s0 = 0.0, s1 = 0.0, s2 = 0.0, t0 = 0.0, t1 = 0.0;
+          for (long j = std::max(0L, i - radius); j <= std::min(n - 1, i + radius); ++j) {
+            const double dj = static_cast<double>(j - i);
+            const double w = std::exp(-0.5 * dj * dj / (s_nodes * s_nodes));
+            const double f = line[static_cast<std::size_t>(j)];
+            s0 += w;
+            s1 += w * dj;
+            s2 += w * dj * dj;
+            t0 += w * f;
+            t1 += w * dj * f;
+          }
+          const double det = s0 * s2 - s1 * s1;
+          out[static_cast<std::size_t>(i)] = det > 1e-12 * s0 * s2 ? (s2 * t0 - s1 * t1) / det : t0 / s0;
         }
-        for (std::size_t i = 0; i < n; ++i) {
+        for (long i = 0; i < n; ++i) {
           cur[k] = static_cast<int>(i);
-          g.values[g.node_index(cur) * comps + c] = out[i];
+          g.values[g.node_index(cur) * comps + c] = out[static_cast<std::size_t>(i)];
         }
       }
     }

@@ -38,10 +38,12 @@
  * — exact for linear variations, at the edges too, and close to
  * interpolation between the temperature layers. Nodes with no sample within
  * the kernel are "uncovered" and take the value of the nearest covered
- * node. Smooth: a separable Gaussian low-pass of σ_k (axis units; 0 = none)
- * with point-symmetric (odd) reflection at the edges, f(−j) = 2f(0) − f(j),
- * so that linear trends pass unchanged up to the boundary (normalised
- * convolution would bend them there).
+ * node. Smooth: a separable Gaussian low-pass of σ_k (axis units; 0 = none),
+ * along each axis a Gaussian-weighted local-linear fit at every node: in
+ * the interior exactly the Gaussian convolution, and at the edges free of
+ * the bias a truncated, renormalised kernel gives to trends, so that linear
+ * (multilinear) variations pass unchanged up to the boundary (Fan & Gijbels,
+ * "Local Polynomial Modelling and Its Applications", 1996, ch. 3).
  *
  * (5) Correction anywhere: multilinear interpolation of the error e at
  * (T, R, P, S); Δv −= e·Δt (Δθ likewise with the gyro table). Outside the
