@@ -707,7 +707,10 @@ components:
       properties:
         config:
           type: object
-          description: processing config (DESIGN.md); lever_arm_m and reference default to the campaign's and the flight's
+          description: >-
+            processing config (DESIGN.md, engine/processing_config.hpp), checked by the
+            engine's strict parser when queued (400 naming the field, e.g. config.filter.length_s);
+            lever_arm_m and reference default to the campaign's and the flight's
         calibration_id: {type: integer, nullable: true}
     Job:
       type: object

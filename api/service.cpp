@@ -457,7 +457,8 @@ void Service::build_routes() {
                    try {
                      validators.config(cfg);
                    } catch (const InputError& e) {
-                     throw InputError(std::string("config.") + e.what());
+                     const std::string m = e.what();
+                     throw InputError(m.rfind("config", 0) == 0 ? m : "config." + m);
                    }
                  }
                  if (cal) {

@@ -6,6 +6,7 @@
 
 #include "api/service.hpp"
 #include "db/pool.hpp"
+#include "engine/processing_config.hpp"
 #include "server/commands.hpp"
 #include "server/http_server.hpp"
 #include "server/service_database.hpp"
@@ -84,7 +85,10 @@ void add_serve(CLI::App& app, Registry& reg) {
     db::Pool pool(database.conninfo(), static_cast<std::size_t>(o->http_threads + 2 * o->workers + 4));
     api::ServiceOptions so;
     so.max_upload_bytes = static_cast<std::uint64_t>(o->max_upload_mb * 1024.0 * 1024.0);
-    api::Service service(pool, so);
+    api::Validators validators;
+    // A job's config is checked by the engine's strict parser when it is queued.
+    validators.config = [](const nlohmann::json& config) { (void)processing_config_from_json(config); };
+    api::Service service(pool, so, validators);
     server::HttpServer http(service, h);
     http.start();
     std::unique_ptr<server::WorkerPool> workers;

@@ -130,6 +130,16 @@ TEST(ServeCli, EmbeddedDatabaseTokenWhileRunningSigtermAndReuse) {
     auto listed = c.get("/v1/campaigns").json();
     EXPECT_EQ(listed["campaigns"].size(), static_cast<std::size_t>(round + 1));  // data survived the restart
     EXPECT_EQ(Client(port).get("/v1/campaigns").status, 401);
+    // The engine's config parser checks a job's config when it is queued.
+    auto fl = c.post("/v1/campaigns/" + std::to_string(created.json()["id"].get<std::int64_t>()) + "/flights",
+                     {{"name", "f"}, {"date", "2024-01-02"}, {"reference", nlohmann::json::array()}});
+    ASSERT_EQ(fl.status, 201) << fl.body;
+    const std::string flight = "/v1/flights/" + std::to_string(fl.json()["id"].get<std::int64_t>());
+    EXPECT_EQ(c.send("PUT", flight + "/imu", "time_s\n").status, 201);
+    EXPECT_EQ(c.send("PUT", flight + "/gnss", "time_s\n").status, 201);
+    auto bad = c.post(flight + "/jobs", {{"config", {{"filter", {{"lenght_s", 100}}}}}});
+    EXPECT_EQ(bad.status, 400) << bad.body;
+    EXPECT_EQ(bad.field(), "config.filter.lenght_s") << bad.body;
     // SIGTERM: graceful exit, embedded PostgreSQL stopped.
     ::kill(serve, SIGTERM);
     EXPECT_EQ(wait_exit(serve, 60s), 0);
