@@ -26,6 +26,10 @@ constexpr double kHour_s = 3600.0;
 constexpr double kGradientStepLat_rad = 1e-6;
 /// Central-difference step in height for Γ, m.
 constexpr double kGradientStepH_m = 1.0;
+/// Γ is reused within this latitude change, rad (≈ 64 m).
+constexpr double kGradientReuseLat_rad = 1e-5;
+/// Γ is reused within this height change, m.
+constexpr double kGradientReuseH_m = 50.0;
 
 /// Cross-covariance of x1 and x3 of the scaled GM3 process in units of σ².
 constexpr double kGm3CovX1X3 = -1.0 / 3.0;
@@ -166,6 +170,15 @@ LinearizationPoint linearization_point(const NavState& nav, const Vector3d& f_b)
 }
 
 Matrix3d normal_gravity_gradient(double lat_rad, double h_m) {
+  struct Cache {
+    bool valid = false;
+    double lat = 0.0, h = 0.0;
+    Matrix3d gradient = Matrix3d::Zero();
+  };
+  thread_local Cache cache;
+  if (cache.valid && std::abs(lat_rad - cache.lat) <= kGradientReuseLat_rad &&
+      std::abs(h_m - cache.h) <= kGradientReuseH_m)
+    return cache.gradient;
   const earth::Radii r = earth::radii(lat_rad);
   const Vector3d d_lat = (earth::normal_gravity_ned(lat_rad + kGradientStepLat_rad, h_m) -
                           earth::normal_gravity_ned(lat_rad - kGradientStepLat_rad, h_m)) /
@@ -176,6 +189,7 @@ Matrix3d normal_gravity_gradient(double lat_rad, double h_m) {
   Matrix3d g = Matrix3d::Zero();
   g.col(0) = d_lat / (r.meridian_m + h_m);  // δr_N = (M+h) δφ
   g.col(2) = -d_h;                          // δr_D = −δh
+  cache = {true, lat_rad, h_m, g};
   return g;
 }
 
@@ -282,11 +296,30 @@ ErrorVector process_noise_density(const LinearizationPoint& p, const ErrorModelC
 }
 
 ErrorMatrix discrete_process_noise(const ErrorMatrix& phi, const ErrorVector& q, double dt_s) {
-  ErrorMatrix qd;
-  qd.noalias() = (phi * q.asDiagonal()) * phi.transpose();
+  // Φ diag(q) Φᵀ = Σ_k q_k φ_k φ_kᵀ over the (≤ 15) non-zero densities.
+  ErrorMatrix qd = ErrorMatrix::Zero();
+  for (int k = 0; k < kNumErrorStates; ++k) {
+    if (q(k) == 0.0) continue;
+    qd.noalias() += q(k) * phi.col(k) * phi.col(k).transpose();
+  }
   qd.diagonal() += q;
   qd *= 0.5 * dt_s;
   return 0.5 * (qd + qd.transpose());
+}
+
+ErrorMatrix transition_third_order(const ErrorMatrix& a) {
+  using Rm = SparseRows<kNumErrorStates>::RowMajorMatrix;
+  const SparseRows<kNumErrorStates> sa(a);
+  Rm inner = a * (1.0 / 3.0);  // I + A/3
+  inner.diagonal().array() += 1.0;
+  Rm mid;
+  sa.multiply(inner, mid);  // A (I + A/3)
+  mid *= 0.5;
+  mid.diagonal().array() += 1.0;  // I + A/2 (I + A/3)
+  Rm phi;
+  sa.multiply(mid, phi);
+  phi.diagonal().array() += 1.0;  // I + A (I + A/2 (I + A/3))
+  return phi;
 }
 
 ErrorMatrix initial_covariance(const InitialUncertainty& ini, const ErrorModelConfig& c) {
@@ -383,17 +416,7 @@ LinearizationPoint TransitionAccumulator::mean_point() const {
 ErrorMatrix TransitionAccumulator::transition(const ErrorModelConfig& config) const {
   if (steps_ == 0) return ErrorMatrix::Identity();
   if (mode_ == TransitionMode::kProduct) return product_;
-  // Horner form of I + A + A²/2 + A³/6, A = F̄Δt.
-  const ErrorMatrix a = system_matrix(mean_point(), config) * dt_;
-  ErrorMatrix inner = a * (1.0 / 3.0);
-  inner.diagonal().array() += 1.0;
-  ErrorMatrix mid;
-  mid.noalias() = (0.5 * a) * inner;
-  mid.diagonal().array() += 1.0;
-  ErrorMatrix phi;
-  phi.noalias() = a * mid;
-  phi.diagonal().array() += 1.0;
-  return phi;
+  return transition_third_order(system_matrix(mean_point(), config) * dt_);
 }
 
 ErrorMatrix TransitionAccumulator::process_noise(const ErrorMatrix& phi,

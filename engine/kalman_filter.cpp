@@ -145,7 +145,7 @@ void GravityFilter::add_static_interval(const TimeInterval& iv) {
     throw std::invalid_argument("GravityFilter: static interval ending" + at_time(iv.t1_s) +
                                 " is already behind the filter" + at_time(nav_.time_s));
   for (const TimeInterval& o : static_)
-    if (iv.t0_s <= o.t1_s && o.t0_s <= iv.t1_s)
+    if (iv.t0_s < o.t1_s && o.t0_s < iv.t1_s)
       throw std::invalid_argument("GravityFilter: static interval starting" + at_time(iv.t0_s) +
                                   " overlaps another one");
   static_.push_back(iv);

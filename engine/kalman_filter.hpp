@@ -22,7 +22,16 @@
  * navigation state, biases and gravity disturbance with their σ.
  *
  * Nothing is allocated per IMU epoch: all matrices are fixed-size, the
- * pending-fix queue and the smoother's record buffer are reused.
+ * pending-fix queue and the smoother's record blocks are reused. The
+ * covariance products exploit the sparsity of F and Φ (SparseRows).
+ *
+ * Cost (tests/bench/bench_filter.cpp, one core, CPU time): mechanization
+ * ≈ 0.2 µs per IMU epoch, transition accumulation 0.02 µs, covariance
+ * prediction ≈ 5.6 µs per covariance epoch, GNSS update ≈ 7 µs, smoother
+ * ≈ 20 µs per stored epoch. A 6-hour 300 Hz flight (6.48 M epochs, 10 Hz
+ * covariance, 1 Hz GNSS, epochs stored every 1 s): ≈ 4.5 s for filter and
+ * smoother, 215 MB peak; stored at every covariance epoch ≈ 14 s (of which
+ * ≈ 6 s kernel time for the 2 GB spill file), 0.5 GB peak (10 h: 0.5 GB).
  */
 #pragma once
 
@@ -221,7 +230,10 @@ struct GravityFilterConfig {
   /// σ of the mean angular rate on a static period beyond the ARW, rad/s.
   double zaru_sigma_radps = 1e-6;
   /// Store an epoch for the smoother at least this often, s (and at every
-  /// measurement epoch); 0 stores every covariance epoch.
+  /// measurement epoch); 0 stores every covariance epoch. Each stored epoch
+  /// costs ≈ 10 kB and ≈ 20 µs of smoothing: 1 s (or the GNSS interval) is
+  /// plenty for a product low-passed at 100+ s; 0 at 10 Hz triples the
+  /// smoother's share and spills gigabytes on long flights.
   double store_interval_s = 1.0;
   /// Smoother memory budget and spill directory.
   SmootherStorage storage{};

@@ -20,11 +20,15 @@ namespace {
 
 }  // namespace
 
+/// Size of one memory block of the record store, bytes.
+constexpr std::size_t kBlockBytes = std::size_t{4} << 20;
+
 ReverseRecordStore::ReverseRecordStore(std::size_t record_bytes, const SmootherStorage& storage)
     : record_bytes_(record_bytes), spill_directory_(storage.spill_directory) {
   if (record_bytes_ == 0) throw std::invalid_argument("ReverseRecordStore: zero record size");
-  capacity_ = storage.memory_budget_bytes / record_bytes_;
-  if (capacity_ == 0) capacity_ = 1;
+  const std::size_t budget_records = std::max<std::size_t>(1, storage.memory_budget_bytes / record_bytes_);
+  block_records_ = std::min(budget_records, std::max<std::size_t>(1, kBlockBytes / record_bytes_));
+  capacity_ = std::max<std::size_t>(1, budget_records / block_records_) * block_records_;
 }
 
 ReverseRecordStore::~ReverseRecordStore() {
@@ -52,50 +56,50 @@ void ReverseRecordStore::open_spill_file() {
 
 void ReverseRecordStore::spill_chunk() {
   if (file_ == nullptr) open_spill_file();
-  const std::size_t bytes = count_ * record_bytes_;
   if (::fseeko(file_, static_cast<off_t>(spilled_ * record_bytes_), SEEK_SET) != 0)
     fail("seek failed");
-  if (std::fwrite(buffer_.data(), 1, bytes, file_) != bytes)
-    fail("write of " + std::to_string(bytes) + " bytes failed (disk full?)");
+  const std::size_t block_bytes = block_records_ * record_bytes_;
+  for (std::size_t b = 0; b * block_records_ < count_; ++b)  // the chunk is whole blocks
+    if (std::fwrite(blocks_[b].get(), 1, block_bytes, file_) != block_bytes)
+      fail("write of " + std::to_string(block_bytes) + " bytes failed (disk full?)");
   spilled_ += count_;
   count_ = 0;
 }
 
-void ReverseRecordStore::push(const void* record) {
+unsigned char* ReverseRecordStore::append() {
   if (count_ == capacity_) spill_chunk();
-  if (buffer_.size() < (count_ + 1) * record_bytes_) {
-    // Grow geometrically up to the budget, so that short runs stay small.
-    const std::size_t records = std::min(capacity_, std::max<std::size_t>(2 * count_, 64));
-    buffer_.resize(records * record_bytes_);
-    peak_bytes_ = std::max(peak_bytes_, buffer_.size());
+  if (count_ / block_records_ >= blocks_.size()) {
+    blocks_.emplace_back(new unsigned char[block_records_ * record_bytes_]);
+    peak_bytes_ = std::max(peak_bytes_, blocks_.size() * block_records_ * record_bytes_);
   }
-  std::memcpy(buffer_.data() + count_ * record_bytes_, record, record_bytes_);
-  ++count_;
+  return slot(count_++);
+}
+
+void ReverseRecordStore::push(const void* record) {
+  std::memcpy(append(), record, record_bytes_);
 }
 
 void ReverseRecordStore::drain_reverse(const std::function<void(const unsigned char*)>& visit) {
-  for (std::size_t i = count_; i-- > 0;) visit(buffer_.data() + i * record_bytes_);
+  for (std::size_t i = count_; i-- > 0;) visit(slot(i));
   count_ = 0;
   if (spilled_ > 0) {
     if (std::fflush(file_) != 0) fail("flush failed");
-    // Every spilled chunk is a full one of capacity_ records.
+    // Every spilled chunk is a full one of capacity_ records, all blocks allocated.
     const std::size_t chunks = spilled_ / capacity_;
-    const std::size_t chunk_bytes = capacity_ * record_bytes_;
-    buffer_.resize(chunk_bytes);
-    peak_bytes_ = std::max(peak_bytes_, buffer_.size());
+    const std::size_t block_bytes = block_records_ * record_bytes_;
     for (std::size_t c = chunks; c-- > 0;) {
-      if (::fseeko(file_, static_cast<off_t>(c * chunk_bytes), SEEK_SET) != 0)
+      if (::fseeko(file_, static_cast<off_t>(c * capacity_ * record_bytes_), SEEK_SET) != 0)
         fail("seek failed");
-      if (std::fread(buffer_.data(), 1, chunk_bytes, file_) != chunk_bytes)
-        fail("short read of chunk " + std::to_string(c));
-      for (std::size_t i = capacity_; i-- > 0;) visit(buffer_.data() + i * record_bytes_);
+      for (std::size_t b = 0; b * block_records_ < capacity_; ++b)
+        if (std::fread(blocks_[b].get(), 1, block_bytes, file_) != block_bytes)
+          fail("short read of chunk " + std::to_string(c));
+      for (std::size_t i = capacity_; i-- > 0;) visit(slot(i));
     }
     spilled_ = 0;
     std::fclose(file_);
     file_ = nullptr;
   }
-  buffer_.clear();
-  buffer_.shrink_to_fit();
+  blocks_.clear();
 }
 
 }  // namespace strapgrav

@@ -50,10 +50,13 @@
 #include <cstring>
 #include <functional>
 #include <limits>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <type_traits>
 #include <vector>
+
+#include "engine/error_state_model.hpp"
 
 namespace strapgrav {
 
@@ -69,6 +72,10 @@ struct SmootherStorage {
  * @brief Fixed-size byte records appended in time order and drained newest
  *        first, with a memory budget beyond which full chunks go to a
  *        temporary file.
+ *
+ * The memory is a list of 4 MiB blocks allocated as needed (no zero-fill,
+ * no copies on growth); a chunk is as many whole blocks as the budget holds
+ * (at least one).
  */
 class ReverseRecordStore {
  public:
@@ -83,11 +90,14 @@ class ReverseRecordStore {
 
   /// Append one record of record_bytes bytes.
   void push(const void* record);
+  /// Append one record and return its slot of record_bytes bytes to fill
+  /// (valid until the next append).
+  [[nodiscard]] unsigned char* append();
   /// Number of records stored.
   [[nodiscard]] std::size_t size() const { return spilled_ + count_; }
   /// Number of records written to the spill file.
   [[nodiscard]] std::size_t spilled_records() const { return spilled_; }
-  /// Largest size the memory buffer reached, bytes (the peak memory of the store).
+  /// Largest memory the blocks reached, bytes (the peak memory of the store).
   [[nodiscard]] std::size_t peak_buffer_bytes() const { return peak_bytes_; }
   /// Records per memory chunk.
   [[nodiscard]] std::size_t chunk_records() const { return capacity_; }
@@ -99,14 +109,18 @@ class ReverseRecordStore {
   void drain_reverse(const std::function<void(const unsigned char*)>& visit);
 
  private:
+  [[nodiscard]] unsigned char* slot(std::size_t i) {
+    return blocks_[i / block_records_].get() + (i % block_records_) * record_bytes_;
+  }
   void open_spill_file();
   void spill_chunk();
 
   std::size_t record_bytes_;
-  std::size_t capacity_;
+  std::size_t block_records_;  // records per block
+  std::size_t capacity_;       // records in memory (whole blocks)
   std::string spill_directory_;
-  std::vector<unsigned char> buffer_;
-  std::size_t count_ = 0;    // records in buffer_
+  std::vector<std::unique_ptr<unsigned char[]>> blocks_;
+  std::size_t count_ = 0;    // records in memory
   std::size_t spilled_ = 0;  // records in the file
   std::size_t peak_bytes_ = 0;
   std::FILE* file_ = nullptr;
@@ -167,8 +181,7 @@ class RtsSmoother {
                                   " s is before the previous one at t = " +
                                   std::to_string(last_time_) + " s");
     last_time_ = e.time_s;
-    pack(e, record_.data());
-    store_.push(record_.data());
+    pack(e, store_.append());
   }
 
   /// Number of epochs stored.
@@ -203,13 +216,16 @@ class RtsSmoother {
         ps = e.p_post;
         first = false;
       } else {
-        const Matrix gain_t = solve_prior(p_prior_next, phi_next * e.p_post, t_next);
+        const Matrix gain_t = solve_prior(p_prior_next, times(phi_next, e.p_post), t_next);
         const Matrix gain = gain_t.transpose();  // A_k
         s.noalias() = e.x_post + gain * (s_next - x_prior_next);
+        // P^s = P⁺ + A D Aᵀ (symmetric: the upper triangle only, mirrored).
         const Matrix d = ps_next - p_prior_next;
-        ps.noalias() = gain * d * gain.transpose();
-        ps += e.p_post;
-        ps = (0.5 * (ps + ps.transpose())).eval();
+        Matrix gd;
+        gd.noalias() = gain * d;
+        ps = e.p_post;
+        ps.template triangularView<Eigen::Upper>() += gd * gain.transpose();
+        ps.template triangularView<Eigen::StrictlyLower>() = ps.transpose();
       }
       Vector sigma;
       for (int i = 0; i < N; ++i) {
@@ -266,58 +282,60 @@ class RtsSmoother {
     return scale.asDiagonal() * llt.solve(be);
   }
 
-  static double* put_tri(const Matrix& m, double* d) {
-    for (int c = 0; c < N; ++c)
-      for (int r = 0; r <= c; ++r) *d++ = m(r, c);
-    return d;
+  /// Φ P with the sparse product when Φ is sparse (P symmetric).
+  static Matrix times(const Matrix& phi, const Matrix& p) {
+    const SparseRows<N> sparse(phi);
+    if (sparse.nonzeros() > N * N / 2) return phi * p;
+    typename SparseRows<N>::RowMajorMatrix out;
+    sparse.multiply(typename SparseRows<N>::RowMajorMatrix(p), out);
+    return out;
   }
-  static const double* get_tri(const double* d, Matrix& m) {
-    for (int c = 0; c < N; ++c)
-      for (int r = 0; r <= c; ++r) {
-        m(r, c) = *d;
-        m(c, r) = *d++;
-      }
-    return d;
+
+  // Records are raw bytes without alignment guarantees: every double goes
+  // through memcpy (which the compiler turns into plain loads and stores).
+  static unsigned char* put(unsigned char* out, const double* src, std::size_t n) {
+    std::memcpy(out, src, n * sizeof(double));
+    return out + n * sizeof(double);
+  }
+  static const unsigned char* get(const unsigned char* in, double* dst, std::size_t n) {
+    std::memcpy(dst, in, n * sizeof(double));
+    return in + n * sizeof(double);
+  }
+  static unsigned char* put_tri(unsigned char* out, const Matrix& m) {
+    for (int c = 0; c < N; ++c) out = put(out, m.col(c).data(), static_cast<std::size_t>(c + 1));
+    return out;
+  }
+  static const unsigned char* get_tri(const unsigned char* in, Matrix& m) {
+    for (int c = 0; c < N; ++c) in = get(in, m.col(c).data(), static_cast<std::size_t>(c + 1));
+    m.template triangularView<Eigen::StrictlyLower>() = m.transpose();
+    return in;
   }
 
   static void pack(const Epoch& e, unsigned char* out) {
-    double buf[1 + N * N + 3 * N + N * (N + 1)];
-    double* d = buf;
-    *d++ = e.time_s;
-    std::memcpy(d, e.phi.data(), sizeof(double) * N * N);
-    d += N * N;
-    std::memcpy(d, e.x_prior.data(), sizeof(double) * N);
-    d += N;
-    std::memcpy(d, e.x_post.data(), sizeof(double) * N);
-    d += N;
-    std::memcpy(d, e.feedback.data(), sizeof(double) * N);
-    d += N;
-    d = put_tri(e.p_prior, d);
-    put_tri(e.p_post, d);
-    std::memcpy(out, buf, sizeof(buf));
-    std::memcpy(out + sizeof(buf), &e.payload, sizeof(Payload));
+    constexpr auto n = static_cast<std::size_t>(N);
+    out = put(out, &e.time_s, 1);
+    out = put(out, e.phi.data(), n * n);
+    out = put(out, e.x_prior.data(), n);
+    out = put(out, e.x_post.data(), n);
+    out = put(out, e.feedback.data(), n);
+    out = put_tri(out, e.p_prior);
+    out = put_tri(out, e.p_post);
+    std::memcpy(out, &e.payload, sizeof(Payload));
   }
 
   static void unpack(const unsigned char* in, Epoch& e) {
-    double buf[1 + N * N + 3 * N + N * (N + 1)];
-    std::memcpy(buf, in, sizeof(buf));
-    const double* d = buf;
-    e.time_s = *d++;
-    std::memcpy(e.phi.data(), d, sizeof(double) * N * N);
-    d += N * N;
-    std::memcpy(e.x_prior.data(), d, sizeof(double) * N);
-    d += N;
-    std::memcpy(e.x_post.data(), d, sizeof(double) * N);
-    d += N;
-    std::memcpy(e.feedback.data(), d, sizeof(double) * N);
-    d += N;
-    d = get_tri(d, e.p_prior);
-    get_tri(d, e.p_post);
-    std::memcpy(&e.payload, in + sizeof(buf), sizeof(Payload));
+    constexpr auto n = static_cast<std::size_t>(N);
+    in = get(in, &e.time_s, 1);
+    in = get(in, e.phi.data(), n * n);
+    in = get(in, e.x_prior.data(), n);
+    in = get(in, e.x_post.data(), n);
+    in = get(in, e.feedback.data(), n);
+    in = get_tri(in, e.p_prior);
+    in = get_tri(in, e.p_post);
+    std::memcpy(&e.payload, in, sizeof(Payload));
   }
 
   ReverseRecordStore store_;
-  std::vector<unsigned char> record_ = std::vector<unsigned char>(kRecordBytes);
   double last_time_ = -std::numeric_limits<double>::infinity();
 };
 
