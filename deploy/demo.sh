@@ -13,4 +13,9 @@ echo "== navigation check: 600 s free-inertial from the true state after take-of
 ./build/strapgrav navcheck --dir "$out/ideal" --duration 600
 echo "== simulate: the same flight with a navigation-grade IMU and PPK GNSS -> $out/navgrade"
 ./build/strapgrav simulate --scenario tests/data/short_survey.json --out "$out/navgrade"
-echo "Results: $out/ideal and $out/navgrade (imu.csv gnss.csv truth.csv scenario.json)"
+echo "== process the navigation-grade flight -> $out/navgrade/product"
+./build/strapgrav process --imu "$out/navgrade/imu.csv" --gnss "$out/navgrade/gnss.csv" \
+  --config "$out/navgrade/config.json" --out "$out/navgrade/product"
+echo "== accuracy of the product against the simulated truth"
+./build/strapgrav evaluate --product "$out/navgrade/product/gravity.csv" --truth "$out/navgrade/truth.csv"
+echo "Results: $out/ideal and $out/navgrade (imu.csv gnss.csv truth.csv scenario.json config.json, product/)"
