@@ -18,6 +18,7 @@ void register_commands(CLI::App& app) {
   add_simulate(app, reg);
   add_navcheck(app, reg);
   add_observability(app, reg);
+  add_study(app, reg);
   add_process(app, reg);
   add_evaluate(app, reg);
 }

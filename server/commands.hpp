@@ -39,6 +39,8 @@ void add_simulate(CLI::App& app, Registry& reg);
 void add_navcheck(CLI::App& app, Registry& reg);
 /// `observability` (server/cmd_observability.cpp).
 void add_observability(CLI::App& app, Registry& reg);
+/// `study bias-changes` (server/cmd_study.cpp).
+void add_study(CLI::App& app, Registry& reg);
 void add_process(CLI::App& app, Registry& reg);
 void add_evaluate(CLI::App& app, Registry& reg);
 
