@@ -198,9 +198,12 @@ ThermalCalibration fit_thermal_bsc(const std::vector<StaticAverage>& all, const 
       iv.push_back(s);
     }
   }
-  if (unstable > 0)
-    t.notes.push_back(std::to_string(unstable) + " static intervals skipped: sensor temperature spans more than " +
-                      std::to_string(o.max_interval_span_c) + " °C (not settled)");
+  if (unstable > 0) {
+    std::ostringstream m;
+    m << unstable << " static intervals skipped: sensor temperature spans more than " << o.max_interval_span_c
+      << " °C (not settled)";
+    t.notes.push_back(m.str());
+  }
   if (iv.empty())
     throw InputError(method + ": no static interval with a settled sensor temperature (" + std::to_string(no_temp) +
                      " without temp_c, " + std::to_string(unstable) + " not settled)");
@@ -218,16 +221,33 @@ ThermalCalibration fit_thermal_bsc(const std::vector<StaticAverage>& all, const 
   for (std::size_t g = 0; g < groups.size(); ++g) {
     std::vector<std::size_t>& members = groups[g];
     std::sort(members.begin(), members.end(), [&](std::size_t a, std::size_t b) { return iv[a].t_start_s < iv[b].t_start_s; });
+    // Settling holds (much longer than the pose holds) are not part of the sequence.
+    std::vector<double> dur;
+    for (std::size_t idx : members) dur.push_back(iv[idx].duration_s());
+    std::nth_element(dur.begin(), dur.begin() + static_cast<long>(dur.size() / 2), dur.end());
+    const double max_dur = o.max_duration_factor * dur[dur.size() / 2];
+    std::size_t long_holds = 0;
     // Repetitions: a new one starts where a pose recurs.
     std::vector<std::vector<StaticAverage>> reps(1);
     std::set<int> seen;
     for (std::size_t idx : members) {
+      if (iv[idx].duration_s() > max_dur) {
+        ++long_holds;
+        continue;
+      }
       if (seen.count(pose[idx]) != 0) {
         reps.emplace_back();
         seen.clear();
       }
       seen.insert(pose[idx]);
       reps.back().push_back(iv[idx]);
+    }
+    if (long_holds > 0) {
+      std::ostringstream m;
+      m.precision(4);
+      m << "temperature " << iv[members.front()].temp_mean_c << " °C: " << long_holds
+        << " long hold(s) (settling) left out of the repetitions";
+      t.notes.push_back(m.str());
     }
     int ok = 0;
     for (std::size_t r = 0; r < reps.size(); ++r) {

@@ -10,7 +10,9 @@
  * whose sensor temperature varies by at most max_interval_span_c are
  * grouped by temperature (sorted mean temperatures; a gap larger than
  * temperature_tolerance_c starts a new group); inside a group, in time
- * order, a new repetition starts where a pose recurs. Each repetition with
+ * order, holds longer than max_duration_factor × the group's median (the
+ * settling holds at the home pose) are set aside, and a new repetition
+ * starts where a pose recurs. Each repetition with
  * enough distinct poses is adjusted by fit_bsc() (calibration_bsc.hpp),
  * giving p_j(T_r) per parameter j. Each parameter is then fitted by least
  * squares with a polynomial of degree d ≤ (number of temperatures − 1):
@@ -56,6 +58,7 @@ struct ThermalOptions {
   int degree = 2;                      ///< polynomial degree in temperature (reduced to #temperatures − 1)
   double temperature_tolerance_c = 1.5;///< gap between sorted temperatures that separates two groups
   double max_interval_span_c = 0.2;    ///< intervals whose sensor temperature spans more are skipped
+  double max_duration_factor = 3.0;    ///< intervals longer than this × the group's median are skipped (settling holds)
   int zbias_degree = 3;                ///< degree of the 1-D Z-bias polynomial
   double zbias_max_tilt_deg = 5.0;     ///< Z axis within this of down for the 1-D approach
 };

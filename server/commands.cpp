@@ -17,6 +17,9 @@ void register_commands(CLI::App& app) {
   add_token(app, reg);
   add_simulate(app, reg);
   add_navcheck(app, reg);
+  add_simulate_lab(app, reg);
+  add_calibrate(app, reg);
+  add_correct(app, reg);
   add_observability(app, reg);
   add_study(app, reg);
   add_process(app, reg);

@@ -37,6 +37,10 @@ void add_token(CLI::App& app, Registry& reg);
 
 void add_simulate(CLI::App& app, Registry& reg);
 void add_navcheck(CLI::App& app, Registry& reg);
+/// `simulate-lab`, `calibrate`, `correct` (server/cmd_simulate_lab.cpp, cmd_calibrate.cpp, cmd_correct.cpp).
+void add_simulate_lab(CLI::App& app, Registry& reg);
+void add_calibrate(CLI::App& app, Registry& reg);
+void add_correct(CLI::App& app, Registry& reg);
 /// `observability` (server/cmd_observability.cpp).
 void add_observability(CLI::App& app, Registry& reg);
 /// `study bias-changes` (server/cmd_study.cpp).

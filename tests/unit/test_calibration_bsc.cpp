@@ -5,9 +5,14 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
 
-#include "engine/calibration_bsc.hpp"
+#include "engine/calibration.hpp"
 #include "engine/lab_simulator.hpp"
+#include "engine/series_io.hpp"
 
 using namespace strapgrav;
 
@@ -217,4 +222,52 @@ TEST(CalibrationBsc, ModelInverseAndCorrector) {
   EXPECT_LT((back.bias_mps2 - m.bias_mps2).norm(), 1e-18);
   EXPECT_LT((back.nonorth_rad - m.nonorth_rad).norm(), 1e-18);
   EXPECT_LT((back.scale_negative - m.scale_negative).norm(), 1e-18);
+}
+
+TEST(CalibrationBsc, CommandLineSimulateCalibrateCorrect) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / "strapgrav_test_calibrate_cli";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  LabScenario s = bsc_lab({"26"}, false, 31);
+  s.rate_hz = 20.0;
+  s.serial = "CLI-42";
+  {
+    std::ofstream f(dir / "lab_in.json");
+    f << to_json(s).dump(2);
+  }
+  const std::string exe = STRAPGRAV_EXE;
+  auto run = [&](const std::string& args) {
+    return std::system((exe + " " + args + " > " + (dir / "out.txt").string() + " 2> " + (dir / "err.txt").string()).c_str());
+  };
+  ASSERT_EQ(run("simulate-lab --quiet --scenario " + (dir / "lab_in.json").string() + " --out " + (dir / "sess").string()), 0);
+  ASSERT_EQ(run("calibrate --quiet --method bsc --input " + (dir / "sess").string() + " --out " + (dir / "k.json").string()), 0);
+  const CalibrationDocument k = read_calibration((dir / "k.json").string());
+  EXPECT_EQ(k.method, CalibrationMethod::Bsc);
+  EXPECT_EQ(k.imu_serial, "CLI-42");
+  ASSERT_TRUE(k.bsc.has_value());
+  EXPECT_EQ(k.bsc->distinct_poses, 26);
+  EXPECT_NEAR(k.temp_min_c, 20.0, 1e-9);
+  expect_matches_truth(*k.bsc, s.imu.accel, false);
+  // The corrected file: every static average has the norm of gravity.
+  ASSERT_EQ(run("correct --quiet --calibration " + (dir / "k.json").string() + " --imu " + (dir / "sess" / "imu.csv").string() +
+                " --out " + (dir / "c.csv").string()),
+            0);
+  const auto iv = detect_static_intervals(read_imu_csv((dir / "c.csv").string()));
+  ASSERT_EQ(iv.size(), 26u);
+  for (const StaticAverage& a : iv) EXPECT_NEAR((a.f_mps2.norm() - s.gravity_mps2()) / kMicroG_mps2, 0.0, 3.0);
+  // Too few poses: a non-zero exit and a one-line reason.
+  s.poses.sets = {"faces"};
+  {
+    std::ofstream f(dir / "faces.json");
+    f << to_json(s).dump(2);
+  }
+  ASSERT_EQ(run("simulate-lab --quiet --scenario " + (dir / "faces.json").string() + " --out " + (dir / "faces").string()), 0);
+  EXPECT_NE(run("calibrate --quiet --method bssc --input " + (dir / "faces").string() + " --out " + (dir / "f.json").string()), 0);
+  std::ifstream e(dir / "err.txt");
+  std::stringstream ss;
+  ss << e.rdbuf();
+  EXPECT_NE(ss.str().find("6 distinct poses"), std::string::npos) << ss.str();
+  EXPECT_FALSE(fs::exists(dir / "f.json"));
+  fs::remove_all(dir);
 }
