@@ -121,7 +121,7 @@ TEST(Process, DISABLED_NavigationGradeSigmaIsConsistent) {
 }
 
 TEST(Process, NavigationGradeFourHourSurvey_Long) {
-  const FlightRun r = run(survey(8, 70, 22));
+  const FlightRun r = run(survey(12, 70, 22));
   print("navigation-grade 4 h", r);
   EXPECT_GT(r.result.end_s - r.result.start_s, 3.9 * 3600.0);
   expect_navigation_grade(r);
