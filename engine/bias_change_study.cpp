@@ -380,14 +380,19 @@ std::string bias_change_svg(const BiasChangeStudyResult& r) {
     svg << "<rect x=\"" << kMarginLeft << "\" y=\"" << top << "\" width=\"" << plot_w
         << "\" height=\"" << plot_h << "\" fill=\"none\" stroke=\"#888\"/>\n";
     const double ys = tick_step(y_max - y_min);
-    for (double y = std::ceil(y_min / ys) * ys; y <= y_max; y += ys)
+    for (long k = std::lround(std::ceil(y_min / ys)); static_cast<double>(k) * ys <= y_max; ++k) {
+      const double y = static_cast<double>(k) * ys;  // exact multiples: no "-0.0"
       svg << "<line x1=\"" << kMarginLeft << "\" x2=\"" << kMarginLeft + plot_w << "\" y1=\"" << py(y)
           << "\" y2=\"" << py(y) << "\" stroke=\"#ddd\"/><text x=\"" << kMarginLeft - 6 << "\" y=\""
-          << py(y) + 4 << "\" text-anchor=\"end\">" << fixed(y, ys < 0.1 ? 2 : 1) << "</text>\n";
+          << py(y) + 4 << "\" text-anchor=\"end\">" << fixed(k == 0 ? 0.0 : y, ys < 0.1 ? 2 : 1)
+          << "</text>\n";
+    }
     const double xs = tick_step(x_max);
-    for (double x = 0.0; x <= x_max; x += xs)
+    for (long k = 0; static_cast<double>(k) * xs <= x_max; ++k) {
+      const double x = static_cast<double>(k) * xs;
       svg << "<text x=\"" << px(c.line_start_s + x) << "\" y=\"" << top + plot_h + 16
           << "\" text-anchor=\"middle\">" << fixed(x, 0) << "</text>\n";
+    }
     svg << "<text x=\"" << kMarginLeft + plot_w / 2 << "\" y=\"" << top + plot_h + 34
         << "\" text-anchor=\"middle\">time since the line start (s)</text>\n"
         << "<text x=\"18\" y=\"" << top + plot_h / 2 << "\" transform=\"rotate(-90 18 "
