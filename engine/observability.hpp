@@ -32,11 +32,13 @@
  *   count as unobservable;
  * - the *exact* rank counts s_i > τ₀·s₁ with τ₀ = 100·ε, ε the machine
  *   epsilon of `long double` (1.08·10⁻¹⁹ on x86-64, so τ₀ ≈ 1.1·10⁻¹⁷).
- *   Ξ is formed and decomposed in `long double` for this: the round-off floor
- *   of a structurally unobservable direction is then ~10⁻²⁰·s₁ while the
- *   smallest genuine singular value of the 264 study cells is ~2·10⁻¹³·s₁
- *   (S1, full model, all states: tilt modes that only the 0.18° latitude
- *   change over the window reveals).
+ *   Ξ is formed and decomposed in `long double` for this: over the 264
+ *   study cells the largest singular value of an unobservable direction is
+ *   1.4·10⁻²⁰·s₁ (round-off) and the smallest of an observable one
+ *   1.9·10⁻¹⁴·s₁ (e.g. in S1 under the full model the tilt modes that only
+ *   the 0.18° latitude change over the window reveals), three orders of
+ *   magnitude either side of τ₀. The practical threshold has the margins
+ *   1.4·10⁻⁷ (largest discarded) and 9.4·10⁻⁷ (smallest kept).
  *
  * ## Readable basis of the unobservable subspace
  * The right singular vectors of the discarded singular values span the
