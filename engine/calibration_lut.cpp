@@ -48,6 +48,7 @@ unsigned axis_flag(char name) {
 
 /// Flags of RegularGrid::interpolate mapped onto CorrectionFlag bits.
 unsigned map_flags(unsigned bits, const RegularGrid& g) {
+  if (bits == 0) return 0;
   unsigned f = (bits & kGridUncoveredBit) != 0 ? kCorrectionUncovered : 0u;
   for (std::size_t k = 0; k < g.axes().size(); ++k)
     if ((bits & (1u << k)) != 0) f |= axis_flag(g.axes()[k].name);
@@ -361,6 +362,7 @@ double RegularGrid::coordinate(std::size_t node, int k) const {
 }
 
 unsigned RegularGrid::interpolate(const double* x, double* out) const {
+  if (axes_.size() == 3 && comps_ == 3) return interpolate3(x, out);
   unsigned flags = 0;
   std::size_t base = 0;
   double w[3] = {0.0, 0.0, 0.0};
@@ -403,6 +405,53 @@ unsigned RegularGrid::interpolate(const double* x, double* out) const {
     const double* v = &values[idx * comps];
     for (std::size_t c = 0; c < comps; ++c) out[c] += wt * v[c];
   }
+  return flags;
+}
+
+unsigned RegularGrid::interpolate3(const double* x, double* out) const {
+  // The TRP case (3 axes, 3 components) unrolled: what processing calls per sample.
+  unsigned flags = 0;
+  std::size_t base = 0;
+  double w[3];
+  std::size_t st[3];
+  for (std::size_t k = 0; k < 3; ++k) {
+    const GridAxis& a = axes_[k];
+    const double last = static_cast<double>(a.count - 1);
+    double u = (x[k] - a.min) / a.step;
+    if (!(u >= 0.0)) {
+      if (!(u >= -kRangeTolerance)) flags |= 1u << k;
+      u = 0.0;
+    } else if (u > last) {
+      if (u > last + kRangeTolerance) flags |= 1u << k;
+      u = last;
+    }
+    if (a.count == 1) {
+      w[k] = 0.0;
+      st[k] = 0;
+      continue;
+    }
+    auto i = static_cast<std::size_t>(u);
+    if (i >= static_cast<std::size_t>(a.count - 1)) i = static_cast<std::size_t>(a.count - 2);
+    w[k] = u - static_cast<double>(i);
+    st[k] = stride_[k];
+    base += i * stride_[k];
+  }
+  const double w0[2] = {1.0 - w[0], w[0]}, w1[2] = {1.0 - w[1], w[1]}, w2[2] = {1.0 - w[2], w[2]};
+  double o0 = 0.0, o1 = 0.0, o2 = 0.0;
+  for (int c2 = 0; c2 < 2; ++c2)
+    for (int c1 = 0; c1 < 2; ++c1)
+      for (int c0 = 0; c0 < 2; ++c0) {
+        const std::size_t idx = base + (c0 != 0 ? st[0] : 0) + (c1 != 0 ? st[1] : 0) + (c2 != 0 ? st[2] : 0);
+        const double wt = w0[c0] * w1[c1] * w2[c2];
+        const double* v = &values[idx * 3];
+        o0 += wt * v[0];
+        o1 += wt * v[1];
+        o2 += wt * v[2];
+        if (covered[idx] == 0 && wt != 0.0) flags |= kGridUncoveredBit;
+      }
+  out[0] = o0;
+  out[1] = o1;
+  out[2] = o2;
   return flags;
 }
 

@@ -125,6 +125,9 @@ class RegularGrid {
   std::vector<std::uint8_t> covered;
 
  private:
+  /// interpolate() for 3 axes and 3 components (the TRP table), unrolled.
+  unsigned interpolate3(const double* x, double* out) const;
+
   std::vector<GridAxis> axes_;
   int comps_ = 1;
   std::size_t nodes_ = 0;

@@ -169,10 +169,13 @@ double ThermalCalibration::clamp_temperature(double temp_c, bool* clamped) const
 }
 
 AccelBscModel ThermalCalibration::model_at(double temp_c, bool* clamped) const {
+  // Per sample in processing: no allocation; parameter order of bsc_parameter_names().
   const double t = clamp_temperature(temp_c, clamped);
-  Eigen::VectorXd p(static_cast<Eigen::Index>(coeffs.size()));
-  for (std::size_t j = 0; j < coeffs.size(); ++j) p[static_cast<Eigen::Index>(j)] = eval_polynomial(coeffs[j], t, ref_c);
-  return bsc_model_from_vector(p);
+  AccelBscModel m;
+  Eigen::Vector3d* part[4] = {&m.bias_mps2, &m.scale, &m.nonorth_rad, &m.scale_negative};
+  for (std::size_t j = 0; j < coeffs.size() && j < 12; ++j)
+    (*part[j / 3])[static_cast<Eigen::Index>(j % 3)] = eval_polynomial(coeffs[j], t, ref_c);
+  return m;
 }
 
 double ThermalCalibration::zbias_at(double temp_c, bool* clamped) const {
