@@ -25,7 +25,8 @@
  * are the non-orthogonalities (small angles, rad) of the y and z input axes.
  * (An ImuErrorSpec whose misalignment is lower triangular is recovered
  * as is; a general one is recovered as its triangular factor
- * I + S + M = L·R, R a rotation, which a flight's alignment absorbs.)
+ * I + S + M = L·R, R a rotation, which a flight's alignment absorbs; to
+ * first order m_yx = M_yx + M_xy, m_zx = M_zx + M_xz, m_zy = M_zy + M_yz.)
  *
  * Estimation: Gauss–Newton on the observation equations
  *
