@@ -441,6 +441,8 @@ void GravityFilter::smooth(const std::function<void(const FilterEpoch&)>& sink, 
     e.sigma = r.sigma;
     e.sigma_filtered = sqrt_diagonal(r.p_filtered);
     e.gravity_filtered_mps2 = aux_filtered.gravity_disturbance();
+    e.gravity_lag_covariance = r.gain.template middleRows<3>(es::kDg) *
+                               r.p_smoothed_next.template middleCols<3>(es::kDg);
     e.measurements = r.payload.measurements;
     if (order == Order::kReverse) {
       sink(e);

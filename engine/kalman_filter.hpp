@@ -252,6 +252,11 @@ struct FilterEpoch {
   ErrorVector sigma = ErrorVector::Zero();          ///< 1-σ of every error state (smoothed or filtered)
   ErrorVector sigma_filtered = ErrorVector::Zero(); ///< forward-filter 1-σ (P⁺)
   Eigen::Vector3d gravity_filtered_mps2 = Eigen::Vector3d::Zero();  ///< forward-filter δĝ
+  /// Smoothed cross-covariance Cov(δg_k, δg_{k+1}) of the δg N, E, D errors
+  /// with the next stored epoch, (m/s²)² (zero at the last epoch and for
+  /// filtered output): with σ it gives the correlation of consecutive
+  /// errors, which a low-pass of the product needs for its σ.
+  Eigen::Matrix3d gravity_lag_covariance = Eigen::Matrix3d::Zero();
   std::uint8_t measurements = 0;                    ///< MeasurementKind bits applied at the epoch
 };
 
@@ -279,6 +284,7 @@ class EstimatedGravityModel final : public GravityModel {
  public:
   /// δĝ N, E, D, m/s².
   Eigen::Vector3d disturbance = Eigen::Vector3d::Zero();
+  /// γ(φ, h) + δĝ in NED, m/s².
   [[nodiscard]] Eigen::Vector3d gravity_ned(double lat_rad, double lon_rad,
                                             double h_m) const override;
 
@@ -288,12 +294,14 @@ class EstimatedGravityModel final : public GravityModel {
 
 /// The total state stored with each smoother epoch (raw doubles).
 struct StoredNominal {
-  double time_s;
-  double lat_rad, lon_rad, h_m;
-  double vel[3];
-  double q[4];  // w, x, y, z
-  double aux[kNumAuxStates];
-  std::uint8_t measurements;
+  double time_s;              ///< epoch, GPS s
+  double lat_rad;             ///< latitude
+  double lon_rad;             ///< longitude
+  double h_m;                 ///< ellipsoidal height
+  double vel[3];              ///< velocity N, E, D
+  double q[4];                ///< attitude quaternion w, x, y, z
+  double aux[kNumAuxStates];  ///< AuxiliaryState::to_vector()
+  std::uint8_t measurements;  ///< MeasurementKind bits of the epoch
 };
 }  // namespace detail
 

@@ -164,6 +164,13 @@ class RtsSmoother {
     Vector sigma;              ///< √diag P^s
     const Matrix& p_filtered;  ///< the filter's P⁺ of the epoch
     const Payload& payload;    ///< the stored payload
+    /// The smoother gain A_k of this epoch (zero at the last epoch). With
+    /// p_smoothed_next it gives the smoothed lag-one cross-covariance
+    /// Cov(x_k, x_{k+1} | all data) = A_k P^s_{k+1} (Shumway & Stoffer 1982),
+    /// the correlation of the smoothed errors of consecutive epochs.
+    const Matrix& gain;
+    /// P^s of the next (later) epoch (zero at the last epoch).
+    const Matrix& p_smoothed_next;
   };
 
   /// @param storage memory budget and spill location
@@ -206,6 +213,7 @@ class RtsSmoother {
     Matrix p_prior_next = Matrix::Zero();
     Matrix phi_next = Matrix::Identity();
     double t_next = 0.0;
+    Matrix gain = Matrix::Zero();
     Epoch e;
     store_.drain_reverse([&](const unsigned char* rec) {
       unpack(rec, e);
@@ -216,8 +224,7 @@ class RtsSmoother {
         ps = e.p_post;
         first = false;
       } else {
-        const Matrix gain_t = solve_prior(p_prior_next, times(phi_next, e.p_post), t_next);
-        const Matrix gain = gain_t.transpose();  // A_k
+        gain = solve_prior(p_prior_next, times(phi_next, e.p_post), t_next).transpose();  // A_k
         s.noalias() = e.x_post + gain * (s_next - x_prior_next);
         // P^s = P⁺ + A D Aᵀ (symmetric: the upper triangle only, mirrored).
         const Matrix d = ps_next - p_prior_next;
@@ -240,7 +247,7 @@ class RtsSmoother {
           sigma(i) = std::sqrt(v);
         }
       }
-      const Result r{e.time_s, s - e.feedback, ps, sigma, e.p_post, e.payload};
+      const Result r{e.time_s, s - e.feedback, ps, sigma, e.p_post, e.payload, gain, ps_next};
       sink(r);
       s_next = s;
       ps_next = ps;

@@ -386,6 +386,17 @@ TEST(GravityFilter, NavigationGradeWithConsistentSigma) {
   EXPECT_LT(g.nees_n, 2.0);
   EXPECT_GT(g.nees_e, 0.2);
   EXPECT_LT(g.nees_e, 2.0);
+  // Consecutive smoothed δg_D errors (1 s apart) are strongly correlated:
+  // the lag-one correlation from Cov(δg_k, δg_{k+1}).
+  double rho_sum = 0.0;
+  for (std::size_t i = 0; i + 1 < r.smoothed.size(); ++i)
+    rho_sum += r.smoothed[i].gravity_lag_covariance(2, 2) /
+               (r.smoothed[i].sigma(es::kDg + 2) * r.smoothed[i + 1].sigma(es::kDg + 2));
+  const double rho = rho_sum / static_cast<double>(r.smoothed.size() - 1);
+  RecordProperty("dgd_lag1_error_correlation", std::to_string(rho));
+  EXPECT_GT(rho, 0.9);
+  EXPECT_LT(rho, 1.0 + 1e-9);
+  EXPECT_EQ(r.smoothed.back().gravity_lag_covariance.norm(), 0.0);
   const FilterEpoch& last = r.smoothed.back();
   EXPECT_NEAR(last.aux.accel_bias_mps2.x(), sim.accel_bias.x(), 4.0 * last.sigma(es::kBa));
   EXPECT_NEAR(last.aux.accel_bias_mps2.y(), sim.accel_bias.y(), 4.0 * last.sigma(es::kBa + 1));

@@ -96,7 +96,8 @@ struct Nominal {
 /// the smoothed total is the stored nominal plus the smoother's correction.
 template <int N>
 void rts_solution(const Problem<N>& pb, bool closed_loop, const SmootherStorage& storage,
-                  Eigen::VectorXd& mean, Eigen::MatrixXd& cov_blocks) {
+                  Eigen::VectorXd& mean, Eigen::MatrixXd& cov_blocks,
+                  Eigen::MatrixXd* lag_blocks = nullptr) {
   using Vec = Eigen::Matrix<double, N, 1>;
   using Smoother = RtsSmoother<N, Nominal<N>>;
   Smoother sm(storage);
@@ -140,6 +141,10 @@ void rts_solution(const Problem<N>& pb, bool closed_loop, const SmootherStorage&
     const Vec stored = Eigen::Map<const Vec>(r.payload.v);
     mean.template segment<N>(N * k) = stored + r.correction;
     cov_blocks.template block<N, N>(0, N * k) = r.p;
+    if (lag_blocks != nullptr) {
+      lag_blocks->resize(N, N * k_n);
+      lag_blocks->template block<N, N>(0, N * k) = r.gain * r.p_smoothed_next;
+    }
     ++seen;
   });
   EXPECT_EQ(seen, k_n);
@@ -217,6 +222,29 @@ TEST(RtsSmoother, ToyEqualsBatchLeastSquares) {
   Eigen::MatrixXd cov;
   rts_solution(pb, false, {}, mean, cov);
   expect_equal_to_batch<4>(pb, mean, cov, 1e-9);
+}
+
+// The lag-one cross-covariance A_k P^s_{k+1} equals the batch solution's
+// off-diagonal block Cov(x_k, x_{k+1}).
+TEST(RtsSmoother, LagOneCrossCovarianceEqualsBatch) {
+  const auto pb = make_toy(30, 13);
+  Eigen::VectorXd mean, bm;
+  Eigen::MatrixXd cov, lag, bc;
+  lag.resize(4, 4 * pb.epochs());
+  rts_solution(pb, true, {}, mean, cov, &lag);
+  batch_solution(pb, bm, bc);
+  double worst = 0.0;
+  for (int k = 0; k + 1 < pb.epochs(); ++k) {
+    const Eigen::Matrix4d batch = bc.block<4, 4>(4 * k, 4 * (k + 1));
+    const Eigen::Vector4d sk = bc.diagonal().segment<4>(4 * k).cwiseSqrt();
+    const Eigen::Vector4d sk1 = bc.diagonal().segment<4>(4 * (k + 1)).cwiseSqrt();
+    const Eigen::Matrix4d diff = lag.block<4, 4>(0, 4 * k) - batch;
+    worst = std::max(worst, (sk.asDiagonal().inverse() * diff * sk1.asDiagonal().inverse())
+                                .cwiseAbs()
+                                .maxCoeff());
+  }
+  EXPECT_LT(worst, 1e-9);
+  EXPECT_EQ((lag.block<4, 4>(0, 4 * (pb.epochs() - 1)).norm()), 0.0);  // last epoch
 }
 
 TEST(RtsSmoother, ClosedLoopEqualsOpenLoop) {
