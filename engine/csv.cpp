@@ -105,7 +105,19 @@ CsvReader::CsvReader(const std::string& path, const std::vector<std::string>& re
   if (f_ == nullptr) throw InputError(path + ": cannot open: " + std::strerror(errno));
   names_ = required;
   names_.insert(names_.end(), optional.begin(), optional.end());
-  if (!read_line()) throw InputError(path + ": empty file (expected a header line)");
+  read_header();
+}
+
+CsvReader::CsvReader(std::istream& in, const std::string& name,
+                     const std::vector<std::string>& required, const std::vector<std::string>& optional)
+    : in_(&in), path_(name), nrequired_(required.size()) {
+  names_ = required;
+  names_.insert(names_.end(), optional.begin(), optional.end());
+  read_header();
+}
+
+void CsvReader::read_header() {
+  if (!read_line()) throw InputError(path_ + ": empty file (expected a header line)");
   split();
   index_.assign(names_.size(), -1);
   for (std::size_t c = 0; c < fields_.size(); ++c) {
@@ -123,12 +135,18 @@ CsvReader::~CsvReader() {
 
 bool CsvReader::read_line() {
   line_buf_.clear();
-  char chunk[4096];
   bool any = false;
-  while (std::fgets(chunk, sizeof chunk, f_) != nullptr) {
-    any = true;
-    line_buf_ += chunk;
-    if (!line_buf_.empty() && line_buf_.back() == '\n') break;
+  if (in_ != nullptr) {
+    any = static_cast<bool>(std::getline(*in_, line_buf_));
+    // A failing stream buffer (e.g. a database read) sets badbit: never take it for the end.
+    if (in_->bad()) throw InputError(path_ + ":" + std::to_string(line_ + 1) + ": read error");
+  } else {
+    char chunk[4096];
+    while (std::fgets(chunk, sizeof chunk, f_) != nullptr) {
+      any = true;
+      line_buf_ += chunk;
+      if (!line_buf_.empty() && line_buf_.back() == '\n') break;
+    }
   }
   if (!any) return false;
   ++line_;

@@ -11,6 +11,7 @@
 #pragma once
 
 #include <cstdio>
+#include <istream>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -67,6 +68,20 @@ class CsvReader {
    */
   CsvReader(const std::string& path, const std::vector<std::string>& required,
             const std::vector<std::string>& optional = {});
+  /**
+   * @brief Reads from a stream instead of a file (e.g. an upload being
+   *        validated); the same parsing, checks and messages as the path
+   *        constructor, with `name` in place of the path.
+   * @param in        stream positioned at the header line (borrowed: must
+   *                  outlive the reader)
+   * @param name      how errors name the source ("upload 12 (imu)", a file name)
+   * @param required  column names that must be present
+   * @param optional  column names that may be present
+   * @throws InputError naming `name` if the stream is empty, unreadable or
+   *         lacks a required column
+   */
+  CsvReader(std::istream& in, const std::string& name, const std::vector<std::string>& required,
+            const std::vector<std::string>& optional = {});
   ~CsvReader();
   CsvReader(const CsvReader&) = delete;
   CsvReader& operator=(const CsvReader&) = delete;
@@ -84,13 +99,14 @@ class CsvReader {
   [[nodiscard]] bool has_column(std::size_t i) const { return index_[i] >= 0; }
   /// Current line number (1 = header).
   [[nodiscard]] long line() const { return line_; }
-  /// File path.
+  /// File path (or the stream's name).
   [[nodiscard]] const std::string& path() const { return path_; }
   /// Throws InputError "path:line: message".
   [[noreturn]] void fail(const std::string& message) const;
 
  private:
   std::FILE* f_ = nullptr;
+  std::istream* in_ = nullptr;  // stream source (borrowed) when not reading a file
   std::string path_;
   std::vector<std::string> names_;
   std::vector<int> index_;  // column index in the file per requested column, −1 absent
@@ -100,6 +116,7 @@ class CsvReader {
   long line_ = 0;
   bool read_line();
   void split();
+  void read_header();
 };
 
 /// Parses a double from text exactly as the CSV reader does (std::from_chars);

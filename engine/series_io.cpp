@@ -27,6 +27,9 @@ void check_time(const CsvReader& r, double t, double& last) {
 
 ImuCsvReader::ImuCsvReader(const std::string& path) : r_(path, kImuCols, {"temp_c"}) {}
 
+ImuCsvReader::ImuCsvReader(std::istream& in, const std::string& name)
+    : r_(in, name, kImuCols, {"temp_c"}) {}
+
 bool ImuCsvReader::has_temperature() const { return r_.has_column(7); }
 
 bool ImuCsvReader::next(ImuSample& s) {
@@ -40,6 +43,9 @@ bool ImuCsvReader::next(ImuSample& s) {
 }
 
 GnssCsvReader::GnssCsvReader(const std::string& path) : r_(path, kGnssReq, kGnssOpt) {}
+
+GnssCsvReader::GnssCsvReader(std::istream& in, const std::string& name)
+    : r_(in, name, kGnssReq, kGnssOpt) {}
 
 bool GnssCsvReader::next(GnssFix& f) {
   if (!r_.next()) return false;
@@ -61,20 +67,30 @@ bool GnssCsvReader::next(GnssFix& f) {
   return true;
 }
 
-std::vector<ImuSample> read_imu_csv(const std::string& path) {
-  ImuCsvReader r(path);
-  std::vector<ImuSample> out;
-  ImuSample s;
-  while (r.next(s)) out.push_back(s);
+namespace {
+template <class Reader, class Record>
+std::vector<Record> read_all(Reader&& r) {
+  std::vector<Record> out;
+  Record x;
+  while (r.next(x)) out.push_back(x);
   return out;
+}
+}  // namespace
+
+std::vector<ImuSample> read_imu_csv(const std::string& path) {
+  return read_all<ImuCsvReader, ImuSample>(ImuCsvReader(path));
 }
 
 std::vector<GnssFix> read_gnss_csv(const std::string& path) {
-  GnssCsvReader r(path);
-  std::vector<GnssFix> out;
-  GnssFix f;
-  while (r.next(f)) out.push_back(f);
-  return out;
+  return read_all<GnssCsvReader, GnssFix>(GnssCsvReader(path));
+}
+
+std::vector<ImuSample> read_imu_csv(std::istream& in, const std::string& name) {
+  return read_all<ImuCsvReader, ImuSample>(ImuCsvReader(in, name));
+}
+
+std::vector<GnssFix> read_gnss_csv(std::istream& in, const std::string& name) {
+  return read_all<GnssCsvReader, GnssFix>(GnssCsvReader(in, name));
 }
 
 std::vector<TruthRecord> read_truth_csv(const std::string& path) {

@@ -14,6 +14,7 @@
  */
 #pragma once
 
+#include <istream>
 #include <memory>
 #include <string>
 #include <vector>
@@ -35,6 +36,9 @@ class ImuCsvReader {
  public:
   /// @throws InputError naming the file (missing columns, cannot open)
   explicit ImuCsvReader(const std::string& path);
+  /// Reads a stream (borrowed); errors name `name` in place of a path.
+  /// @throws InputError naming `name` (missing columns, empty, read error)
+  ImuCsvReader(std::istream& in, const std::string& name);
   /// Next sample; false at the end. @throws InputError "file:line: …"
   bool next(ImuSample& s);
   /// True if the file has a temp_c column.
@@ -52,6 +56,9 @@ class GnssCsvReader {
  public:
   /// @throws InputError naming the file
   explicit GnssCsvReader(const std::string& path);
+  /// Reads a stream (borrowed); errors name `name` in place of a path.
+  /// @throws InputError naming `name`
+  GnssCsvReader(std::istream& in, const std::string& name);
   /// Next fix; false at the end. @throws InputError "file:line: …"
   bool next(GnssFix& f);
   /// Line of the last fix read.
@@ -66,6 +73,10 @@ class GnssCsvReader {
 [[nodiscard]] std::vector<ImuSample> read_imu_csv(const std::string& path);
 /// Reads a whole gnss.csv.
 [[nodiscard]] std::vector<GnssFix> read_gnss_csv(const std::string& path);
+/// Reads a whole imu.csv from a stream; errors name `name`.
+[[nodiscard]] std::vector<ImuSample> read_imu_csv(std::istream& in, const std::string& name);
+/// Reads a whole gnss.csv from a stream; errors name `name`.
+[[nodiscard]] std::vector<GnssFix> read_gnss_csv(std::istream& in, const std::string& name);
 /// Reads a whole truth.csv.
 [[nodiscard]] std::vector<TruthRecord> read_truth_csv(const std::string& path);
 
