@@ -178,9 +178,47 @@ unsigned ImuCorrector::correct(ImuSample& s, double roll_rad, double pitch_rad) 
   return flags;
 }
 
+void ImuCorrector::restart() {
+  last_t_ = kNaN;
+  samples_ = 0;
+  for (long& c : counts_) c = 0;
+}
+
 long ImuCorrector::flagged(CorrectionFlag bit) const {
   const int i = flag_index(static_cast<unsigned>(bit));
   return i < kFlagCount ? counts_[i] : 0;
+}
+
+CalibrationHook make_calibration_hook(CalibrationDocument doc, double nominal_dt_s) {
+  CalibrationHook h;
+  h.doc = std::make_shared<const CalibrationDocument>(std::move(doc));
+  h.corrector = std::make_shared<ImuCorrector>(*h.doc, nominal_dt_s);
+  // The lambda owns the document and the corrector (shared), so the hook
+  // stays valid when copied into process_flight.
+  h.correct = [doc_keep = h.doc, c = h.corrector](ImuSample& s, double roll_rad, double pitch_rad) {
+    if (std::isfinite(c->last_time_s()) && !(s.time_s > c->last_time_s())) c->restart();
+    (void)c->correct(s, roll_rad, pitch_rad);
+  };
+  return h;
+}
+
+nlohmann::json calibration_summary(const CalibrationHook& h) {
+  const CalibrationDocument& d = *h.doc;
+  std::string method = to_string(d.method);
+  if (d.method == CalibrationMethod::Thermal && d.thermal) method.append(" (").append(d.thermal->model).append(")");
+  if (d.method == CalibrationMethod::Lut && d.lut) method.append(" (").append(to_string(d.lut->space)).append(")");
+  auto num = [](double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); };
+  const ImuCorrector& c = *h.corrector;
+  return {{"method", method},
+          {"imu_serial", d.imu_serial},
+          {"temperature_range_c", {num(d.temp_min_c), num(d.temp_max_c)}},
+          {"created_utc", d.created_utc},
+          {"samples_corrected", c.samples()},
+          {"samples_temperature_clamped", c.flagged(kCorrectionTemperatureClamped)},
+          {"samples_without_temperature", c.flagged(kCorrectionNoTemperature)},
+          {"samples_attitude_clamped", c.flagged(kCorrectionAttitudeClamped)},
+          {"samples_reading_clamped", c.flagged(kCorrectionReadingClamped)},
+          {"samples_uncovered", c.flagged(kCorrectionUncovered)}};
 }
 
 std::array<double, 2> level_attitude(const Eigen::Vector3d& f) {

@@ -33,6 +33,8 @@
 #pragma once
 
 #include <array>
+#include <functional>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -96,7 +98,13 @@ class ImuCorrector {
   /// @param d the calibration (must outlive the corrector); @param first_dt_s interval of the first sample
   ImuCorrector(const CalibrationDocument& d, double first_dt_s);
   /// Corrects the next sample in place; returns its flags.
+  /// @throws InputError when the time does not increase
   unsigned correct(ImuSample& s, double roll_rad, double pitch_rad);
+  /// Starts a new stream: the next sample gets the first interval again and
+  /// the counters restart from zero.
+  void restart();
+  /// Time stamp of the last sample corrected (NaN before the first), GPS s.
+  [[nodiscard]] double last_time_s() const { return last_t_; }
   /// Samples corrected.
   [[nodiscard]] long samples() const { return samples_; }
   /// Samples with the given CorrectionFlag bit set.
@@ -109,6 +117,31 @@ class ImuCorrector {
   long samples_ = 0;
   long counts_[5] = {0, 0, 0, 0, 0};
 };
+
+/**
+ * @brief A calibration packaged as process_flight's per-sample hook
+ *        (engine/process.hpp ImuCorrection: sample, roll, pitch).
+ *
+ * process_flight corrects the samples of the alignment period first and
+ * then the whole flight from its first sample; a time stamp that does not
+ * increase therefore starts a new stream (ImuCorrector::restart), so that
+ * the counters describe the last pass (the whole flight) and the interval
+ * of every sample comes from its time stamps (the first: nominal_dt_s).
+ */
+struct CalibrationHook {
+  std::shared_ptr<const CalibrationDocument> doc;   ///< the calibration applied
+  std::shared_ptr<ImuCorrector> corrector;          ///< its state and flag counters
+  /// The hook: corrects one sample in place at the given roll and pitch (rad).
+  std::function<void(ImuSample&, double roll_rad, double pitch_rad)> correct;
+};
+
+/// Builds the hook for a calibration. @param nominal_dt_s IMU interval (> 0) @throws InputError
+[[nodiscard]] CalibrationHook make_calibration_hook(CalibrationDocument doc, double nominal_dt_s);
+
+/// What report.json records of an applied calibration: method (thermal:
+/// with its model), IMU serial, temperature range, creation time, samples
+/// corrected and the counts of each CorrectionFlag over the flight.
+[[nodiscard]] nlohmann::json calibration_summary(const CalibrationHook& h);
 
 /// Roll and pitch of a static (or unaccelerated) body from its specific
 /// force f (FRD, at rest f = C_n^b·(0, 0, −g)): roll = atan2(−f_y, −f_z),

@@ -1,8 +1,11 @@
 // `strapgrav process`: one flight's imu.csv and gnss.csv to gravity.csv,
 // closure.json, lines.json and report.json, with a summary on stdout.
 #include <chrono>
+#include <fstream>
 #include <iostream>
+#include <optional>
 
+#include "engine/calibration.hpp"
 #include "engine/process.hpp"
 #include "server/commands.hpp"
 #include "server/progress.hpp"
@@ -25,14 +28,40 @@ void add_process(CLI::App& app, Registry& reg) {
   reg.push_back({c, [o]() {
     const auto t0 = std::chrono::steady_clock::now();
     const ProcessingConfig cfg = o->config.empty() ? default_processing_config() : read_processing_config(o->config);
-    ImuCorrection correction;
+    // The calibration is read before the (long) data so that a bad document fails at once.
+    std::optional<CalibrationDocument> doc;
+    if (!o->calibration.empty()) doc = read_calibration(o->calibration);
     const FlightData data = load_flight_data(o->imu, o->gnss);
+    std::optional<CalibrationHook> hook;
+    ImuCorrection correction;
+    if (doc) {
+      hook = make_calibration_hook(std::move(*doc), data.imu_dt_s);
+      correction = hook->correct;
+    }
     ProgressBar bar("process", o->quiet);
     const ProcessResult r = process_flight(data, cfg, correction, [&](const std::string&, double f) { bar.update(f); });
     bar.done();
     write_process_outputs(r, cfg, o->out);
+    nlohmann::json applied;
+    if (hook) {
+      // report.json records the calibration applied (process_report knows
+      // nothing of calibrations): the report is written again with it.
+      applied = calibration_summary(*hook);
+      applied["file"] = o->calibration;
+      nlohmann::json rep = process_report(r, cfg);
+      rep["calibration"] = applied;
+      const std::string path = o->out + "/report.json";
+      std::ofstream out(path);
+      out << rep.dump(2) << "\n";
+      if (!out) throw InputError(path + ": write failed");
+    }
     if (!o->quiet) {
       const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      if (hook)
+        std::cout << "calibration: " << applied["method"].get<std::string>() << " of IMU \""
+                  << applied["imu_serial"].get<std::string>() << "\" (" << o->calibration << "), "
+                  << applied["samples_corrected"].get<long>() << " samples corrected, "
+                  << applied["samples_temperature_clamped"].get<long>() << " outside its temperature range\n";
       std::cout << process_summary(r, cfg) << "wrote " << o->out << "/{gravity.csv,closure.json,lines.json,report.json} in "
                 << el << " s\n";
     }
