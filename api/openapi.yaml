@@ -157,7 +157,12 @@ paths:
       summary: closure table of a campaign, one row per flight
       responses:
         "200":
-          description: per flight the latest closure without and with thermal correction
+          description: >-
+            per flight (by date): day of year, sensor temperature range, and the
+            error of closure and drift of the flight's latest successful job
+            without a calibration (closure_mgal) and of its latest successful
+            job with a calibration, i.e. with the thermal correction
+            (closure_thermal_mgal; null when no such job)
           content:
             application/json:
               schema:
@@ -397,9 +402,18 @@ paths:
         schema: {type: string, enum: [json, csv], default: json}
     get:
       summary: the gravity product of the latest successful job
+      description: >-
+        Streamed from the database page by page with chunked transfer
+        encoding (no Content-Length): the body is never held whole on the
+        server. A body that ends without the last chunk was cut off by a
+        server-side failure and must be fetched again.
       responses:
         "200":
           description: gravity.csv columns of DESIGN.md
+          headers:
+            X-Job-Id:
+              description: the job whose result set is served
+              schema: {type: integer}
           content:
             application/json:
               schema:
@@ -743,3 +757,7 @@ components:
         duration_h: {type: number, nullable: true}
         drift_mgal_per_h: {type: number, nullable: true}
         drift_thermal_mgal_per_h: {type: number, nullable: true}
+        job_id: {type: integer, nullable: true, description: the job without calibration}
+        thermal_job_id: {type: integer, nullable: true, description: the job with a calibration}
+        calibration_id: {type: integer, nullable: true, description: the calibration of thermal_job_id}
+        calibration_method: {type: string, nullable: true, enum: [bsc, bssc, thermal, lut, null]}

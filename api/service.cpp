@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "api/crypto.hpp"
+#include "api/gravity_stream.hpp"
 #include "api/upload_sink.hpp"
 #include "db/catalog.hpp"
 #include "db/job_queue.hpp"
@@ -535,30 +536,14 @@ void Service::build_routes() {
                  auto job = db::latest_result_job(*c, f.id);
                  if (!job) throw ApiError(404, "not_found", "flight " + std::to_string(f.id) + " has no results yet");
                  std::string format = r.query.count("format") ? r.query.at("format") : "json";
-                 if (format == "csv") {
-                   Response out;
-                   out.content_type = "text/csv";
-                   db::gravity_csv(*c, *job, [&](std::string_view row) { out.body.append(row); });
-                   out.headers.emplace_back("X-Job-Id", std::to_string(*job));
-                   return out;
-                 }
-                 if (format != "json")
+                 if (format != "json" && format != "csv")
                    throw ApiError(400, "bad_request", "format: expected json or csv", "format");
-                 std::string cols;
-                 for (const auto& col : db::gravity_columns()) cols += (cols.empty() ? "" : ", ") + col;
-                 db::Result rows = c->exec("SELECT " + cols + " FROM gravity_rows WHERE job_id = $1 ORDER BY idx",
-                                           db::Params().int64(*job));
-                 json arr = json::array();
-                 for (int i = 0; i < rows.rows(); ++i) {
-                   json row = json::array();
-                   for (int k = 0; k < rows.columns(); ++k) {
-                     if (rows.is_null(i, k)) row.push_back(nullptr);
-                     else if (k == 4) row.push_back(rows.text(i, k));
-                     else row.push_back(rows.real(i, k));
-                   }
-                   arr.push_back(std::move(row));
-                 }
-                 return ok({{"job_id", *job}, {"columns", db::gravity_columns()}, {"rows", arr}});
+                 // Streamed page by page (chunked): the product is never held whole.
+                 Response out;
+                 out.content_type = format == "csv" ? "text/csv" : "application/json";
+                 out.headers.emplace_back("X-Job-Id", std::to_string(*job));
+                 out.stream = gravity_body(pool, *job, format == "csv" ? GravityFormat::Csv : GravityFormat::Json);
+                 return out;
                },
                {}});
   router_.add({"GET", "/v1/flights/{fid}/closure", Access::Read, BodyKind::None,
@@ -592,9 +577,11 @@ void Service::build_routes() {
                    return d.contains(key) && d[key].is_number() ? d[key] : json(nullptr);
                  };
                  json arr = json::array();
+                 auto id_or_null = [](const std::optional<std::int64_t>& v) { return v ? json(*v) : json(nullptr); };
                  for (const auto& row : db::campaign_closures(*c, k.id)) {
                    json plain = row.plain_json ? json::parse(*row.plain_json) : json::object();
                    json thermal = row.thermal_json ? json::parse(*row.thermal_json) : json::object();
+                   // Temperatures and duration are the flight's, whichever job measured them.
                    const json& any = row.plain_json ? plain : thermal;
                    arr.push_back({{"flight_id", row.flight_id},
                                   {"flight", row.flight_name},
@@ -606,7 +593,11 @@ void Service::build_routes() {
                                   {"closure_thermal_mgal", num(thermal, "closure_mgal")},
                                   {"duration_h", num(any, "duration_h")},
                                   {"drift_mgal_per_h", num(plain, "drift_mgal_per_h")},
-                                  {"drift_thermal_mgal_per_h", num(thermal, "drift_mgal_per_h")}});
+                                  {"drift_thermal_mgal_per_h", num(thermal, "drift_mgal_per_h")},
+                                  {"job_id", id_or_null(row.plain_job)},
+                                  {"thermal_job_id", id_or_null(row.thermal_job)},
+                                  {"calibration_id", id_or_null(row.calibration_id)},
+                                  {"calibration_method", row.calibration_method ? json(*row.calibration_method) : json(nullptr)}});
                  }
                  return ok({{"campaign_id", k.id}, {"closures", arr}});
                },

@@ -37,8 +37,14 @@
 
 namespace strapgrav::api {
 
-/// Checks a stored raw file; throws (any std::exception) with the reader's message to refuse it.
-using FileValidator = std::function<void(std::istream& in, const std::string& kind)>;
+/**
+ * Checks a stored raw file (`kind` imu | gnss) read from `in`; throws (any
+ * std::exception) with the reader's message to refuse it. `name` is how the
+ * message should name the upload ("flight 7 imu upload"); see
+ * api/file_validator.hpp for the engine's.
+ */
+using FileValidator =
+    std::function<void(std::istream& in, const std::string& kind, const std::string& name)>;
 /// Checks a processing configuration; throws strapgrav::InputError naming the field to refuse it.
 using ConfigValidator = std::function<void(const nlohmann::json& config)>;
 /// Checks a calibration document; throws strapgrav::InputError naming the field to refuse it.

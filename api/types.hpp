@@ -10,6 +10,7 @@
 
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -68,6 +69,25 @@ struct Request {
   [[nodiscard]] std::string header(const std::string& lower_name) const;
 };
 
+/**
+ * @brief A response body produced piece by piece, so that a large result is
+ *        never held whole (sent with chunked transfer encoding). The HTTP
+ *        layer calls next() on a handler thread (it may use the database)
+ *        until it returns false; the source is destroyed when the response
+ *        is done or the connection broke.
+ */
+class BodySource {
+ public:
+  virtual ~BodySource() = default;
+  /**
+   * @brief Appends the next piece of the body to `out` (empty on entry).
+   * @return false once the body is complete (`out` may hold a last piece)
+   * @throws anything on failure: the connection is then closed without the
+   *         final chunk, so the client sees a truncated body, never a short one
+   */
+  virtual bool next(std::string& out) = 0;
+};
+
 /// A response.
 struct Response {
   int status = 200;                                         ///< HTTP status
@@ -75,6 +95,7 @@ struct Response {
   std::string body;                                         ///< body
   std::vector<std::pair<std::string, std::string>> headers; ///< extra headers
   bool close = false;                                       ///< close the connection after sending
+  std::shared_ptr<BodySource> stream;                       ///< when set: the body, streamed (`body` unused)
 };
 
 /// A JSON response from serialized text.

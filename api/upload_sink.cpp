@@ -85,7 +85,7 @@ class DbUploadSink final : public UploadSink {
       try {
         db::ChunkReader reader(*c, u_.id);
         std::istream in(&reader);
-        validator_(in, u_.kind);
+        validator_(in, u_.kind, "flight " + std::to_string(u_.flight_id) + " " + u_.kind + " upload");
       } catch (const std::exception& e) {
         db::delete_upload(*c, u_.id);
         throw ApiError(422, "invalid_file", u_.kind + " file refused: " + e.what());

@@ -114,6 +114,15 @@ long gravity_csv(Connection& c, std::int64_t job_id,
                     sink);
 }
 
+Result gravity_page(Connection& c, std::int64_t job_id, long after_idx, int limit) {
+  static const std::string sql = [] {
+    std::string s = "SELECT idx";
+    for (const auto& col : gravity_columns()) s += ", " + col;
+    return s + " FROM gravity_rows WHERE job_id = $1 AND idx > $2 ORDER BY idx LIMIT $3";
+  }();
+  return c.exec(sql, Params().int64(job_id).int64(after_idx).int64(limit));
+}
+
 long gravity_row_count(Connection& c, std::int64_t job_id) {
   return static_cast<long>(
       c.exec("SELECT count(*) FROM gravity_rows WHERE job_id = $1", Params().int64(job_id))
@@ -133,26 +142,41 @@ std::optional<std::string> lines_document(Connection& c, std::int64_t job_id) {
 }
 
 std::vector<ClosureRow> campaign_closures(Connection& c, std::int64_t campaign_id) {
-  const char* latest =
-      "SELECT k.document::text FROM jobs j JOIN closures k ON k.job_id = j.id"
-      " LEFT JOIN calibrations cal ON cal.id = j.calibration_id"
-      " WHERE j.flight_id = f.id AND j.state = 'succeeded' AND %s"
-      " ORDER BY j.finished_at DESC, j.id DESC LIMIT 1";
-  auto q = [&](const char* cond) {
-    std::string s = latest;
-    s.replace(s.find("%s"), 2, cond);
-    return s;
-  };
+  // One row per flight; the latest successful job with a closure, without
+  // (p) and with (t) a calibration, each found through jobs(flight_id).
   Result r = c.exec(
-      "SELECT f.id, f.name, to_char(f.flight_date, 'YYYY-MM-DD'),"
-      " extract(doy FROM f.flight_date)::int, (" +
-          q("coalesce(cal.method, '') <> 'thermal'") + "), (" + q("cal.method = 'thermal'") +
-          ") FROM flights f WHERE f.campaign_id = $1 ORDER BY f.flight_date, f.id",
+      "SELECT f.id, f.name, to_char(f.flight_date, 'YYYY-MM-DD'), extract(doy FROM f.flight_date)::int,"
+      " p.document, t.document, p.job_id, t.job_id, t.calibration_id, t.method"
+      " FROM flights f"
+      " LEFT JOIN LATERAL (SELECT j.id AS job_id, k.document::text AS document FROM jobs j"
+      "   JOIN closures k ON k.job_id = j.id"
+      "   WHERE j.flight_id = f.id AND j.state = 'succeeded' AND j.calibration_id IS NULL"
+      "   ORDER BY j.finished_at DESC, j.id DESC LIMIT 1) p ON true"
+      " LEFT JOIN LATERAL (SELECT j.id AS job_id, k.document::text AS document, j.calibration_id,"
+      "   cal.method FROM jobs j JOIN closures k ON k.job_id = j.id"
+      "   LEFT JOIN calibrations cal ON cal.id = j.calibration_id"
+      "   WHERE j.flight_id = f.id AND j.state = 'succeeded' AND j.calibration_id IS NOT NULL"
+      "   ORDER BY j.finished_at DESC, j.id DESC LIMIT 1) t ON true"
+      " WHERE f.campaign_id = $1 ORDER BY f.flight_date, f.id",
       Params().int64(campaign_id));
+  auto opt_int = [&](int i, int k) {
+    return r.is_null(i, k) ? std::nullopt : std::optional<std::int64_t>(r.int64(i, k));
+  };
   std::vector<ClosureRow> out;
-  for (int i = 0; i < r.rows(); ++i)
-    out.push_back({r.int64(i, 0), r.text(i, 1), r.text(i, 2), static_cast<int>(r.int64(i, 3)),
-                   r.optional_text(i, 4), r.optional_text(i, 5)});
+  for (int i = 0; i < r.rows(); ++i) {
+    ClosureRow row;
+    row.flight_id = r.int64(i, 0);
+    row.flight_name = r.text(i, 1);
+    row.date = r.text(i, 2);
+    row.day_of_year = static_cast<int>(r.int64(i, 3));
+    row.plain_json = r.optional_text(i, 4);
+    row.thermal_json = r.optional_text(i, 5);
+    row.plain_job = opt_int(i, 6);
+    row.thermal_job = opt_int(i, 7);
+    row.calibration_id = opt_int(i, 8);
+    row.calibration_method = r.optional_text(i, 9);
+    out.push_back(std::move(row));
+  }
   return out;
 }
 

@@ -49,6 +49,15 @@ std::optional<std::int64_t> latest_result_job(Connection& c, std::int64_t flight
 long gravity_csv(Connection& c, std::int64_t job_id,
                  const std::function<void(std::string_view)>& sink);
 
+/**
+ * @brief One page of the gravity rows of a job: rows with idx > after_idx,
+ *        by idx, at most `limit`. Column 0 is idx, then gravity_columns()
+ *        (text format; float8 in its shortest exact form). A result set is
+ *        immutable once committed, so paging by idx (keyset) needs neither
+ *        a transaction nor a connection between pages.
+ */
+Result gravity_page(Connection& c, std::int64_t job_id, long after_idx, int limit);
+
 /// Number of gravity rows of a job.
 long gravity_row_count(Connection& c, std::int64_t job_id);
 
@@ -58,14 +67,23 @@ std::optional<std::string> closure_document(Connection& c, std::int64_t job_id);
 /// The lines document of a job, if stored.
 std::optional<std::string> lines_document(Connection& c, std::int64_t job_id);
 
-/// Per-flight closure summary of a campaign (latest results without/with thermal correction).
+/**
+ * @brief Per-flight closure summary of a campaign: the closure of the
+ *        flight's latest successful job without a calibration, and of its
+ *        latest successful job with one (any calibration document applies
+ *        the sensor's thermal model: thermal, lut, bsc/bssc at temperature).
+ */
 struct ClosureRow {
-  std::int64_t flight_id = 0;                ///< flight
-  std::string flight_name;                   ///< flight name
-  std::string date;                          ///< YYYY-MM-DD
-  int day_of_year = 0;                       ///< day of year of the flight date
-  std::optional<std::string> plain_json;     ///< closure.json of the latest job without thermal calibration
-  std::optional<std::string> thermal_json;   ///< closure.json of the latest job with a thermal calibration
+  std::int64_t flight_id = 0;                    ///< flight
+  std::string flight_name;                       ///< flight name
+  std::string date;                              ///< YYYY-MM-DD
+  int day_of_year = 0;                           ///< day of year of the flight date
+  std::optional<std::string> plain_json;         ///< closure.json of the latest job without calibration
+  std::optional<std::string> thermal_json;       ///< closure.json of the latest job with a calibration
+  std::optional<std::int64_t> plain_job;         ///< that job (without calibration)
+  std::optional<std::int64_t> thermal_job;       ///< that job (with calibration)
+  std::optional<std::int64_t> calibration_id;    ///< the calibration it used
+  std::optional<std::string> calibration_method; ///< its method (bsc|bssc|thermal|lut)
 };
 
 /// One row per flight of a campaign, by date.

@@ -4,6 +4,7 @@
 #include <iostream>
 #include <memory>
 
+#include "api/file_validator.hpp"
 #include "api/service.hpp"
 #include "db/pool.hpp"
 #include "engine/processing_config.hpp"
@@ -88,6 +89,8 @@ void add_serve(CLI::App& app, Registry& reg) {
     api::Validators validators;
     // A job's config is checked by the engine's strict parser when it is queued.
     validators.config = [](const nlohmann::json& config) { (void)processing_config_from_json(config); };
+    // An uploaded file is read whole by the engine's readers before it is accepted.
+    validators.file = api::engine_file_validator();
     api::Service service(pool, so, validators);
     server::HttpServer http(service, h);
     http.start();

@@ -57,7 +57,7 @@ class Http : public ::testing::Test {
     api::ServiceOptions so;
     so.max_upload_bytes = kUploadLimit;
     api::Validators v;
-    v.file = [](std::istream& in, const std::string& kind) {
+    v.file = [](std::istream& in, const std::string& kind, const std::string&) {
       std::string line;
       std::getline(in, line);
       if (line.rfind("BAD", 0) == 0)
@@ -481,13 +481,57 @@ TEST_F(Http, JobRunsAndResultsAreServedAsJsonAndCsv) {
   EXPECT_EQ(table["closures"][0]["closure_mgal"], 0.5);
   EXPECT_TRUE(table["closures"][0]["closure_thermal_mgal"].is_null());
   EXPECT_EQ(table["closures"][0]["sensor_temp_max_c"], 31.0);
+  EXPECT_EQ(table["closures"][0]["job_id"], jid);
+  EXPECT_TRUE(table["closures"][0]["thermal_job_id"].is_null());
+
+  // A job with a calibration fills the thermal column; the plain one stays.
+  // Its product spans several pages of the streamed download.
+  Reply cal = a.post("/v1/calibrations", {{"method", "lut"}, {"imu_serial", "S1"}, {"document", {{"version", 1}}}});
+  ASSERT_EQ(cal.status, 201) << cal.body;
+  const int big = 9001;
+  Reply q2 = a.post(f + "/jobs", {{"config", {{"test_duration_s", 0.05}, {"rows", big}, {"closure_mgal", 0.25}}},
+                                  {"calibration_id", cal.json()["id"]}});
+  ASSERT_EQ(q2.status, 202) << q2.body;
+  std::int64_t jid2 = q2.json()["job_id"];
+  ASSERT_EQ(wait_job(a, jid2, "succeeded", 10s).value("state", ""), "succeeded");
+  table = a.get("/v1/campaigns/" + std::to_string(cid) + "/closures").json();
+  ASSERT_EQ(table["closures"].size(), 1u);
+  const json& row = table["closures"][0];
+  EXPECT_EQ(row["closure_mgal"], 0.5);
+  EXPECT_EQ(row["closure_thermal_mgal"], 0.25);
+  EXPECT_EQ(row["drift_thermal_mgal_per_h"], 0.5);
+  EXPECT_EQ(row["job_id"], jid);
+  EXPECT_EQ(row["thermal_job_id"], jid2);
+  EXPECT_EQ(row["calibration_id"], cal.json()["id"]);
+  EXPECT_EQ(row["calibration_method"], "lut");
+  EXPECT_EQ(row["duration_h"], 1.0);
+  Reply big_csv = a.get(f + "/gravity?format=csv");
+  ASSERT_EQ(big_csv.status, 200);
+  EXPECT_EQ(big_csv.headers["transfer-encoding"], "chunked");
+  EXPECT_EQ(big_csv.headers["x-job-id"], std::to_string(jid2));
+  EXPECT_EQ(std::count(big_csv.body.begin(), big_csv.body.end(), '\n'), big + 1);
+  EXPECT_NE(big_csv.body.find("\n5499.5,"), std::string::npos);  // row 8999, third page
+  Reply big_json = a.get(f + "/gravity");
+  ASSERT_EQ(big_json.status, 200);
+  EXPECT_EQ(big_json.headers["transfer-encoding"], "chunked");
+  json gj = big_json.json();
+  ASSERT_EQ(gj["rows"].size(), static_cast<std::size_t>(big)) << big_json.body.substr(0, 200);
+  EXPECT_EQ(gj["job_id"], jid2);
+  bool ordered = true;
+  for (int i = 0; i < big; ++i) ordered = ordered && gj["rows"][i][0].get<double>() == 1000.0 + i * 0.5;
+  EXPECT_TRUE(ordered);
+  EXPECT_TRUE(gj["rows"][big - 1][4].is_null());
+  EXPECT_EQ(gj["rows"][0][4], "L1");
+  // The connection stays usable after a streamed response (keep-alive).
+  EXPECT_EQ(a.get(f + "/closure").json()["closure_mgal"], 0.25);
+
   json events = a.get("/v1/jobs/" + std::to_string(jid) + "/events").json()["events"];
   ASSERT_GE(events.size(), 3u);
   EXPECT_EQ(events[0]["kind"], "queued");
   EXPECT_EQ(events[1]["kind"], "claimed");
   EXPECT_EQ(events.back()["kind"], "succeeded");
-  EXPECT_EQ(a.get(f + "/jobs").json()["jobs"][0]["job_id"], jid);
-  EXPECT_EQ(a.get(f).json()["latest_result_job_id"], jid);
+  EXPECT_EQ(a.get(f + "/jobs").json()["jobs"][1]["job_id"], jid);
+  EXPECT_EQ(a.get(f).json()["latest_result_job_id"], jid2);
 }
 
 TEST_F(Http, CancelStopsARunningJobWithinTwoSeconds) {

@@ -5,7 +5,8 @@
  *        the job config asks ("test_duration_s"), reporting progress and
  *        honouring stop requests, and writes a small gravity product.
  *        Each run appends "job attempt pid" to the file given (if any), so
- *        tests can count executions across processes.
+ *        tests can count executions across processes. Config keys:
+ *        test_duration_s, rows (gravity rows), fail, closure_mgal.
  */
 #pragma once
 
@@ -63,7 +64,7 @@ inline server::JobRunner make_test_runner(std::string runs_file = {}) {
     g.close();
     r.closure_json = nlohmann::json{{"pre", {{"t0", 0}, {"t1", 60}, {"dgd_mgal", 0.1}}},
                                     {"post", {{"t0", 3600}, {"t1", 3660}, {"dgd_mgal", 0.6}}},
-                                    {"closure_mgal", 0.5},
+                                    {"closure_mgal", cfg.value("closure_mgal", 0.5)},
                                     {"duration_h", 1.0},
                                     {"drift_mgal_per_h", 0.5},
                                     {"sensor_temp_min_c", 20.5},

@@ -135,8 +135,38 @@ TEST(ServeCli, EmbeddedDatabaseTokenWhileRunningSigtermAndReuse) {
                      {{"name", "f"}, {"date", "2024-01-02"}, {"reference", nlohmann::json::array()}});
     ASSERT_EQ(fl.status, 201) << fl.body;
     const std::string flight = "/v1/flights/" + std::to_string(fl.json()["id"].get<std::int64_t>());
-    EXPECT_EQ(c.send("PUT", flight + "/imu", "time_s\n").status, 201);
-    EXPECT_EQ(c.send("PUT", flight + "/gnss", "time_s\n").status, 201);
+    const std::string imu_header = "time_s,dvx_mps,dvy_mps,dvz_mps,dthx_rad,dthy_rad,dthz_rad\n";
+    const std::string good_imu = imu_header + "1,0,0,-0.098,0,0,0\n2,0,0,-0.098,0,0,0\n";
+    EXPECT_EQ(c.send("PUT", flight + "/imu", good_imu).status, 201);
+    EXPECT_EQ(c.send("PUT", flight + "/gnss", "time_s,lat_deg,lon_deg,h_m\n1,50,10,100\n").status, 201);
+    // Uploads are read by the engine's readers: a file that does not parse is
+    // refused with the reader's message (upload, line, column) and leaves
+    // nothing behind; the stored good file stays.
+    {
+      auto r = c.send("PUT", flight + "/imu", imu_header + "1,0,0,-0.098,0,0,0\n2,0,0,x,0,0,0\n");
+      EXPECT_EQ(r.status, 422) << r.body;
+      EXPECT_EQ(r.code(), "invalid_file");
+      const std::string m = r.json()["error"]["message"];
+      EXPECT_NE(m.find("flight " + std::to_string(fl.json()["id"].get<std::int64_t>()) +
+                       " imu upload:3: column 'dvz_mps': not a number: 'x'"),
+                std::string::npos)
+          << m;
+      auto st = c.get(flight + "/imu").json();
+      EXPECT_TRUE(st["partial"].is_null()) << st.dump();
+      EXPECT_EQ(st["complete"]["total_bytes"], good_imu.size()) << st.dump();
+      auto g = c.send("PUT", flight + "/gnss", "time_s,lat_deg,lon_deg\n1,50,10\n");
+      EXPECT_EQ(g.status, 422) << g.body;
+      EXPECT_NE(g.body.find("gnss upload:1: header: missing required column 'h_m'"), std::string::npos) << g.body;
+      auto b = c.send("PUT", flight + "/gnss", std::string("\x01\x02binary", 8));
+      EXPECT_EQ(b.status, 422) << b.body;
+      EXPECT_NE(b.body.find("binary data"), std::string::npos) << b.body;
+      auto e = c.send("PUT", flight + "/imu", imu_header);
+      EXPECT_EQ(e.status, 422) << e.body;
+      EXPECT_NE(e.body.find("no data rows"), std::string::npos) << e.body;
+      auto state = c.get(flight).json();
+      EXPECT_TRUE(state["uploads"]["gnss"]["partial"].is_null()) << state.dump();
+      EXPECT_FALSE(state["uploads"]["gnss"]["complete"].is_null()) << state.dump();
+    }
     auto bad = c.post(flight + "/jobs", {{"config", {{"filter", {{"lenght_s", 100}}}}}});
     EXPECT_EQ(bad.status, 400) << bad.body;
     EXPECT_EQ(bad.field(), "config.filter.lenght_s") << bad.body;
