@@ -1,15 +1,18 @@
 #include "server/service_process_runner.hpp"
 
 #include <fcntl.h>
+#include <poll.h>
 #include <signal.h>
 #include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <thread>
@@ -94,34 +97,101 @@ std::optional<std::string> read_text(const fs::path& p) {
   return s.str();
 }
 
-/// Runs argv with output to `log`; stops it when the job must stop. Returns the wait status.
-int run_child(const std::vector<std::string>& argv, const fs::path& log, JobContext& ctx) {
+/// Parses the child's `progress FRACTION[ STAGE]` lines (see server/progress.hpp).
+class ProgressLines {
+ public:
+  /// Feeds bytes read from the pipe; calls `f(stage, fraction)` per complete line.
+  template <class F>
+  void feed(const char* data, std::size_t n, F&& f) {
+    buf_.append(data, n);
+    for (std::size_t nl; (nl = buf_.find('\n')) != std::string::npos; buf_.erase(0, nl + 1)) {
+      const std::string line = buf_.substr(0, nl);
+      if (line.rfind("progress ", 0) != 0) continue;
+      char* end = nullptr;
+      const double fraction = std::strtod(line.c_str() + 9, &end);
+      if (end == line.c_str() + 9 || !std::isfinite(fraction)) continue;
+      std::string stage = *end == ' ' ? std::string(end + 1) : std::string();
+      f(stage, fraction);
+    }
+    if (buf_.size() > 4096) buf_.clear();  // not our protocol: drop it
+  }
+
+ private:
+  std::string buf_;
+};
+
+/// Runs argv with output to `log`; stops it when the job must stop; passes
+/// the child's progress (fd 3, STRAPGRAV_PROGRESS_FD) to `on_progress`.
+/// Returns the wait status.
+int run_child(const std::vector<std::string>& argv, const fs::path& log, JobContext& ctx,
+              const std::function<void(const std::string&, double)>& on_progress) {
+  int pipefd[2];
+  if (::pipe2(pipefd, O_CLOEXEC) != 0) throw std::runtime_error(std::string("pipe: ") + std::strerror(errno));
+  ::fcntl(pipefd[0], F_SETFL, O_NONBLOCK);
+  // Everything the child needs is built before fork (no allocation after it).
+  std::vector<std::string> env_text;
+  for (char** e = environ; *e != nullptr; ++e)
+    if (std::strncmp(*e, "STRAPGRAV_PROGRESS_FD=", 22) != 0) env_text.emplace_back(*e);
+  env_text.emplace_back("STRAPGRAV_PROGRESS_FD=3");
+  std::vector<char*> envp;
+  for (auto& e : env_text) envp.push_back(e.data());
+  envp.push_back(nullptr);
+  std::vector<char*> args;
+  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+  const std::string log_path = log.string();
+
   pid_t parent = ::getpid();
   pid_t pid = ::fork();
-  if (pid < 0) throw std::runtime_error(std::string("fork: ") + std::strerror(errno));
+  if (pid < 0) {
+    ::close(pipefd[0]);
+    ::close(pipefd[1]);
+    throw std::runtime_error(std::string("fork: ") + std::strerror(errno));
+  }
   if (pid == 0) {
     ::setpgid(0, 0);
     ::prctl(PR_SET_PDEATHSIG, SIGKILL);
     if (::getppid() != parent) ::_exit(127);
-    int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    int fd = ::open(log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     if (fd >= 0) {
       ::dup2(fd, 1);
       ::dup2(fd, 2);
     }
     int devnull = ::open("/dev/null", O_RDONLY);
     if (devnull >= 0) ::dup2(devnull, 0);
-    std::vector<char*> args;
-    for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-    args.push_back(nullptr);
-    ::execv(args[0], args.data());
+    if (pipefd[1] == 3)
+      ::fcntl(3, F_SETFD, 0);  // keep it across exec
+    else
+      ::dup2(pipefd[1], 3);  // the copy does not close on exec
+    ::execve(args[0], args.data(), envp.data());
     ::_exit(127);
   }
+  ::close(pipefd[1]);
+  ProgressLines lines;
   int status = 0;
   auto stop_at = std::chrono::steady_clock::time_point::max();
+  bool pipe_open = true;
   for (;;) {
     pid_t r = ::waitpid(pid, &status, WNOHANG);
-    if (r == pid) return status;
-    if (r < 0 && errno != EINTR) throw std::runtime_error(std::string("waitpid: ") + std::strerror(errno));
+    if (pipe_open) {
+      char buf[1024];
+      for (ssize_t n; (n = ::read(pipefd[0], buf, sizeof buf)) != 0;) {
+        if (n < 0) {
+          if (errno == EINTR) continue;
+          if (errno != EAGAIN) pipe_open = false;
+          break;
+        }
+        lines.feed(buf, static_cast<std::size_t>(n), on_progress);
+      }
+    }
+    if (r == pid) {
+      ::close(pipefd[0]);
+      return status;
+    }
+    if (r < 0 && errno != EINTR) {
+      ::close(pipefd[0]);
+      throw std::runtime_error(std::string("waitpid: ") + std::strerror(errno));
+    }
     if (ctx.stop_requested()) {
       auto now = std::chrono::steady_clock::now();
       if (stop_at == std::chrono::steady_clock::time_point::max()) {
@@ -131,7 +201,12 @@ int run_child(const std::vector<std::string>& argv, const fs::path& log, JobCont
         ::kill(-pid, SIGKILL);
       }
     }
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    if (pipe_open) {
+      pollfd p{pipefd[0], POLLIN, 0};
+      ::poll(&p, 1, 50);
+    } else {
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
   }
 }
 
@@ -167,8 +242,11 @@ JobRunner make_process_runner(ProcessRunnerOptions options) {
     ctx.check_stop();
     argv.push_back("--out");
     argv.push_back((dir / "out").string());
+    // The engine's progress (0…1 of the processing) maps onto 0.05…0.95 of the job.
     ctx.progress("processing", 0.05);
-    int status = run_child(argv, dir / "process.log", ctx);
+    int status = run_child(argv, dir / "process.log", ctx, [&ctx](const std::string& stage, double f) {
+      ctx.progress(stage.empty() ? "processing" : stage, 0.05 + 0.9 * std::clamp(f, 0.0, 1.0));
+    });
     ctx.check_stop();
     if (WIFSIGNALED(status))
       throw std::runtime_error("strapgrav process died of signal " + std::to_string(WTERMSIG(status)) +

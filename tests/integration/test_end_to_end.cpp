@@ -96,7 +96,7 @@ TEST(EndToEnd, UploadQueuePollDownloadMatchesProcess) {
   server::WorkerOptions w;
   w.workers = 1;
   w.lease_s = 30;
-  w.heartbeat_s = 1;
+  w.heartbeat_s = 0.25;  // progress reaches the poller four times a second
   w.poll_s = 0.2;
   server::ProcessRunnerOptions ro;
   ro.executable = exe;
@@ -129,10 +129,19 @@ TEST(EndToEnd, UploadQueuePollDownloadMatchesProcess) {
   const std::string job = "/v1/jobs/" + std::to_string(q.json()["job_id"].get<std::int64_t>());
   json st;
   std::set<std::string> stages;
+  std::set<double> processing_fractions;  // what a poller sees while the engine runs
+  double last_progress = 0;
+  int backwards = 0;
   auto t0 = std::chrono::steady_clock::now();
   while (std::chrono::steady_clock::now() - t0 < 300s) {
     st = c.get(job).json();
     stages.insert(st["stage"].get<std::string>());
+    if (st["state"] == "running" && st["stage"] == "processing")
+      processing_fractions.insert(st["progress"].get<double>());
+    if (st["state"] == "running") {
+      backwards += st["progress"].get<double>() < last_progress;
+      last_progress = st["progress"].get<double>();
+    }
     if (st["state"] == "succeeded" || st["state"] == "failed") break;
     std::this_thread::sleep_for(100ms);
   }
@@ -140,6 +149,13 @@ TEST(EndToEnd, UploadQueuePollDownloadMatchesProcess) {
   std::cout << "[ measure ] job: queued to succeeded in "
             << std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() << " s\n";
   EXPECT_TRUE(stages.count("processing")) << "progress stages seen: " << json(stages).dump();
+  // Fine-grained progress: the engine's fraction reaches the poller with the
+  // heartbeat (0.25 s here), so several distinct values strictly inside the
+  // processing span 0.05…0.95 are seen, never going backwards.
+  std::size_t intermediate = 0;
+  for (double p : processing_fractions) intermediate += p > 0.05 && p < 0.95;
+  EXPECT_GE(intermediate, 3u) << "processing fractions seen: " << json(processing_fractions).dump();
+  EXPECT_EQ(backwards, 0);
 
   // The product equals `strapgrav process` on the same files, value for value.
   auto csv = c.get(flight + "/gravity?format=csv");
