@@ -24,6 +24,7 @@ void register_commands(CLI::App& app) {
   add_study(app, reg);
   add_process(app, reg);
   add_evaluate(app, reg);
+  add_demo(app, reg);
   add_campaign(app, reg);
 }
 

@@ -47,6 +47,7 @@ void add_observability(CLI::App& app, Registry& reg);
 void add_study(CLI::App& app, Registry& reg);
 void add_process(CLI::App& app, Registry& reg);
 void add_evaluate(CLI::App& app, Registry& reg);
+void add_demo(CLI::App& app, Registry& reg);
 /// `campaign` (server/cmd_campaign.cpp): the campaign closure table.
 void add_campaign(CLI::App& app, Registry& reg);
 

@@ -62,3 +62,9 @@ strapgrav_integration_test(test_end_to_end SOURCES ${SERVICE_SOURCES}
 if(TARGET test_end_to_end)
   add_dependencies(test_end_to_end strapgrav)
 endif()
+
+# `strapgrav demo --quick` end to end (the README's first command, bounded).
+strapgrav_integration_test(test_demo LIBS ${SERVICE_LIBS} TIMEOUT 600)
+if(TARGET test_demo)
+  add_dependencies(test_demo strapgrav)
+endif()

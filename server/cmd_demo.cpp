@@ -1,0 +1,492 @@
+// `strapgrav demo`: the service end to end on this machine. Starts `serve`
+// (HTTP API, worker pool, embedded PostgreSQL in the data directory),
+// simulates a small campaign of survey flights, creates the campaign and
+// flights and uploads the files through the HTTP API as a field crew would,
+// queues a processing job per flight, polls them to completion, and prints
+// the campaign's closure table and the accuracy of each product against the
+// simulated truth, then where to look at the results.
+#include <boost/asio/connect.hpp>
+#include <boost/asio/ip/tcp.hpp>
+#include <boost/beast/core.hpp>
+#include <boost/beast/http.hpp>
+
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <future>
+#include <iomanip>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <thread>
+
+#include "api/file_validator.hpp"
+#include "api/service.hpp"
+#include "db/pool.hpp"
+#include "engine/gravity_product.hpp"
+#include "engine/processing_config.hpp"
+#include "engine/product_evaluation.hpp"
+#include "engine/simulator.hpp"
+#include "server/commands.hpp"
+#include "server/http_server.hpp"
+#include "server/service_database.hpp"
+#include "server/service_log.hpp"
+#include "server/service_process_runner.hpp"
+#include "server/service_worker.hpp"
+
+namespace strapgrav::cli {
+
+namespace {
+
+namespace beast = boost::beast;
+namespace http = beast::http;
+namespace net = boost::asio;
+namespace fs = std::filesystem;
+using nlohmann::json;
+using Clock = std::chrono::steady_clock;
+
+/// The demonstration flight: a short version of tests/data/short_survey.json
+/// (two 20-km lines and a tie at 2500 m, 5-minute parked periods).
+const char* kDemoScenario = R"json({
+  "name": "demo survey",
+  "seed": 21,
+  "imu_rate_hz": 300,
+  "airport": {"static_pre_s": 300, "static_post_s": 300, "taxi_m": 300},
+  "pattern": {"start_lat_deg": 50.03, "start_lon_deg": 10.03, "lines": 2, "length_km": 20,
+              "spacing_km": 5, "ties": 1, "altitude_m": 2500, "tie_altitude_m": 2500},
+  "turbulence": {"vertical_accel_rms_mps2": 0.4, "roll_rms_deg": 1.5, "pitch_rms_deg": 0.5},
+  "gravity_field": {"origin_lat_deg": 50.1, "origin_lon_deg": 10.1, "extent_km": 80}
+})json";
+
+/// --quick (the bounded form the tests run): one 20-km line, 100 Hz, 3-minute parked periods.
+const char* kQuickScenario = R"json({
+  "name": "demo survey (quick)",
+  "seed": 21,
+  "imu_rate_hz": 100,
+  "airport": {"static_pre_s": 180, "static_post_s": 180, "taxi_m": 200},
+  "pattern": {"start_lat_deg": 50.03, "start_lon_deg": 10.03, "lines": 1, "length_km": 20,
+              "ties": 0, "fly_ties": false, "run_in_km": 2, "altitude_m": 1500, "tie_altitude_m": 1500},
+  "turbulence": {"vertical_accel_rms_mps2": 0.3, "roll_rms_deg": 1.0, "pitch_rms_deg": 0.4},
+  "gravity_field": {"origin_lat_deg": 50.1, "origin_lon_deg": 10.1, "extent_km": 60}
+})json";
+
+// ------------------------------------------------------------------ client
+
+/// A reply as the demo looks at it.
+struct Reply {
+  int status = 0;    ///< HTTP status
+  std::string body;  ///< body
+  /// Body as JSON (null when not JSON).
+  [[nodiscard]] json parsed() const { return json::parse(body, nullptr, false); }
+};
+
+/**
+ * @brief A small synchronous keep-alive HTTP/1.1 client (Boost.Beast) to the
+ *        demo's own server: JSON requests, and file uploads streamed from
+ *        disk with file_body (never whole in memory).
+ */
+class DemoClient {
+ public:
+  /// @param port loopback port; @param token bearer token
+  DemoClient(unsigned short port, std::string token) : port_(port), token_(std::move(token)) {}
+
+  /// A JSON (or body-less) request; throws on a transport error.
+  Reply request(http::verb method, const std::string& target, const json* body = nullptr) {
+    http::request<http::string_body> req{method, target, 11};
+    prepare(req);
+    if (body != nullptr) {
+      req.set(http::field::content_type, "application/json");
+      req.body() = body->dump();
+    }
+    req.prepare_payload();
+    return exchange(req);
+  }
+  /// GET.
+  Reply get(const std::string& target) { return request(http::verb::get, target); }
+  /// POST of a JSON body.
+  Reply post(const std::string& target, const json& body) { return request(http::verb::post, target, &body); }
+
+  /// PUT of a file, streamed from disk.
+  Reply put_file(const std::string& target, const fs::path& file) {
+    http::request<http::file_body> req{http::verb::put, target, 11};
+    prepare(req);
+    req.set(http::field::content_type, "text/csv");
+    beast::error_code ec;
+    req.body().open(file.c_str(), beast::file_mode::scan, ec);
+    if (ec) throw std::runtime_error(file.string() + ": cannot open: " + ec.message());
+    req.prepare_payload();
+    return exchange(req);
+  }
+
+ private:
+  unsigned short port_;
+  std::string token_;
+  net::io_context io_;
+  std::optional<beast::tcp_stream> stream_;
+  beast::flat_buffer buffer_;
+
+  template <class Req>
+  void prepare(Req& req) const {
+    req.set(http::field::host, "127.0.0.1");
+    req.set(http::field::authorization, "Bearer " + token_);
+  }
+
+  template <class Req>
+  Reply exchange(Req& req) {
+    for (int attempt = 0;; ++attempt) {
+      try {
+        if (!stream_) {
+          stream_.emplace(io_);
+          stream_->connect(net::ip::tcp::endpoint(net::ip::make_address("127.0.0.1"), port_));
+          buffer_.clear();
+        }
+        http::write(*stream_, req);
+        http::response_parser<http::string_body> p;
+        p.body_limit(boost::none);
+        http::read(*stream_, buffer_, p);
+        Reply r{static_cast<int>(p.get().result_int()), std::move(p.get().body())};
+        if (!p.get().keep_alive()) stream_.reset();
+        return r;
+      } catch (const std::exception&) {
+        stream_.reset();  // the server closed an idle keep-alive connection: retry once
+        if (attempt > 0) throw;
+      }
+    }
+  }
+};
+
+/// Throws unless the reply has the expected status.
+const Reply& expect(const Reply& r, int status, const std::string& what) {
+  if (r.status != status)
+    throw std::runtime_error(what + ": HTTP " + std::to_string(r.status) + ": " + r.body.substr(0, 400));
+  return r;
+}
+
+// ------------------------------------------------------------------ helpers
+
+/// YYYY-MM-DD (UTC) of a GPS time (continuous seconds since 1980-01-06; 18 leap seconds).
+std::string gps_date(double gps_s) {
+  using namespace std::chrono;
+  const auto day = sys_days{year{1980} / January / 6} + days{static_cast<long>(std::floor((gps_s - 18.0) / 86400.0))};
+  const year_month_day ymd{day};
+  std::ostringstream s;
+  s << static_cast<int>(ymd.year()) << '-' << std::setw(2) << std::setfill('0') << static_cast<unsigned>(ymd.month())
+    << '-' << std::setw(2) << std::setfill('0') << static_cast<unsigned>(ymd.day());
+  return s.str();
+}
+
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+/// Parked periods of a simulation's truth (where it does not move), as `evaluate` finds them.
+std::vector<StaticInterval> truth_statics(const std::vector<TruthRecord>& truth) {
+  std::vector<StaticInterval> statics;
+  for (std::size_t i = 0; i < truth.size();) {
+    std::size_t j = i;
+    while (j + 1 < truth.size() && truth[j + 1].nav.vel_ned_mps.norm() < 1e-3) ++j;
+    if (truth[j].nav.time_s - truth[i].nav.time_s > 30.0) statics.push_back({truth[i].nav.time_s, truth[j].nav.time_s});
+    i = j + 1;
+  }
+  return statics;
+}
+
+/// One flight of the demo campaign.
+struct DemoFlight {
+  int number = 0;            ///< 1, 2, …
+  std::string name;          ///< "day 1"
+  std::string date;          ///< YYYY-MM-DD
+  fs::path dir;              ///< simulated files
+  json reference;            ///< parking-position gravity (the flight's "reference")
+  double speed_mps = 0;      ///< survey speed (half wavelength)
+  double duration_h = 0;     ///< flight duration
+  std::int64_t flight_id = 0;
+  std::int64_t job_id = 0;
+  json status;               ///< last GET /v1/jobs/{id}
+};
+
+/// Simulates flight `n` of the campaign (its own seed, day and sensor warm-up).
+DemoFlight simulate_flight(const Scenario& base, int n, const fs::path& root) {
+  Scenario s = base;
+  s.seed = base.seed + static_cast<unsigned>(n) * 101u;
+  s.name = base.name + ", day " + std::to_string(n);
+  s.start_gps_s = base.start_gps_s + 86400.0 * (n - 1) + 3600.0 * (n - 1);
+  s.temperature.ambient_c = base.temperature.ambient_c + 6.0 * (n - 1);  // warmer each day
+  const Simulation sim(s);
+  DemoFlight f;
+  f.number = n;
+  f.name = "day " + std::to_string(n);
+  f.date = gps_date(s.start_gps_s);
+  f.dir = root / ("flight-" + std::to_string(n));
+  f.speed_mps = s.aircraft.speed_mps;
+  f.duration_h = sim.path().duration_s / 3600.0;
+  simulate_to_directory(sim, f.dir.string());
+  f.reference = json::array();
+  for (const ReferencePoint& r : sim.references())
+    f.reference.push_back({{"lat_deg", r.lat_deg}, {"lon_deg", r.lon_deg}, {"h_m", r.h_m}, {"dg_mgal", r.dg_mgal.z()}});
+  return f;
+}
+
+std::string fmt(const json& v, int decimals, int width) {
+  std::ostringstream s;
+  s << std::setw(width);
+  if (v.is_number())
+    s << std::fixed << std::setprecision(decimals) << v.get<double>();
+  else
+    s << "-";
+  return s.str();
+}
+
+/// The closure table (layout of METHODS.md's campaign table) with summary rows.
+void print_closures(const json& table) {
+  std::cout << "\n== closure table (GET /v1/campaigns/" << table["campaign_id"] << "/closures)\n"
+            << std::left << std::setw(8) << "flight" << std::setw(11) << "date" << std::right << std::setw(4) << "DOY"
+            << std::setw(9) << "Tmin C" << std::setw(9) << "Tmax C" << std::setw(14) << "closure mGal" << std::setw(14)
+            << "thermal mGal" << std::setw(12) << "duration h" << std::setw(14) << "drift mGal/h" << std::setw(16)
+            << "thermal mGal/h" << "\n";
+  std::vector<double> closures, drifts;
+  for (const json& r : table["closures"]) {
+    std::cout << std::left << std::setw(8) << r["flight"].get<std::string>() << std::setw(11)
+              << r["date"].get<std::string>() << std::right << std::setw(4) << r["day_of_year"].get<int>() << fmt(r["sensor_temp_min_c"], 1, 9) << fmt(r["sensor_temp_max_c"], 1, 9)
+              << fmt(r["closure_mgal"], 2, 14) << fmt(r["closure_thermal_mgal"], 2, 14) << fmt(r["duration_h"], 2, 12)
+              << fmt(r["drift_mgal_per_h"], 3, 14) << fmt(r["drift_thermal_mgal_per_h"], 3, 16) << "\n";
+    if (r["closure_mgal"].is_number()) closures.push_back(r["closure_mgal"].get<double>());
+    if (r["drift_mgal_per_h"].is_number()) drifts.push_back(r["drift_mgal_per_h"].get<double>());
+  }
+  auto stats = [](const std::vector<double>& v) {
+    double mean = 0, rms = 0, lo = v.empty() ? 0 : v[0], hi = lo;
+    for (double x : v) {
+      mean += x;
+      rms += x * x;
+      lo = std::min(lo, x);
+      hi = std::max(hi, x);
+    }
+    const double n = static_cast<double>(v.size());
+    mean /= n;
+    double var = 0;
+    for (double x : v) var += (x - mean) * (x - mean);
+    return std::array<double, 5>{mean, lo, hi, v.size() > 1 ? std::sqrt(var / (n - 1)) : 0.0, std::sqrt(rms / n)};
+  };
+  if (closures.empty()) return;
+  const auto c = stats(closures), d = stats(drifts.empty() ? closures : drifts);
+  const char* names[] = {"mean", "min", "max", "sigma", "RMS"};
+  for (int k = 0; k < 5; ++k)
+    std::cout << std::left << std::setw(8) << names[k] << std::right << std::setw(11 + 4 + 9 + 9) << ""
+              << fmt(c[static_cast<std::size_t>(k)], 2, 14) << std::setw(14) << "-" << std::setw(12) << ""
+              << fmt(drifts.empty() ? json() : json(d[static_cast<std::size_t>(k)]), 3, 14) << std::setw(16) << "-"
+              << "\n";
+  std::cout << "(thermal columns: jobs queued with a calibration_id; this demo queues none)\n";
+}
+
+}  // namespace
+
+void add_demo(CLI::App& app, Registry& reg) {
+  struct Opts {
+    std::string data = "/tmp/strapgrav-demo";
+    std::string listen = "127.0.0.1:0";
+    std::string scenario;
+    int flights = 3;
+    int workers = 2;
+    bool quick = false;
+    bool serve = false;
+  };
+  auto o = std::make_shared<Opts>();
+  CLI::App* c = app.add_subcommand(
+      "demo", "The service end to end: embedded database, simulated campaign uploaded, processed and evaluated");
+  c->add_option("--data", o->data, "data directory (embedded database in DIR/pg, simulated flights in DIR/demo)")
+      ->capture_default_str();
+  c->add_option("--listen", o->listen, "HOST:PORT of the HTTP API (port 0: any free port)")->capture_default_str();
+  c->add_option("--flights", o->flights, "flights in the campaign")->check(CLI::Range(1, 6))->capture_default_str();
+  c->add_option("--workers", o->workers, "worker threads processing jobs")->check(CLI::Range(1, 16))->capture_default_str();
+  c->add_option("--scenario", o->scenario, "scenario JSON of the flights (default: a 2-line survey of ~35 min)");
+  c->add_flag("--quick", o->quick, "a bounded form (two short 100 Hz flights) for tests");
+  c->add_flag("--serve", o->serve, "keep serving after the demo until Ctrl-C (SIGINT/SIGTERM)");
+  reg.push_back({c, [o]() {
+    const auto t_start = Clock::now();
+    server::set_log_quiet(true);
+    const fs::path data = fs::absolute(o->data);
+    const fs::path root = data / "demo";
+    fs::create_directories(root);
+    const Scenario base = !o->scenario.empty() ? read_scenario_file(o->scenario)
+                                               : scenario_from_json(json::parse(o->quick ? kQuickScenario : kDemoScenario));
+    const int nflights = o->quick && o->flights == 3 ? 2 : o->flights;
+
+    // 1. The service: embedded PostgreSQL, HTTP API and worker pool (what `serve` runs).
+    std::cout << "== starting the service (embedded PostgreSQL in " << (data / "pg").string() << ")\n" << std::flush;
+    server::ServiceDatabase database("", data);
+    db::Pool pool(database.conninfo(), static_cast<std::size_t>(4 + 2 * o->workers + 4));
+    api::Validators validators;
+    validators.config = [](const json& config) { (void)processing_config_from_json(config); };
+    validators.file = api::engine_file_validator();
+    api::Service service(pool, {}, validators);
+    server::HttpOptions h;
+    {
+      const auto colon = o->listen.rfind(':');
+      if (colon == std::string::npos) throw InputError("--listen: expected HOST:PORT, got '" + o->listen + "'");
+      h.address = o->listen.substr(0, colon);
+      h.port = static_cast<unsigned short>(std::stoi(o->listen.substr(colon + 1)));
+    }
+    server::HttpServer http_server(service, h);
+    http_server.start();
+    server::WorkerOptions w;
+    w.workers = o->workers;
+    w.heartbeat_s = 1;  // progress reaches the pollers every second
+    w.lease_s = 30;
+    w.poll_s = 0.5;
+    server::WorkerPool workers(pool, w, server::make_process_runner());
+    workers.start();
+    const unsigned short port = http_server.port();
+    const std::string base_url = "http://" + h.address + ":" + std::to_string(port);
+    std::string crew, viewer;
+    {
+      auto conn = pool.acquire();
+      crew = api::create_token(*conn, api::Role::Crew, "demo", "strapgrav demo (crew)");
+      viewer = api::create_token(*conn, api::Role::Viewer, "demo", "strapgrav demo (viewer)");
+    }
+    std::cout << "   listening on " << base_url << " with " << o->workers << " workers\n";
+
+    // 2. Simulate the flights one after another in the background; each is
+    //    uploaded and queued as soon as it exists, so processing overlaps.
+    std::cout << "== simulating " << nflights << " flights (" << base.imu_rate_hz << " Hz IMU) into " << root.string()
+              << "\n" << std::flush;
+    std::vector<std::future<DemoFlight>> simulated;
+    std::vector<std::promise<DemoFlight>> promises(static_cast<std::size_t>(nflights));
+    for (auto& p : promises) simulated.push_back(p.get_future());
+    std::thread simulator([&] {
+      for (int n = 1; n <= nflights; ++n) {
+        auto& p = promises[static_cast<std::size_t>(n - 1)];
+        try {
+          p.set_value(simulate_flight(base, n, root));
+        } catch (...) {
+          p.set_exception(std::current_exception());
+        }
+      }
+    });
+    struct Joiner {
+      std::thread& t;
+      ~Joiner() {
+        if (t.joinable()) t.join();
+      }
+    } joiner{simulator};
+
+    // 3. The campaign, through the HTTP API as a crew would create it.
+    DemoClient api(port, crew);
+    const json campaign = {{"name", "strapgrav demo campaign"},
+                           {"imu", {{"model", "simulated navigation-grade IMU"}, {"serial", "SIM-" + std::to_string(base.seed)}}},
+                           {"lever_arm_m", base.aircraft.lever_arm_m}};
+    const std::int64_t cid = expect(api.post("/v1/campaigns", campaign), 201, "create campaign").parsed()["id"];
+    json config = {{"imu", {{"profile", base.ideal ? "ideal" : base.imu.profile}}}, {"filter", {{"length_s", 120}}}};
+    std::vector<DemoFlight> flights;
+    double upload_bytes = 0, upload_s = 0;
+    for (auto& fut : simulated) {
+      DemoFlight f = fut.get();
+      json body = {{"name", f.name}, {"date", f.date}, {"reference", f.reference}};
+      f.flight_id = expect(api.post("/v1/campaigns/" + std::to_string(cid) + "/flights", body), 201, "create flight")
+                        .parsed()["id"];
+      const std::string flight = "/v1/flights/" + std::to_string(f.flight_id);
+      std::cout << "   " << f.name << " (" << f.date << ", " << std::fixed << std::setprecision(2) << f.duration_h
+                << " h): flight " << f.flight_id << ", uploading";
+      for (const char* kind : {"imu", "gnss"}) {
+        const fs::path file = f.dir / (std::string(kind) + ".csv");
+        const auto t0 = Clock::now();
+        const Reply r = expect(api.put_file(flight + "/" + kind, file), 201, std::string("upload ") + kind);
+        const double s = seconds_since(t0);
+        const double mb = static_cast<double>(fs::file_size(file)) / 1e6;
+        upload_bytes += mb;
+        upload_s += s;
+        std::cout << " " << kind << ".csv " << std::setprecision(1) << mb << " MB (sha256 "
+                  << r.parsed()["sha256"].get<std::string>().substr(0, 12) << "…)";
+      }
+      f.job_id = expect(api.post(flight + "/jobs", {{"config", config}}), 202, "queue job").parsed()["job_id"];
+      std::cout << ", job " << f.job_id << " queued\n" << std::flush;
+      flights.push_back(std::move(f));
+    }
+    std::cout << "   uploaded " << std::setprecision(1) << upload_bytes << " MB at " << upload_bytes / upload_s
+              << " MB/s (validated by the engine's readers)\n";
+
+    // 4. Poll the jobs to completion, as a dashboard would.
+    std::cout << "== processing (" << o->workers << " workers; GET /v1/jobs/{id})\n" << std::flush;
+    const auto t_poll = Clock::now();
+    auto last_print = Clock::now() - std::chrono::hours(1);
+    for (;;) {
+      bool all_done = true;
+      for (DemoFlight& f : flights) {
+        const std::string state = f.status.is_object() ? f.status.value("state", "") : "";
+        if (state == "succeeded" || state == "failed" || state == "cancelled") continue;
+        f.status = expect(api.get("/v1/jobs/" + std::to_string(f.job_id)), 200, "job status").parsed();
+        const std::string now = f.status.value("state", "");
+        if (now != "succeeded" && now != "failed" && now != "cancelled") all_done = false;
+      }
+      if (all_done || Clock::now() - last_print > std::chrono::seconds(5)) {
+        last_print = Clock::now();
+        std::cout << "   [" << std::setw(4) << std::setprecision(0) << seconds_since(t_poll) << " s]";
+        for (const DemoFlight& f : flights)
+          std::cout << "  " << f.name << ": " << f.status.value("state", "?") << " " << f.status.value("stage", "")
+                    << " " << std::setprecision(0) << 100.0 * f.status.value("progress", 0.0) << "%";
+        std::cout << "\n" << std::flush;
+      }
+      if (all_done) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    }
+    for (const DemoFlight& f : flights)
+      if (f.status.value("state", "") != "succeeded")
+        throw std::runtime_error(f.name + ": job " + std::to_string(f.job_id) + " " + f.status.value("state", "") + ": " +
+                                 f.status["error"].dump());
+
+    // 5. The closure table.
+    const json table = expect(api.get("/v1/campaigns/" + std::to_string(cid) + "/closures"), 200, "closures").parsed();
+    print_closures(table);
+
+    // 6. Accuracy of each product (downloaded through the API) against the simulated truth.
+    std::cout << "\n== accuracy against the simulated truth (on the lines; truth filtered like the product, L = 120 s)\n"
+              << "flight  epochs  RMS dgd mGal  mean dgd  max |dgd|  RMS sigma  RMS signal  half wavelength km\n";
+    double worst = 0;
+    for (const DemoFlight& f : flights) {
+      const fs::path product = f.dir / "gravity_from_service.csv";
+      {
+        const Reply g = expect(api.get("/v1/flights/" + std::to_string(f.flight_id) + "/gravity?format=csv"), 200,
+                               "gravity product");
+        std::ofstream(product, std::ios::binary) << g.body;
+      }
+      const auto truth = read_truth_csv((f.dir / "truth.csv").string());
+      const ProductAccuracy a = evaluate_product(read_gravity_csv(product.string()), truth, 120.0, truth_statics(truth));
+      worst = std::max(worst, a.rms_error_mgal.z());
+      std::cout << std::left << std::setw(8) << f.name << std::right << std::setw(6) << a.samples << std::fixed
+                << std::setprecision(3) << std::setw(14) << a.rms_error_mgal.z() << std::setw(10) << a.mean_error_mgal.z()
+                << std::setw(11) << a.max_error_mgal.z() << std::setw(11) << a.rms_sigma_mgal.z() << std::setw(12)
+                << a.rms_truth_mgal.z() << std::setw(20) << std::setprecision(1) << f.speed_mps * 120.0 / 2.0 / 1000.0
+                << "\n";
+      if (a.samples == 0) throw std::runtime_error(f.name + ": no product epochs on the lines");
+    }
+
+    // 7. Where to look.
+    const std::string k = std::to_string(cid);
+    std::cout << "\n== where to look\n"
+              << "   data directory: " << data.string() << " (database in pg/, simulated flights in demo/flight-N/)\n"
+              << "   viewer token:   " << viewer << "\n"
+              << "   crew token:     " << crew << "\n"
+              << "   closures:       " << base_url << "/v1/campaigns/" << k << "/closures\n"
+              << "   flights:        " << base_url << "/v1/campaigns/" << k << "/flights\n";
+    for (const DemoFlight& f : flights)
+      std::cout << "   " << std::left << std::setw(16) << (f.name + ":") << std::right << base_url << "/v1/flights/"
+                << f.flight_id << "/gravity?format=csv   (job: " << base_url << "/v1/jobs/" << f.job_id << ")\n";
+    std::cout << "   e.g. curl -H 'Authorization: Bearer " << viewer << "' " << base_url << "/v1/campaigns/" << k
+              << "/closures\n";
+    std::cout << "demo finished in " << std::setprecision(0) << seconds_since(t_start) << " s (worst RMS dgd error "
+              << std::setprecision(3) << worst << " mGal)\n";
+    if (o->serve) {
+      std::cout << "serving on " << base_url << " until Ctrl-C\n" << std::flush;
+      http_server.wait_for_signal();
+    } else {
+      std::cout << "the service stops now; `strapgrav serve --data " << data.string() << " --listen " << h.address << ":"
+                << port << "` serves the same URLs and tokens again\n";
+    }
+    http_server.stop();
+    workers.stop();
+    return 0;
+  }});
+}
+
+}  // namespace strapgrav::cli
