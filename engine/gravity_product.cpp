@@ -93,11 +93,44 @@ StaticEstimate static_estimate(const std::vector<SmoothedEpoch>& e, const Static
 
 }  // namespace
 
-GravityProducts build_products(const std::vector<SmoothedEpoch>& e,
+std::vector<SmoothedEpoch> hold_vertical_bias(const std::vector<SmoothedEpoch>& epochs,
+                                              const std::vector<StaticInterval>& statics) {
+  // The mechanization senses f̃ − b̂ and adds γ + δĝ, so the vertical
+  // acceleration depends on δĝ_D − (C_b^n b̂)_D only: moving b̂ by Δ and
+  // δĝ_D by (C_b^n Δ)_D leaves every measurement unchanged. In flight no
+  // measurement tells the two apart (METHODS.md, system analysis: bias
+  // changes during the lines are almost undetectable), so the filter's split
+  // is made by the priors alone. The held product keeps the bias at its
+  // value on the pre-flight static period, where the reference gravity
+  // fixes the split, and puts every later change into δg_D: the errors of
+  // closure then measure the whole bias change, as the linear drift
+  // correction assumes.
+  auto vertical_bias = [](const SmoothedEpoch& x) {
+    return (x.nav.q_nb * x.accel_bias_mps2).z();
+  };
+  double b0 = vertical_bias(epochs.front());
+  if (!statics.empty()) {
+    double sum = 0.0;
+    long n = 0;
+    for (const SmoothedEpoch& x : epochs)
+      if (x.nav.time_s >= statics.front().t_start_s && x.nav.time_s <= statics.front().t_end_s) {
+        sum += vertical_bias(x);
+        ++n;
+      }
+    if (n > 0) b0 = sum / static_cast<double>(n);
+  }
+  std::vector<SmoothedEpoch> out = epochs;
+  for (SmoothedEpoch& x : out) x.dg_mps2.z() -= vertical_bias(x) - b0;
+  return out;
+}
+
+GravityProducts build_products(const std::vector<SmoothedEpoch>& epochs,
                                const std::vector<StaticInterval>& statics,
                                const ProcessingConfig& c) {
   GravityProducts out;
-  if (e.size() < 2) return out;
+  if (epochs.size() < 2) return out;
+  const std::vector<SmoothedEpoch> held = c.hold_vertical_bias ? hold_vertical_bias(epochs, statics) : std::vector<SmoothedEpoch>{};
+  const std::vector<SmoothedEpoch>& e = c.hold_vertical_bias ? held : epochs;
   // The output grid: whole multiples of the output interval.
   const double step = 1.0 / c.output_rate_hz;
   std::vector<double> t_out;

@@ -103,6 +103,17 @@ struct GravityProducts {
  * @param epochs  smoothed epochs in time order (any spacing)
  * @param statics parked periods
  */
+/**
+ * @brief The smoothed epochs with the vertical accelerometer bias held at
+ *        its pre-flight value: δg_D ← δĝ_D − ((C_b^n b̂)_D − b̄₀), b̄₀ the
+ *        mean of (C_b^n b̂)_D over the first static period (the first epoch
+ *        without one). The sum the measurements determine is unchanged; the
+ *        in-flight split between b_z and δg_D, which only the priors make,
+ *        is undone (see ProcessingConfig::hold_vertical_bias).
+ */
+[[nodiscard]] std::vector<SmoothedEpoch> hold_vertical_bias(const std::vector<SmoothedEpoch>& epochs,
+                                                            const std::vector<StaticInterval>& statics);
+
 [[nodiscard]] GravityProducts build_products(const std::vector<SmoothedEpoch>& epochs,
                                              const std::vector<StaticInterval>& statics,
                                              const ProcessingConfig& config);

@@ -1,5 +1,7 @@
 #include "engine/kalman_filter.hpp"
 
+#include <bit>
+
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -103,6 +105,7 @@ void GravityFilterConfig::validate() const {
   require(default_sigma_vel_ned_mps.allFinite() && default_sigma_vel_ned_mps.minCoeff() > 0.0,
           "default_sigma_vel_ned_mps must be finite and > 0");
   require(std::isfinite(gate_chi2), "gate_chi2 must be finite");
+  require(gate_recovery_after >= 0, "gate_recovery_after must be >= 0");
   require(positive_finite(zupt_interval_s), "zupt_interval_s must be > 0");
   require(positive_finite(zupt_sigma_mps), "zupt_sigma_mps must be > 0");
   require(std::isfinite(zaru_sigma_radps) && zaru_sigma_radps >= 0.0,
@@ -322,16 +325,35 @@ void GravityFilter::apply_update(MeasurementKind kind,
                                  const Eigen::Matrix<double, M, 1>& y,
                                  const Eigen::Matrix<double, M, M>& r, std::size_t& counter) {
   UpdateResult<M> res;
+  const auto bit = static_cast<unsigned>(std::countr_zero(static_cast<unsigned>(kind)));
+  int& run = consecutive_rejections_[bit];
+  Eigen::Vector3d& last = last_rejected_innovation_[bit];
   try {
     res = kf_.template update<M>(h, y, r, config_.gate_chi2);
+    // A run counts only rejections whose innovations change smoothly (a
+    // diverging solution); an outlier jumps away from the previous one and
+    // restarts the run, so an outlier is never let through by the recovery.
+    const Eigen::Vector3d nu = res.innovation.template head<3>();
+    const bool smooth = run > 0 && (nu - last).norm() <= 0.5 * last.norm();
+    if (!res.accepted && !smooth) run = 0;
+    if (!res.accepted && config_.gate_recovery_after > 0 && run >= config_.gate_recovery_after) {
+      // Gate recovery (GravityFilterConfig::gate_recovery_after): the
+      // inflated covariance puts the normalized innovation on the gate.
+      const double inflate = res.chi2 / config_.gate_chi2;
+      res = kf_.template update<M>(h, y, Eigen::Matrix<double, M, M>(r * inflate), 0.0);
+      ++stats_.gate_recoveries;
+    }
   } catch (const std::invalid_argument& e) {
     throw std::invalid_argument(std::string(e.what()) + at_time(nav_.time_s));
   }
   if (res.accepted) {
+    run = 0;
     ++counter;
     epoch_flags_ = static_cast<std::uint8_t>(epoch_flags_ | static_cast<std::uint8_t>(kind));
     return;
   }
+  ++run;
+  last = res.innovation.template head<3>();
   RejectedMeasurement rej;
   rej.time_s = nav_.time_s;
   rej.kind = kind;

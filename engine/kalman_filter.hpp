@@ -221,6 +221,18 @@ struct GravityFilterConfig {
   Eigen::Vector3d default_sigma_vel_ned_mps{0.01, 0.01, 0.02};
   /// χ² gate of every 3-D update; ≤ 0 disables gating.
   double gate_chi2 = kChi2Dof3P9999;
+  /// Gate recovery: after this many consecutive rejections of one kind of
+  /// measurement whose innovations change smoothly (each within half the
+  /// previous one's size of it; an outlier breaks the run) the next one is
+  /// applied with its covariance inflated by
+  /// χ²/gate, so that it sits on the gate (0 disables). A gate alone locks a
+  /// filter out once its error outgrows its covariance (e.g. a gravity
+  /// disturbance the process model cannot follow on the ground): every later
+  /// fix is rejected and the solution never returns. Isolated outliers never
+  /// reach the count; a persistent disagreement pulls the state back
+  /// gradually, each inflated update carrying at most a gate's worth of
+  /// information.
+  int gate_recovery_after = 5;
   /// Interval of zero-velocity updates on static periods, s.
   double zupt_interval_s = 1.0;
   /// σ of a zero-velocity update (vibration of the parked aircraft), m/s.
@@ -271,6 +283,7 @@ struct FilterStatistics {
   std::size_t zaru_updates = 0;         ///< accepted zero-rate updates
   std::size_t gravity_reference_updates = 0;  ///< accepted gravity-reference updates
   std::size_t rejected = 0;             ///< gated-out updates (see rejected())
+  std::size_t gate_recoveries = 0;      ///< updates applied inflated after a run of rejections
   std::size_t unused_fixes = 0;         ///< fixes after the last IMU sample
   std::size_t stored_epochs = 0;        ///< epochs stored for the smoother
   std::size_t spilled_epochs = 0;       ///< of which spilled to disk
@@ -434,6 +447,10 @@ class GravityFilter {
   RtsSmoother<kNumErrorStates, detail::StoredNominal> smoother_;
   std::function<void(const FilterEpoch&)> filtered_sink_;
   std::vector<RejectedMeasurement> rejected_;
+  /// Consecutive rejections per measurement kind (index: bit position of the kind).
+  std::array<int, 8> consecutive_rejections_{};
+  /// The last rejected innovation per measurement kind.
+  std::array<Eigen::Vector3d, 8> last_rejected_innovation_{};
   FilterStatistics stats_{};
   bool finished_ = false;
 };

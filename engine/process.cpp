@@ -58,7 +58,10 @@ GravityFilterConfig gravity_filter_config(const ProcessingConfig& c, double imu_
   f.default_sigma_vel_ned_mps = {c.gnss_sigma_vel_mps[0], c.gnss_sigma_vel_mps[1], c.gnss_sigma_vel_mps[2]};
   f.gate_chi2 = c.gate_chi2;
   f.zupt_sigma_mps = c.zupt_sigma_mps;
-  f.store_interval_s = 0.0;  // every covariance epoch goes to the smoother
+  // The product is low-passed at 100+ s: a smoother epoch every second (and
+  // at every measurement) carries it; storing every covariance epoch costs
+  // three times the smoother time and spills gigabytes on long flights.
+  f.store_interval_s = c.store_interval_s;
   return f;
 }
 

@@ -121,6 +121,7 @@ ProcessingConfig processing_config_from_json(const nlohmann::json& j) {
     g.finish();
   }
   c.covariance_rate_hz = o.number_or("covariance_rate_hz", c.covariance_rate_hz, 0.5, 1000.0);
+  c.store_interval_s = o.number_or("store_interval_s", c.store_interval_s, 0.0, 60.0);
   if (o.has("static")) {
     JsonObject s = o.object("static");
     c.static_max_speed_mps = s.number_or("max_speed_mps", c.static_max_speed_mps, 1e-4, 1.0);
@@ -142,6 +143,7 @@ ProcessingConfig processing_config_from_json(const nlohmann::json& j) {
   }
   c.drift_correction = o.boolean_or("drift_correction", c.drift_correction);
   c.tie_to_reference = o.boolean_or("tie_to_reference", c.tie_to_reference);
+  c.hold_vertical_bias = o.boolean_or("hold_vertical_bias", c.hold_vertical_bias);
   if (o.has("output")) {
     JsonObject out = o.object("output");
     c.output_rate_hz = out.number_or("rate_hz", c.output_rate_hz, 0.01, 100.0);
@@ -188,6 +190,7 @@ nlohmann::json to_json(const ProcessingConfig& c) {
            {{"sigma_pos_m", c.gnss_sigma_pos_m}, {"sigma_vel_mps", c.gnss_sigma_vel_mps},
             {"use_velocity", c.use_gnss_velocity}, {"gate_chi2", c.gate_chi2}}},
           {"covariance_rate_hz", c.covariance_rate_hz},
+          {"store_interval_s", c.store_interval_s},
           {"static",
            {{"max_speed_mps", c.static_max_speed_mps}, {"min_duration_s", c.static_min_duration_s},
             {"zupt_sigma_mps", c.zupt_sigma_mps}}},
@@ -198,6 +201,7 @@ nlohmann::json to_json(const ProcessingConfig& c) {
             {"max_track_dev_deg", l.max_track_dev_deg}}},
           {"drift_correction", c.drift_correction},
           {"tie_to_reference", c.tie_to_reference},
+          {"hold_vertical_bias", c.hold_vertical_bias},
           {"output", {{"rate_hz", c.output_rate_hz}}}};
 }
 

@@ -26,12 +26,14 @@
  * | gnss.use_velocity | bool | true | also update with the GNSS velocity |
  * | gnss.gate_chi2 | χ²(3) | 21.108 | innovation gate (p = 0.9999), applied to every 3-D update |
  * | covariance_rate_hz | Hz | 10 | covariance propagation rate (mechanization stays at the IMU rate) |
+ * | store_interval_s | number | 1 | smoother epoch at least this often, s (and at every measurement epoch); 0 stores every covariance epoch |
  * | static.max_speed_mps | m/s | 0.05 | GNSS speed below which the aircraft is parked |
  * | static.min_duration_s | s | 60 | shortest static period used (ZUPT, closure) |
  * | static.zupt_sigma_mps | m/s | 0.001 | zero-velocity update σ |
  * | lines.* | | | see engine/line_detection.hpp |
  * | drift_correction | bool | false | remove the closure drift linearly from the product |
  * | tie_to_reference | bool | true | shift δg_D so the pre-flight static estimate equals its reference |
+ * | hold_vertical_bias | bool | true | hold the vertical accelerometer bias at its pre-flight static value in the product (gravity_product.hpp hold_vertical_bias); false keeps the filter's prior-driven split |
  * | output.rate_hz | Hz | 1 | rate of gravity.csv |
  */
 #pragma once
@@ -81,12 +83,14 @@ struct ProcessingConfig {
   bool use_gnss_velocity = true;                    ///< velocity updates
   double gate_chi2 = 21.108;                        ///< innovation gate, χ² with 3 dof
   double covariance_rate_hz = 10.0;                 ///< covariance propagation rate
+  double store_interval_s = 1.0;                    ///< smoother storage interval, s (0: every covariance epoch)
   double static_max_speed_mps = 0.05;               ///< parked threshold
   double static_min_duration_s = 60.0;              ///< shortest static period
   double zupt_sigma_mps = 0.001;                    ///< ZUPT σ
   LineDetectionConfig lines;                        ///< line detection
   bool drift_correction = false;                    ///< linear drift removal
   bool tie_to_reference = true;                     ///< level tie to the pre-flight reference
+  bool hold_vertical_bias = true;                   ///< vertical bias held at its pre-flight value
   double output_rate_hz = 1.0;                      ///< gravity.csv rate
 };
 

@@ -7,6 +7,7 @@
 #include <fstream>
 
 #include "engine/earth.hpp"
+#include "engine/gravity_product.hpp"
 #include "engine/json_reader.hpp"
 #include "engine/process.hpp"
 #include "engine/product_evaluation.hpp"
@@ -89,6 +90,53 @@ TEST(Process, ErrorFreeFlightRecoversTheTruth) {
   EXPECT_LT(r.accuracy.rms_error_mgal.y(), 0.5);
   ASSERT_TRUE(r.result.products.closure.valid) << r.result.products.closure.note;
   EXPECT_LT(std::abs(r.result.products.closure.closure_mgal), 0.2);
+}
+
+// Seed 31 taxis, holds on the runway and takes off through a rough
+// near-ground field that the gravity process cannot follow: the error grows
+// past the gate and, without the gate recovery, every later fix is rejected
+// (6.8 mGal error, 4400 of 9400 updates lost).
+TEST(Process, ErrorFreeFlightRecoversFromARunOfRejections) {
+  const FlightRun r = run(make_ideal(survey(3, 40, 31)));
+  print("error-free, runway hold", r);
+  const auto& st = r.result.statistics;
+  std::printf("rejected %zu, recovered %zu, position updates %zu of %zu fixes\n", st.rejected, st.gate_recoveries,
+              st.position_updates, r.result.gnss_fixes);
+  EXPECT_GT(st.gate_recoveries, 0u);
+  EXPECT_GT(st.position_updates, 8 * r.result.gnss_fixes / 10);
+  EXPECT_LT(r.accuracy.rms_error_mgal.z(), 0.1);
+}
+
+// The vertical product is the measured sum δĝ_D − (C b̂)_D with the bias
+// held at its pre-flight static value: any split of that sum between the
+// bias and δg_D gives the same product.
+TEST(Process, HeldVerticalBiasUndoesThePriorDrivenSplit) {
+  std::vector<SmoothedEpoch> a, b;
+  const std::vector<StaticInterval> statics{{0.0, 100.0}};
+  const Eigen::Quaterniond q(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()) *
+                             Eigen::AngleAxisd(0.02, Eigen::Vector3d::UnitY()));
+  for (int i = 0; i <= 400; ++i) {
+    SmoothedEpoch x;
+    x.nav.time_s = i;
+    x.nav.q_nb = q;
+    x.dg_mps2 = Eigen::Vector3d(0, 0, 1e-4 * std::sin(0.01 * i));
+    x.accel_bias_mps2 = Eigen::Vector3d(2e-6, -1e-6, 3e-6);
+    a.push_back(x);
+    // The same measurements explained with a bias that changes after take-off.
+    const double shift = i > 100 ? 2e-7 * (i - 100) : 0.0;
+    x.accel_bias_mps2.z() += shift;
+    x.dg_mps2.z() += (q * Eigen::Vector3d(0, 0, shift)).z();
+    b.push_back(x);
+  }
+  const auto ha = hold_vertical_bias(a, statics);
+  const auto hb = hold_vertical_bias(b, statics);
+  double worst = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_NEAR(ha[i].dg_mps2.z(), a[i].dg_mps2.z(), 1e-15);  // constant bias: unchanged
+    worst = std::max(worst, std::abs(hb[i].dg_mps2.z() - ha[i].dg_mps2.z()));
+  }
+  EXPECT_LT(worst, 1e-15);
+  EXPECT_GT(std::abs(b.back().dg_mps2.z() - a.back().dg_mps2.z()), 5e-5);  // the split was there
 }
 
 namespace {
@@ -224,6 +272,27 @@ TEST(Process, CovarianceRateDoesNotChangeTheProduct) {
     worst = std::max(worst, std::abs(x.dg_mgal.z() - y.dg_mgal.z()));
   }
   std::printf("largest product difference 10 Hz vs 50 Hz covariance rate: %.4f mGal\n", worst);
+  EXPECT_LT(worst, 0.05);
+}
+
+// Smoother epochs every second (the default) instead of every covariance
+// epoch: the product low-passed at 120 s does not change.
+TEST(Process, StoreIntervalDoesNotChangeTheProduct) {
+  Scenario s = survey(2, 30, 52);
+  const FlightRun a = run(s, [](ProcessingConfig& c) { c.store_interval_s = 0.0; });
+  const FlightRun b = run(s, [](ProcessingConfig& c) { c.store_interval_s = 1.0; });
+  ASSERT_EQ(a.result.products.rows.size(), b.result.products.rows.size());
+  EXPECT_GT(a.result.statistics.stored_epochs, 5 * b.result.statistics.stored_epochs);
+  double worst = 0;
+  for (std::size_t i = 0; i < a.result.products.rows.size(); ++i) {
+    const ProductRow& x = a.result.products.rows[i];
+    const ProductRow& y = b.result.products.rows[i];
+    if (x.line.empty()) continue;
+    worst = std::max(worst, std::abs(x.dg_mgal.z() - y.dg_mgal.z()));
+  }
+  std::printf("largest product difference, smoother epochs every covariance epoch vs every 1 s: %.4f mGal "
+              "(%zu vs %zu epochs)\n",
+              worst, a.result.statistics.stored_epochs, b.result.statistics.stored_epochs);
   EXPECT_LT(worst, 0.05);
 }
 
