@@ -126,7 +126,8 @@ std::vector<SmoothedEpoch> hold_vertical_bias(const std::vector<SmoothedEpoch>& 
 
 GravityProducts build_products(const std::vector<SmoothedEpoch>& epochs,
                                const std::vector<StaticInterval>& statics,
-                               const ProcessingConfig& c) {
+                               const ProcessingConfig& c,
+                               const std::vector<LowpassSigmaSample>& lowpassed_sigma) {
   GravityProducts out;
   if (epochs.size() < 2) return out;
   const std::vector<SmoothedEpoch> held = c.hold_vertical_bias ? hold_vertical_bias(epochs, statics) : std::vector<SmoothedEpoch>{};
@@ -179,7 +180,13 @@ GravityProducts build_products(const std::vector<SmoothedEpoch>& epochs,
       s[i] = cut ? std::nan("") : e[i].sdg_mps2[k] / kMgal;
     }
     d = gaussian_lowpass_times(t_in, x, c.filter_length_s, t_out);
-    q = gaussian_lowpass_times(t_in, s, c.filter_length_s, t_out);
+    if (lowpassed_sigma.empty()) {
+      q = gaussian_lowpass_times(t_in, s, c.filter_length_s, t_out);
+    } else {
+      q.resize(t_out.size());
+      for (std::size_t o = 0; o < t_out.size(); ++o)
+        q[o] = std::isnan(d[o]) ? std::nan("") : interpolate_sigma(lowpassed_sigma, t_out[o])[k] / kMgal;
+    }
   }
 
   // Closure from the first and the last static period.

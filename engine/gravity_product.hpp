@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "engine/line_detection.hpp"
+#include "engine/lowpass_variance.hpp"
 #include "engine/processing_config.hpp"
 #include "engine/types.hpp"
 
@@ -93,17 +94,6 @@ struct GravityProducts {
                                                     double lat_deg, double lon_deg);
 
 /**
- * @brief Builds the products: low-passes δg (zero-phase Gaussian of the
- *        config's length, static periods cut out) at the output grid (whole
- *        multiples of 1/output.rate_hz), interpolates the positions, detects
- *        the lines, computes the closure at the first and last static
- *        periods, ties the down component to the pre-flight reference
- *        (tie_to_reference) and, if the config asks, removes the closure
- *        drift linearly in time.
- * @param epochs  smoothed epochs in time order (any spacing)
- * @param statics parked periods
- */
-/**
  * @brief The smoothed epochs with the vertical accelerometer bias held at
  *        its pre-flight value: δg_D ← δĝ_D − ((C_b^n b̂)_D − b̄₀), b̄₀ the
  *        mean of (C_b^n b̂)_D over the first static period (the first epoch
@@ -114,9 +104,24 @@ struct GravityProducts {
 [[nodiscard]] std::vector<SmoothedEpoch> hold_vertical_bias(const std::vector<SmoothedEpoch>& epochs,
                                                             const std::vector<StaticInterval>& statics);
 
+/**
+ * @brief Builds the products: low-passes δg (zero-phase Gaussian of the
+ *        config's length, static periods cut out) at the output grid (whole
+ *        multiples of 1/output.rate_hz), interpolates the positions, detects
+ *        the lines, computes the closure at the first and last static
+ *        periods, ties the down component to the pre-flight reference
+ *        (tie_to_reference) and, if the config asks, removes the closure
+ *        drift linearly in time.
+ * @param epochs  smoothed epochs in time order (any spacing)
+ * @param statics parked periods
+ * @param lowpassed_sigma σ of the low-passed product from the smoother's
+ *        cross-covariances (lowpass_variance.hpp); empty: the conservative
+ *        low-pass of σ (full correlation within the kernel)
+ */
 [[nodiscard]] GravityProducts build_products(const std::vector<SmoothedEpoch>& epochs,
                                              const std::vector<StaticInterval>& statics,
-                                             const ProcessingConfig& config);
+                                             const ProcessingConfig& config,
+                                             const std::vector<LowpassSigmaSample>& lowpassed_sigma = {});
 
 /// Writes gravity.csv.
 void write_gravity_csv(const std::vector<ProductRow>& rows, const std::string& path);

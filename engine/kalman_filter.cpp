@@ -438,7 +438,8 @@ FilterStatistics GravityFilter::statistics() const {
   return s;
 }
 
-void GravityFilter::smooth(const std::function<void(const FilterEpoch&)>& sink, Order order) {
+void GravityFilter::smooth(const std::function<void(const FilterEpoch&)>& sink, Order order,
+                           const SmootherObserver& observer) {
   require_open("smooth");
   if (acc_.steps() > 0 || last_store_time_ < nav_.time_s) {
     close_interval();
@@ -466,6 +467,7 @@ void GravityFilter::smooth(const std::function<void(const FilterEpoch&)>& sink, 
     e.gravity_lag_covariance = r.gain.template middleRows<3>(es::kDg) *
                                r.p_smoothed_next.template middleCols<3>(es::kDg);
     e.measurements = r.payload.measurements;
+    if (observer) observer(e, r.gain, r.p);
     if (order == Order::kReverse) {
       sink(e);
     } else {

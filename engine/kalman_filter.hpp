@@ -318,6 +318,12 @@ struct StoredNominal {
 };
 }  // namespace detail
 
+/// Called in the smoother's backward pass (time decreasing) with each epoch,
+/// its smoother gain A_k (zero at the last epoch) and P^s_k: what a
+/// functional of several epochs needs for its covariance (lowpass_variance.hpp).
+using SmootherObserver =
+    std::function<void(const FilterEpoch& epoch, const ErrorMatrix& gain, const ErrorMatrix& p_smoothed)>;
+
 /**
  * @brief Closed-loop 24-state INS/GNSS gravimetry filter with RTS smoothing.
  *
@@ -386,7 +392,8 @@ class GravityFilter {
    *        memory (≈ 0.6 kB an epoch), kReverse streams them newest first.
    *        May be called once; the filter accepts no data afterwards.
    */
-  void smooth(const std::function<void(const FilterEpoch&)>& sink, Order order = Order::kForward);
+  void smooth(const std::function<void(const FilterEpoch&)>& sink, Order order = Order::kForward,
+              const SmootherObserver& observer = {});
 
   /// Current (filtered) navigation state.
   [[nodiscard]] const NavState& navigation() const { return nav_; }

@@ -53,10 +53,11 @@ namespace strapgrav {
 
 /**
  * @brief Low-pass of a 1-σ series: the σ of a weighted mean of correlated
- *        smoother errors is not known from σ alone, so the conservative
- *        choice is the weighted mean of σ (perfect correlation within the
- *        kernel), which is what the smoother's errors nearly are at these
- *        time scales (their correlation time exceeds the filter length).
+ *        errors is not known from σ alone; the weighted mean of σ assumes
+ *        perfect correlation within the kernel, an upper bound. For the
+ *        smoother's product use lowpass_variance.hpp, which has the
+ *        cross-covariances (for a navigation-grade IMU this bound is about
+ *        twice the actual error).
  */
 [[nodiscard]] std::vector<double> gaussian_lowpass_sigma(const std::vector<double>& sigma,
                                                          double dt_s, double length_s);

@@ -197,6 +197,17 @@ ProcessResult process_flight(const FlightData& data, const ProcessingConfig& con
   report("smoother", 0.8);
   std::vector<SmoothedEpoch> epochs;
   epochs.reserve(static_cast<std::size_t>((res.end_s - res.start_s) * config.covariance_rate_hz) + 16);
+  // σ of the low-passed product from the smoothed cross-covariances
+  // (lowpass_variance.hpp), anchored every L/12 (10 s at the default 120 s).
+  std::vector<std::pair<double, double>> parked;
+  for (const StaticInterval& st : res.statics) parked.emplace_back(st.t_start_s, st.t_end_s);
+  LowpassVariance lowpass_variance(res.start_s, res.end_s, config.filter_length_s, config.filter_length_s / 12.0,
+                                   parked, config.hold_vertical_bias);
+  SmootherObserver observer;
+  if (!config.raw)
+    observer = [&](const FilterEpoch& e, const ErrorMatrix& gain, const ErrorMatrix& p) {
+      lowpass_variance.add_backward(e.time_s, e.nav.q_nb, gain, p);
+    };
   filter.smooth([&](const FilterEpoch& e) {
     SmoothedEpoch s;
     s.nav = e.nav;
@@ -205,12 +216,13 @@ ProcessResult process_flight(const FlightData& data, const ProcessingConfig& con
     s.accel_bias_mps2 = e.aux.accel_bias_mps2;
     s.temp_c = temperature_at(imu, e.time_s);
     epochs.push_back(s);
-  });
+  }, GravityFilter::Order::kForward, observer);
   res.statistics = filter.statistics();
   res.rejected = filter.rejected();
 
   report("products", 0.95);
-  res.products = build_products(epochs, res.statics, config);
+  const std::vector<LowpassSigmaSample> sigma = config.raw ? std::vector<LowpassSigmaSample>{} : lowpass_variance.result();
+  res.products = build_products(epochs, res.statics, config, sigma);
   res.epochs = std::move(epochs);
   report("done", 1.0);
   return res;

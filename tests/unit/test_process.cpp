@@ -157,14 +157,7 @@ TEST(Process, NavigationGradeSurvey) {
   const FlightRun r = run(survey(3, 40, 21));
   print("navigation-grade 1.4 h", r);
   expect_navigation_grade(r);
-}
-
-// Issue 3 acceptance, not met yet: the product's σ is ~2.1× the actual error
-// (the low-passed σ assumes fully correlated smoother errors). Kept so the
-// next change can enable it.
-TEST(Process, DISABLED_NavigationGradeSigmaIsConsistent) {
-  const FlightRun r = run(survey(3, 40, 21));
-  print("navigation-grade 1.4 h", r);
+  // The product's σ from the smoothed cross-covariances (lowpass_variance.hpp).
   expect_sigma_consistent(r);
 }
 
@@ -173,11 +166,14 @@ TEST(Process, NavigationGradeFourHourSurvey_Long) {
   print("navigation-grade 4 h", r);
   EXPECT_GT(r.result.end_s - r.result.start_s, 3.9 * 3600.0);
   expect_navigation_grade(r);
+  expect_sigma_consistent(r);
 }
 
-// Issue 3 acceptance, not met yet: the closure shows −4.3 instead of
-// −3.0 mGal/h and the drift-corrected product keeps 1.8 mGal RMS: part of the
-// drift leaks into the bias and attitude states in flight.
+// Issue 3 acceptance, not met yet on this flight: the closure shows −3.37
+// instead of −3.0 mGal/h and the drift-corrected product keeps 0.75 mGal RMS.
+// The drift itself is measured (−2.96 mGal/h against the same flight without
+// it); the rest (−0.41 mGal/h) is this flight's take-off through a rough
+// near-ground field, which pulls the smoothed bias and the static estimates.
 TEST(Process, DISABLED_ZBiasDriftShowsInTheClosureAndIsRemoved) {
   // Error-free sensors but for a Z-accelerometer bias drifting 3 mGal/h
   // (1 mGal/°C with the sensor warming 3 °C/h). A positive Z bias makes the
