@@ -339,6 +339,10 @@ paths:
       - $ref: "#/components/parameters/jid"
     get:
       summary: state and progress of a job
+      description: >-
+        Progress (stage and fraction) is written by the worker with each
+        heartbeat; the answer may be up to 0.2 s older than the database row
+        (serve caches it so that many pollers cost one query).
       responses:
         "200":
           description: the job

@@ -140,6 +140,19 @@ void check_date(const std::string& d) {
   if (!ok) throw InputError("date: expected YYYY-MM-DD, got '" + d + "'");
 }
 
+/// The token of an `Authorization: Bearer TOKEN` header; false when there is none.
+bool bearer_token(const Request& request, std::string& token) {
+  const std::string h = request.header("authorization");
+  const std::string scheme = "bearer ";
+  if (h.size() <= scheme.size() ||
+      !std::equal(scheme.begin(), scheme.end(), h.begin(),
+                  [](char a, char b) { return a == std::tolower(static_cast<unsigned char>(b)); }))
+    return false;
+  token = h.substr(scheme.size());
+  while (!token.empty() && token.back() == ' ') token.pop_back();
+  return true;
+}
+
 Response created(const json& j) { return json_response(201, j.dump()); }
 Response ok(const json& j) { return json_response(200, j.dump()); }
 
@@ -171,22 +184,12 @@ const Route& Service::route(Request& request) const { return router_.match(reque
 
 void Service::authorize(const Route& route, Request& request) const {
   if (route.access == Access::Public) return;
-  const std::string h = request.header("authorization");
-  const std::string scheme = "bearer ";
-  if (h.size() <= scheme.size() ||
-      !std::equal(scheme.begin(), scheme.end(), h.begin(),
-                  [](char a, char b) { return a == std::tolower(static_cast<unsigned char>(b)); }))
+  std::string token;
+  if (!bearer_token(request, token))
     throw ApiError(401, "unauthorized", "missing bearer token (Authorization: Bearer TOKEN)");
-  std::string token = h.substr(scheme.size());
-  while (!token.empty() && token.back() == ' ') token.pop_back();
   const std::string hash = sha256_hex(token);
   const auto now = std::chrono::steady_clock::now();
-  std::optional<Principal> known;
-  {
-    std::lock_guard lk(cache_m_);
-    if (auto it = token_cache_.find(hash); it != token_cache_.end() && it->second.expires > now)
-      known = it->second.principal;
-  }
+  std::optional<Principal> known = cached_principal(hash);
   if (!known) {
     std::optional<db::TokenRecord> t;
     {
@@ -209,6 +212,64 @@ void Service::authorize(const Route& route, Request& request) const {
   if (!allowed)
     throw ApiError(403, "forbidden",
                    "role " + to_string(*role) + " may not " + route.method + " " + route.pattern);
+}
+
+std::optional<Principal> Service::cached_principal(const std::string& token_hash) const {
+  std::lock_guard lk(cache_m_);
+  if (auto it = token_cache_.find(token_hash);
+      it != token_cache_.end() && it->second.expires > std::chrono::steady_clock::now())
+    return it->second.principal;
+  return std::nullopt;
+}
+
+std::optional<Response> Service::answer_from_memory(Request& r) const noexcept {
+  try {
+    if (opt_.job_status_cache_s <= 0 || r.method != "GET" || r.target.rfind("/v1/jobs/", 0) != 0)
+      return std::nullopt;
+    parse_target(r.target, r.path, r.query);
+    const Route& route = router_.match(r);
+    if (route.pattern != "/v1/jobs/{jid}" || route.access != Access::Read) return std::nullopt;
+    std::string token;
+    if (!bearer_token(r, token)) return std::nullopt;
+    const auto principal = cached_principal(sha256_hex(token));
+    if (!principal) return std::nullopt;
+    r.principal = *principal;
+    const std::int64_t id = id_param(r, "jid", "job");
+    std::lock_guard lk(jobs_m_);
+    auto it = job_cache_.find(id);
+    if (it == job_cache_.end() || it->second.expires <= std::chrono::steady_clock::now() ||
+        !visible(r.principal, it->second.org))
+      return std::nullopt;
+    return json_response(200, it->second.body);
+  } catch (...) {
+    return std::nullopt;  // the ordinary path answers (and explains any error)
+  }
+}
+
+std::string Service::job_status_body(const Request& r) const {
+  const std::int64_t id = id_param(r, "jid", "job");
+  const auto now = std::chrono::steady_clock::now();
+  if (opt_.job_status_cache_s > 0) {
+    std::lock_guard lk(jobs_m_);
+    if (auto it = job_cache_.find(id); it != job_cache_.end() && it->second.expires > now) {
+      if (!visible(r.principal, it->second.org)) throw ApiError(404, "not_found", "no job " + std::to_string(id));
+      return it->second.body;
+    }
+  }
+  db::JobQueue q(pool_);
+  const db::JobStatus s = job_for(q, r);
+  std::string body = job_json(s).dump();
+  if (opt_.job_status_cache_s > 0) {
+    std::lock_guard lk(jobs_m_);
+    if (job_cache_.size() > 10000) job_cache_.clear();
+    job_cache_[id] = {s.org, body, now + std::chrono::microseconds(static_cast<long>(opt_.job_status_cache_s * 1e6))};
+  }
+  return body;
+}
+
+void Service::forget_job(std::int64_t id) const {
+  std::lock_guard lk(jobs_m_);
+  job_cache_.erase(id);
 }
 
 Response Service::error_from_current_exception() noexcept {
@@ -501,10 +562,7 @@ void Service::build_routes() {
                {}});
   router_.add({"GET", "/v1/jobs/{jid}", Access::Read, BodyKind::None,
                "state and progress of a job",
-               [&pool](Request& r) {
-                 db::JobQueue q(pool);
-                 return ok(job_json(job_for(q, r)));
-               },
+               [this](Request& r) { return json_response(200, job_status_body(r)); },
                {}});
   router_.add({"GET", "/v1/jobs/{jid}/events", Access::Read, BodyKind::None, "the log of a job",
                [&pool](Request& r) {
@@ -518,10 +576,11 @@ void Service::build_routes() {
                },
                {}});
   router_.add({"POST", "/v1/jobs/{jid}/cancel", Access::Write, BodyKind::None, "cancel a job",
-               [&pool](Request& r) {
+               [&pool, this](Request& r) {
                  db::JobQueue q(pool);
                  db::JobStatus s = job_for(q, r);
                  auto state = q.cancel(s.id);
+                 forget_job(s.id);
                  return json_response(202, json{{"job_id", s.id}, {"state", state ? *state : s.state},
                                                 {"cancel_requested", true}}.dump());
                },

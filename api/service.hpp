@@ -24,6 +24,7 @@
 #include <cstdint>
 #include <functional>
 #include <mutex>
+#include <optional>
 #include <unordered_map>
 #include <istream>
 #include <memory>
@@ -56,6 +57,11 @@ struct ServiceOptions {
   std::size_t json_body_limit = 1 << 20;        ///< largest JSON body (413 above)
   int job_max_attempts = 3;                     ///< failed attempts before a job is failed
   double token_cache_s = 5;                     ///< known tokens are re-checked after this (revocation delay)
+  /// `GET /v1/jobs/{jid}` answers from a copy of the job's row at most this
+  /// old (0: always read the database). Progress changes only with the
+  /// heartbeat, so a dashboard misses nothing; a cancel through this service
+  /// drops the copy at once.
+  double job_status_cache_s = 0.2;
 };
 
 /// Hooks by which the engine plugs its checks in (all optional).
@@ -87,6 +93,16 @@ class Service {
    *        refusal: 404, 409, 411, 413, 416). Runs before the body is read.
    */
   std::unique_ptr<UploadSink> open_upload(const Route& route, Request& request) const;
+  /**
+   * @brief Answers a request from memory alone, when it can: today
+   *        `GET /v1/jobs/{jid}` with a cached token and a cached job status
+   *        (see ServiceOptions::job_status_cache_s). Never touches the
+   *        database and never throws, so the HTTP layer may call it on its
+   *        I/O threads before handing the request to the handler pool;
+   *        std::nullopt means "take the ordinary path" (which also gives
+   *        every error).
+   */
+  std::optional<Response> answer_from_memory(Request& request) const noexcept;
   /// Maps the exception in flight (ApiError, InputError, DbError, …) to a response.
   static Response error_from_current_exception() noexcept;
 
@@ -101,6 +117,19 @@ class Service {
   };
   mutable std::mutex cache_m_;
   mutable std::unordered_map<std::string, CachedToken> token_cache_;
+  struct CachedJob {
+    std::string org;   // for the visibility check
+    std::string body;  // the response body
+    std::chrono::steady_clock::time_point expires;
+  };
+  mutable std::mutex jobs_m_;
+  mutable std::unordered_map<std::int64_t, CachedJob> job_cache_;
+  /// The principal of a known token hash, if cached and fresh.
+  std::optional<Principal> cached_principal(const std::string& token_hash) const;
+  /// The body of GET /v1/jobs/{jid} for `principal` (cached, see job_status_cache_s).
+  std::string job_status_body(const Request& r) const;
+  /// Drops the cached status of a job.
+  void forget_job(std::int64_t id) const;
   void build_routes();
 };
 

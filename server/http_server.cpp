@@ -64,7 +64,7 @@ std::string lower(std::string_view s) {
 class Session : public std::enable_shared_from_this<Session> {
  public:
   Session(tcp::socket&& socket, std::shared_ptr<State> state)
-      : stream_(std::move(socket)), st_(std::move(state)), chunk_(st_->opt.read_chunk) {}
+      : stream_(std::move(socket)), st_(std::move(state)) {}
 
   ~Session() {
     if (sink_) sink_->abort();
@@ -95,7 +95,6 @@ class Session : public std::enable_shared_from_this<Session> {
   beast::flat_buffer buffer_;
   std::optional<http::request_parser<http::empty_body>> head_;
   std::optional<http::request_parser<http::string_body>> json_;
-  std::optional<http::request_parser<http::buffer_body>> raw_;
   std::vector<char> chunk_;
   api::Request req_;
   const api::Route* route_ = nullptr;
@@ -111,7 +110,9 @@ class Session : public std::enable_shared_from_this<Session> {
   bool first_ = true;
   bool keep_alive_ = true;
   bool expect_continue_ = false;
-  std::uint64_t body_bytes_ = 0;
+  std::uint64_t body_bytes_ = 0;   // upload bytes handed to the sink
+  std::uint64_t body_left_ = 0;    // upload bytes still to read
+  std::size_t filled_ = 0;         // bytes in chunk_ not yet handed on
   std::uint64_t linger_bytes_ = 0;
   std::chrono::steady_clock::time_point body_start_;
 
@@ -159,6 +160,10 @@ class Session : public std::enable_shared_from_this<Session> {
     if (st_->stopping) keep_alive_ = false;
 
     stream_.expires_never();
+    // A poll the service can answer from memory is answered here, without
+    // the two thread hand-offs (they dominate the latency on a busy machine).
+    if (!head_->chunked() && !(req_.content_length && *req_.content_length > 0))
+      if (auto fast = st_->service.answer_from_memory(req_)) return write(std::move(*fast));
     // Routing and authorization touch the database: run them off the I/O threads.
     net::post(st_->handlers, [self = shared_from_this()] { self->prepare(); });
   }
@@ -244,27 +249,61 @@ class Session : public std::enable_shared_from_this<Session> {
   void start_stream() { send_continue(&Session::start_stream_body); }
 
   void start_stream_body() {
-    raw_.emplace(std::move(*head_));
-    raw_->body_limit(*req_.content_length);
+    chunk_.resize(st_->opt.read_chunk);  // upload buffer, only on connections that upload
+    body_left_ = *req_.content_length;   // uploads always declare their length (411 otherwise)
     body_bytes_ = 0;
     body_start_ = std::chrono::steady_clock::now();
     read_chunk();
   }
 
+  /// Fills the upload buffer, first from the bytes read with the head, then
+  /// straight from the socket (no parser, no second copy), read by read,
+  /// each within the body time-out; hands it on when full or the body is in.
   void read_chunk() {
-    if (raw_->is_done()) return finish_stream();
-    raw_->get().body().data = chunk_.data();
-    raw_->get().body().size = chunk_.size();
+    filled_ = 0;
+    fill_chunk();
+  }
+
+  void fill_chunk() {
+    const std::size_t want = static_cast<std::size_t>(std::min<std::uint64_t>(chunk_.size(), body_left_));
+    if (filled_ == want) return on_chunk({});
+    if (buffer_.size() > 0) {
+      const std::size_t n =
+          net::buffer_copy(net::buffer(chunk_.data() + filled_, want - filled_), buffer_.data());
+      buffer_.consume(n);
+      filled_ += n;
+      return fill_chunk();
+    }
     stream_.expires_after(st_->opt.body_timeout);
-    http::async_read(stream_, buffer_, *raw_,
-                     [self = shared_from_this()](beast::error_code ec, std::size_t) {
-                       self->on_chunk(ec);
-                     });
+    stream_.async_read_some(net::buffer(chunk_.data() + filled_, want - filled_),
+                            [self = shared_from_this()](beast::error_code ec, std::size_t n) {
+                              self->filled_ += n;
+                              if (ec) return self->on_chunk(ec);
+                              if (self->too_slow()) return self->close_with_abort(self->take_filled());
+                              self->fill_chunk();
+                            });
+  }
+
+  /// True (and logged) when the upload averages below the minimum rate after 30 s.
+  bool too_slow() const {
+    const auto elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - body_start_).count();
+    const auto bytes = static_cast<double>(body_bytes_ + filled_);
+    if (elapsed <= 30 || bytes / elapsed >= static_cast<double>(st_->opt.min_body_rate)) return false;
+    log_line("warn", "upload slower than " + std::to_string(st_->opt.min_body_rate) + " B/s: closed");
+    return true;
+  }
+
+  /// The bytes in the buffer, counted as received.
+  std::size_t take_filled() {
+    const std::size_t got = filled_;
+    body_left_ -= got;
+    body_bytes_ += got;
+    filled_ = 0;
+    return got;
   }
 
   void on_chunk(beast::error_code ec) {
-    if (ec == http::error::need_buffer) ec = {};
-    const std::size_t got = chunk_.size() - raw_->get().body().size;
+    const std::size_t got = take_filled();
     if (ec) {
       // Cut off (network, time-out): keep what arrived so the client can resume.
       if (got > 0 || sink_) {
@@ -280,12 +319,6 @@ class Session : public std::enable_shared_from_this<Session> {
       }
       return close();
     }
-    body_bytes_ += got;
-    auto elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - body_start_).count();
-    if (elapsed > 30 && static_cast<double>(body_bytes_) / elapsed < static_cast<double>(st_->opt.min_body_rate)) {
-      log_line("warn", "upload slower than " + std::to_string(st_->opt.min_body_rate) + " B/s: closed");
-      return close_with_abort(got);
-    }
     stream_.expires_never();
     net::post(st_->handlers, [self = shared_from_this(), got] {
       try {
@@ -297,7 +330,10 @@ class Session : public std::enable_shared_from_this<Session> {
         r.close = true;
         return self->respond(std::move(r));
       }
-      self->on_io([](Session& s) { s.read_chunk(); });
+      self->on_io([](Session& s) {
+        if (s.body_left_ == 0) return s.finish_stream();
+        s.read_chunk();
+      });
     });
   }
 
@@ -315,7 +351,6 @@ class Session : public std::enable_shared_from_this<Session> {
   }
 
   void finish_stream() {
-    raw_.reset();
     stream_.expires_never();
     net::post(st_->handlers, [self = shared_from_this()] {
       api::Response r;
@@ -456,6 +491,7 @@ class Session : public std::enable_shared_from_this<Session> {
   }
 
   void drain() {
+    if (chunk_.size() < 65536) chunk_.resize(65536);
     stream_.expires_after(std::chrono::seconds(1));
     stream_.async_read_some(net::buffer(chunk_),
                             [self = shared_from_this()](beast::error_code ec, std::size_t n) {

@@ -41,7 +41,7 @@ struct HttpOptions {
   std::chrono::milliseconds drain_timeout{30000};   ///< graceful stop: wait for requests in flight
   int io_threads = 2;                               ///< threads running the I/O context
   int handler_threads = 4;                          ///< threads running handlers (database work)
-  std::size_t read_chunk = 256 * 1024;              ///< upload read buffer per connection
+  std::size_t read_chunk = 1024 * 1024;             ///< upload read buffer (allocated by uploading connections only)
 };
 
 /// The HTTP server.

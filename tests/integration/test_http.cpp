@@ -546,9 +546,16 @@ TEST_F(Http, CancelStopsARunningJobWithinTwoSeconds) {
   std::this_thread::sleep_for(300ms);
   Client viewer(port, viewer_a);
   EXPECT_EQ(viewer.send("POST", "/v1/jobs/" + std::to_string(jid) + "/cancel").status, 403);
+  // Polls are answered from a copy at most 0.2 s old, but a cancel through
+  // the service is seen by the very next poll; other organizations still get 404.
+  EXPECT_FALSE(a.get("/v1/jobs/" + std::to_string(jid)).json()["cancel_requested"].get<bool>());
+  EXPECT_EQ(Client(port, viewer_b).get("/v1/jobs/" + std::to_string(jid)).status, 404);
+  EXPECT_EQ(Client(port, "sgt_wrong").get("/v1/jobs/" + std::to_string(jid)).status, 401);
   auto t0 = std::chrono::steady_clock::now();
   Reply c = a.send("POST", "/v1/jobs/" + std::to_string(jid) + "/cancel");
   EXPECT_EQ(c.status, 202);
+  EXPECT_TRUE(a.get("/v1/jobs/" + std::to_string(jid)).json()["cancel_requested"].get<bool>());
+  EXPECT_EQ(Client(port, viewer_b).get("/v1/jobs/" + std::to_string(jid)).status, 404);
   json j = wait_job(a, jid, "cancelled", 2s);
   auto took = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   EXPECT_EQ(j["state"], "cancelled");
