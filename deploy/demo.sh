@@ -1,21 +1,15 @@
 #!/usr/bin/env bash
-# The main job end to end: installs, builds, simulates a short survey flight
-# (error-free sensors) and checks the strapdown mechanization against the
-# truth, printing the figures. Later stages (processing, service) extend it.
+# The main job end to end: installs the dependencies (idempotently, through
+# deploy/install-deps.sh), builds strapgrav into build/ and runs
+# `strapgrav demo`: the service with its embedded PostgreSQL, a simulated
+# campaign of three survey flights uploaded and processed through the HTTP
+# API, the closure table, the accuracy against the simulated truth, and
+# where to look (URLs, tokens, data directory). Arguments are passed on,
+# e.g. `bash deploy/demo.sh --data DIR --serve` (see `strapgrav demo --help`).
+# The engine alone, without the service: deploy/demo-engine.sh.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bash deploy/build.sh
-out=${STRAPGRAV_DEMO_OUT:-out/demo}
-mkdir -p "$out"
-echo "== simulate: tests/data/short_survey.json (error-free) -> $out/ideal"
-./build/strapgrav simulate --scenario tests/data/short_survey.json --ideal --out "$out/ideal"
-echo "== navigation check: 600 s free-inertial from the true state after take-off"
-./build/strapgrav navcheck --dir "$out/ideal" --duration 600
-echo "== simulate: the same flight with a navigation-grade IMU and PPK GNSS -> $out/navgrade"
-./build/strapgrav simulate --scenario tests/data/short_survey.json --out "$out/navgrade"
-echo "== process the navigation-grade flight -> $out/navgrade/product"
-./build/strapgrav process --imu "$out/navgrade/imu.csv" --gnss "$out/navgrade/gnss.csv" \
-  --config "$out/navgrade/config.json" --out "$out/navgrade/product"
-echo "== accuracy of the product against the simulated truth"
-./build/strapgrav evaluate --product "$out/navgrade/product/gravity.csv" --truth "$out/navgrade/truth.csv"
-echo "Results: $out/ideal and $out/navgrade (imu.csv gnss.csv truth.csv scenario.json config.json, product/)"
+bash deploy/install-deps.sh
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
+cmake --build build -j"$(nproc)" --target strapgrav
+exec ./build/strapgrav demo "$@"
