@@ -1,6 +1,7 @@
 #include "engine/process.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -69,6 +70,14 @@ ProcessResult process_flight(const FlightData& data, const ProcessingConfig& con
                              const ImuCorrection& correction, const ProcessProgress& progress) {
   ProcessResult res;
   res.imu_rate_hz = 1.0 / data.imu_dt_s;
+  using Clock = std::chrono::steady_clock;
+  auto mark = Clock::now();
+  auto lap = [&mark]() {
+    const auto now = Clock::now();
+    const double s = std::chrono::duration<double>(now - mark).count();
+    mark = now;
+    return s;
+  };
   const auto& imu = data.imu;
   const auto& gnss = data.gnss;
   auto report = [&](const std::string& stage, double f) {
@@ -170,6 +179,8 @@ ProcessResult process_flight(const FlightData& data, const ProcessingConfig& con
     }
   }
 
+  res.times.alignment_s = lap();
+
   // Forward pass.
   std::size_t g = 0;
   while (g < gnss.size() && gnss[g].time_s <= t_start) ++g;
@@ -192,6 +203,8 @@ ProcessResult process_flight(const FlightData& data, const ProcessingConfig& con
   res.imu_samples = n - first;
   res.start_s = t_start;
   res.end_s = imu.back().time_s;
+
+  res.times.filter_s = lap();
 
   // Smoother.
   report("smoother", 0.8);
@@ -220,10 +233,12 @@ ProcessResult process_flight(const FlightData& data, const ProcessingConfig& con
   res.statistics = filter.statistics();
   res.rejected = filter.rejected();
 
+  res.times.smoother_s = lap();
   report("products", 0.95);
   const std::vector<LowpassSigmaSample> sigma = config.raw ? std::vector<LowpassSigmaSample>{} : lowpass_variance.result();
   res.products = build_products(epochs, res.statics, config, sigma);
   res.epochs = std::move(epochs);
+  res.times.products_s = lap();
   report("done", 1.0);
   return res;
 }
@@ -249,6 +264,10 @@ nlohmann::json process_report(const ProcessResult& r, const ProcessingConfig& co
             {"velocity_updates", st.velocity_updates}, {"zupt_updates", st.zupt_updates},
             {"split_samples", st.split_samples}, {"rejected", st.rejected},
             {"stored_epochs", st.stored_epochs}, {"spilled_epochs", st.spilled_epochs}}},
+          {"gate_recoveries", st.gate_recoveries},
+          {"times_s",
+           {{"alignment", r.times.alignment_s}, {"filter", r.times.filter_s},
+            {"smoother", r.times.smoother_s}, {"products", r.times.products_s}}},
           {"rejected_measurements", rejected},
           {"closure", to_json(r.products.closure)},
           {"lines", to_json(r.products.lines)["lines"]}};
@@ -279,6 +298,8 @@ std::string process_summary(const ProcessResult& r, const ProcessingConfig& conf
   os << "alignment: " << r.alignment << "\n";
   os << "updates: " << st.position_updates << " position, " << st.velocity_updates << " velocity, "
      << st.zupt_updates << " zero-velocity; " << st.rejected << " rejected by the gate\n";
+  os << "time: filter " << std::setprecision(1) << r.times.filter_s << " s, smoother " << r.times.smoother_s
+     << " s, products " << r.times.products_s << " s\n";
   os << "static periods: " << r.statics.size() << "; lines: " << r.products.lines.size()
      << "; filter length " << std::setprecision(0) << config.filter_length_s << " s\n";
   for (const auto& l : r.products.lines)

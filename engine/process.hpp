@@ -45,6 +45,13 @@ struct ProcessResult {
   std::size_t imu_samples = 0;                  ///< samples processed
   std::size_t gnss_fixes = 0;                   ///< fixes used
   double start_s = 0, end_s = 0;                ///< processed span, GPS s
+  /// CPU-independent wall time of each stage, s (where the time goes).
+  struct StageTimes {
+    double alignment_s = 0;  ///< static periods, alignment, filter set-up
+    double filter_s = 0;     ///< forward pass: mechanization, covariance, updates
+    double smoother_s = 0;   ///< backward pass with the product's σ
+    double products_s = 0;   ///< low-pass, lines, closure
+  } times;
 };
 
 /// Maps the processing config onto the filter's configuration.
