@@ -2,6 +2,7 @@
 #include "engine/calibration.hpp"
 
 #include <cmath>
+#include <deque>
 #include <fstream>
 
 #include "engine/json_reader.hpp"
@@ -189,14 +190,42 @@ long ImuCorrector::flagged(CorrectionFlag bit) const {
   return i < kFlagCount ? counts_[i] : 0;
 }
 
-CalibrationHook make_calibration_hook(CalibrationDocument doc, double nominal_dt_s) {
+CalibrationHook make_calibration_hook(CalibrationDocument doc, double nominal_dt_s, TableAttitude attitude) {
   CalibrationHook h;
   h.doc = std::make_shared<const CalibrationDocument>(std::move(doc));
   h.corrector = std::make_shared<ImuCorrector>(*h.doc, nominal_dt_s);
+  // Running 1-s sum of the increments for the apparent attitude.
+  struct Window {
+    std::deque<std::pair<double, Eigen::Vector3d>> samples;  // (time, dv)
+    Eigen::Vector3d sum_dv = Eigen::Vector3d::Zero();
+    double first_t = kNaN;
+  };
+  auto win = std::make_shared<Window>();
+  const bool apparent = attitude == TableAttitude::SpecificForce && h.doc->method == CalibrationMethod::Lut;
   // The lambda owns the document and the corrector (shared), so the hook
   // stays valid when copied into process_flight.
-  h.correct = [doc_keep = h.doc, c = h.corrector](ImuSample& s, double roll_rad, double pitch_rad) {
-    if (std::isfinite(c->last_time_s()) && !(s.time_s > c->last_time_s())) c->restart();
+  h.correct = [doc_keep = h.doc, c = h.corrector, win, apparent, nominal_dt_s](ImuSample& s, double roll_rad,
+                                                                             double pitch_rad) {
+    if (std::isfinite(c->last_time_s()) && !(s.time_s > c->last_time_s())) {
+      c->restart();
+      *win = Window{};
+    }
+    if (apparent) {
+      constexpr double kWindow_s = 1.0;
+      Window& w = *win;
+      w.samples.emplace_back(s.time_s, s.dv_mps);
+      w.sum_dv += s.dv_mps;
+      while (w.samples.size() > 1 && s.time_s - w.samples.front().first >= kWindow_s) {
+        w.first_t = w.samples.front().first;  // the window starts after the dropped sample
+        w.sum_dv -= w.samples.front().second;
+        w.samples.pop_front();
+      }
+      const double span_s = std::isfinite(w.first_t) ? s.time_s - w.first_t
+                                                     : static_cast<double>(w.samples.size()) * nominal_dt_s;
+      const auto rp = level_attitude(w.sum_dv / span_s);
+      roll_rad = rp[0];
+      pitch_rad = rp[1];
+    }
     (void)c->correct(s, roll_rad, pitch_rad);
   };
   return h;

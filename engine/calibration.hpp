@@ -118,6 +118,20 @@ class ImuCorrector {
   long counts_[5] = {0, 0, 0, 0, 0};
 };
 
+/// Which roll and pitch index the attitude axes of a look-up table (TRP,
+/// TPS, TRS) when a calibration corrects flight data.
+enum class TableAttitude {
+  /// The apparent (level) attitude of the sensed specific force, averaged
+  /// over the last second (level_attitude()): the pose whose gravity
+  /// reaction points along the sensed specific force, i.e. the table's
+  /// error as a function of the specific-force direction in the body. In a
+  /// coordinated turn the specific force stays along body z, and so does
+  /// the pose looked up.
+  SpecificForce,
+  /// The navigation roll and pitch handed over by the processing.
+  Navigation,
+};
+
 /**
  * @brief A calibration packaged as process_flight's per-sample hook
  *        (engine/process.hpp ImuCorrection: sample, roll, pitch).
@@ -135,8 +149,14 @@ struct CalibrationHook {
   std::function<void(ImuSample&, double roll_rad, double pitch_rad)> correct;
 };
 
-/// Builds the hook for a calibration. @param nominal_dt_s IMU interval (> 0) @throws InputError
-[[nodiscard]] CalibrationHook make_calibration_hook(CalibrationDocument doc, double nominal_dt_s);
+/**
+ * @brief Builds the hook for a calibration.
+ * @param nominal_dt_s IMU interval (> 0)
+ * @param attitude     roll and pitch of the table look-up (unused by BSC/BSSC/thermal models)
+ * @throws InputError
+ */
+[[nodiscard]] CalibrationHook make_calibration_hook(CalibrationDocument doc, double nominal_dt_s,
+                                                    TableAttitude attitude = TableAttitude::SpecificForce);
 
 /// What report.json records of an applied calibration: method (thermal:
 /// with its model), IMU serial, temperature range, creation time, samples

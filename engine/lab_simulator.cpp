@@ -112,6 +112,32 @@ LabPose pose_for_down(const std::string& set, const Eigen::Vector3d& d) {
 
 // ----------------------------------------------------------------------------
 
+LabErrorExtension lab_error_extension_from_json(JsonObject& g) {
+  LabErrorExtension e;
+  if (g.has("quadratic_ug_per_g2")) {
+    JsonObject q = g.object("quadratic_ug_per_g2");
+    for (std::size_t i = 0; i < 3; ++i) {
+      if (!q.has(kAxisNames[i])) continue;
+      const std::vector<double> v = q.numbers(kAxisNames[i], 6);
+      for (std::size_t p = 0; p < 6; ++p)
+        e.quadratic_per_mps2[i][p] = v[p] * kMicroG_mps2 / (kG0_mps2 * kG0_mps2);
+    }
+    q.finish();
+  }
+  g.finish();
+  return e;
+}
+
+nlohmann::json to_json(const LabErrorExtension& e) {
+  nlohmann::json quad = nlohmann::json::object();
+  for (std::size_t i = 0; i < 3; ++i) {
+    nlohmann::json row = nlohmann::json::array();
+    for (double q : e.quadratic_per_mps2[i]) row.push_back(q * kG0_mps2 * kG0_mps2 / kMicroG_mps2);
+    quad[kAxisNames[i]] = row;
+  }
+  return {{"quadratic_ug_per_g2", quad}};
+}
+
 bool LabErrorExtension::empty() const {
   for (const auto& row : quadratic_per_mps2)
     for (double q : row)
@@ -218,17 +244,7 @@ LabScenario lab_scenario_from_json(const nlohmann::json& j) {
   }
   if (o.has("lab_errors")) {
     JsonObject g = o.object("lab_errors");
-    if (g.has("quadratic_ug_per_g2")) {
-      JsonObject q = g.object("quadratic_ug_per_g2");
-      for (std::size_t i = 0; i < 3; ++i) {
-        if (!q.has(kAxisNames[i])) continue;
-        const std::vector<double> v = q.numbers(kAxisNames[i], 6);
-        for (std::size_t p = 0; p < 6; ++p)
-          s.lab_errors.quadratic_per_mps2[i][p] = v[p] * kMicroG_mps2 / (kG0_mps2 * kG0_mps2);
-      }
-      q.finish();
-    }
-    g.finish();
+    s.lab_errors = lab_error_extension_from_json(g);
   }
   (void)o.raw("summary");  // written by simulate-lab, ignored on input
   o.finish();
@@ -247,12 +263,6 @@ LabScenario read_lab_scenario_file(const std::string& path) {
 nlohmann::json to_json(const LabScenario& s) {
   nlohmann::json custom = nlohmann::json::array();
   for (const auto& c : s.poses.custom_poses_deg) custom.push_back({c[0], c[1]});
-  nlohmann::json quad = nlohmann::json::object();
-  for (std::size_t i = 0; i < 3; ++i) {
-    nlohmann::json row = nlohmann::json::array();
-    for (double q : s.lab_errors.quadratic_per_mps2[i]) row.push_back(q * kG0_mps2 * kG0_mps2 / kMicroG_mps2);
-    quad[kAxisNames[i]] = row;
-  }
   nlohmann::json oven = {{"temperatures_c", s.oven.temperatures_c},
                          {"settle_s", s.oven.settle_s},
                          {"sensor_lag_s", s.oven.sensor_lag_s},
@@ -283,7 +293,7 @@ nlohmann::json to_json(const LabScenario& s) {
             {"grid_pitch_deg", s.poses.grid_pitch_deg},
             {"custom_poses_deg", custom}}},
           {"imu", to_json(s.imu)},
-          {"lab_errors", {{"quadratic_ug_per_g2", quad}}}};
+          {"lab_errors", to_json(s.lab_errors)}};
 }
 
 const std::string& lab_scenario_example_text() {

@@ -154,6 +154,13 @@ struct LabErrorExtension {
   [[nodiscard]] Eigen::Vector3d accel_error_mps2(const Eigen::Vector3d& f_mps2) const;
 };
 
+/// Parses {"quadratic_ug_per_g2": {"x": [6 values], "y": [..], "z": [..]}}
+/// (µg/g², products xx, yy, zz, xy, xz, yz; axes not named: zero; strict,
+/// calls o.finish()). @throws InputError naming the field path
+[[nodiscard]] LabErrorExtension lab_error_extension_from_json(JsonObject& o);
+/// The extension in the keys of lab_error_extension_from_json (round-trips).
+[[nodiscard]] nlohmann::json to_json(const LabErrorExtension& e);
+
 /// A complete laboratory session.
 struct LabScenario {
   std::string name = "lab session";  ///< free text

@@ -109,6 +109,10 @@ Scenario scenario_from_json(const nlohmann::json& j) {
     JsonObject g = o.object("imu");
     s.imu = imu_error_spec_from_json(g);
   }
+  if (o.has("lab_errors")) {
+    JsonObject g = o.object("lab_errors");
+    s.lab_errors = lab_error_extension_from_json(g);
+  }
   if (o.has("temperature")) {
     JsonObject g = o.object("temperature");
     s.temperature = temperature_profile_spec_from_json(g);
@@ -138,7 +142,7 @@ nlohmann::json to_json(const Scenario& s) {
   const auto& c = s.aircraft;
   const auto& p = s.pattern;
   const auto& t = s.turbulence;
-  return {
+  nlohmann::json j = {
       {"name", s.name},
       {"seed", s.seed},
       {"ideal", s.ideal},
@@ -177,6 +181,8 @@ nlohmann::json to_json(const Scenario& s) {
       {"temperature", to_json(s.temperature)},
       {"gnss", to_json(s.gnss)},
   };
+  if (!s.lab_errors.empty()) j["lab_errors"] = to_json(s.lab_errors);
+  return j;
 }
 
 const std::string& scenario_example_text() {
@@ -242,6 +248,11 @@ const std::string& scenario_example_text() {
   // IMU error model: a named profile ("navigation-grade", "tactical-grade",
   // "ideal") with optional overrides, see engine/imu_error_model.hpp.
   "imu": { "profile": "navigation-grade" },
+
+  // Optional: the lab simulator's quadratic accelerometer response (µg/g²,
+  // products xx, yy, zz, xy, xz, yz per sensor axis), so that a flight and a
+  // lab session (strapgrav simulate-lab) simulate the same sensor:
+  // "lab_errors": { "quadratic_ug_per_g2": { "z": [0, 0, 40, 0, 25, -15] } },
 
   // Sensor temperature: warm-up from ambient towards operating temperature.
   "temperature": { "ambient_c": 15.0, "operating_c": 35.0, "warmup_tau_s": 5400.0 },

@@ -17,6 +17,7 @@
 #include "engine/gnss_error_model.hpp"
 #include "engine/gravity_field.hpp"
 #include "engine/imu_error_model.hpp"
+#include "engine/lab_simulator.hpp"
 
 namespace strapgrav {
 
@@ -94,6 +95,11 @@ struct Scenario {
   TurbulenceSpec turbulence;        ///< turbulence (zero RMS = calm)
   GravityFieldSpec gravity;         ///< synthetic gravity field
   ImuErrorSpec imu;                 ///< IMU error model
+  /// The lab simulator's extension of the accelerometer model (quadratic
+  /// response, engine/lab_simulator.hpp), applied in flight too, so that a
+  /// flight and a lab session can simulate the same sensor (key "lab_errors",
+  /// as in the lab scenario; none by default).
+  LabErrorExtension lab_errors;
   TemperatureProfileSpec temperature;  ///< sensor temperature
   GnssErrorSpec gnss;               ///< GNSS errors and rate
 };

@@ -22,6 +22,7 @@ double wrap_deg180(double a_rad) {
 Scenario make_ideal(Scenario s) {
   s.ideal = true;
   s.imu = imu_profile("ideal");
+  s.lab_errors = LabErrorExtension{};
   s.gnss.ideal = true;
   return s;
 }
@@ -42,6 +43,7 @@ void Simulation::run(SimulationSink& sink, const std::function<void(double)>& pr
   const long truth_every = std::lround(rate / s_.truth_rate_hz);
   const double gnss_dt = 1.0 / s_.gnss.rate_hz;
   ImuErrorGenerator imu_err(s_.imu, 1.0 / rate, static_cast<std::uint64_t>(s_.seed) * 1000003ULL + 1);
+  const bool lab_ext = !s_.lab_errors.empty();
   GnssErrorGenerator gnss_err(s_.gnss, static_cast<std::uint64_t>(s_.seed) * 1000033ULL + 2);
   const Eigen::Vector3d lever(s_.aircraft.lever_arm_m[0], s_.aircraft.lever_arm_m[1],
                               s_.aircraft.lever_arm_m[2]);
@@ -79,7 +81,15 @@ void Simulation::run(SimulationSink& sink, const std::function<void(double)>& pr
     ImuSample truth = traj_->increments_rel(t0, t1);
     const double temp = sensor_temperature_c(s_.temperature, t1);
     truth.temp_c = temp;
-    sink.imu(s_.ideal ? truth : imu_err.apply(truth, temp));
+    if (s_.ideal) {
+      sink.imu(truth);
+    } else {
+      ImuSample meas = imu_err.apply(truth, temp);
+      // The lab extension of the accelerometer model, at the true specific
+      // force, as the lab simulator adds it (lab_simulator.cpp).
+      if (lab_ext && !s_.imu.ideal) meas.dv_mps += s_.lab_errors.accel_error_mps2(truth.dv_mps * rate) / rate;
+      sink.imu(meas);
+    }
     if (k % truth_every == 0) {
       TruthPoint p = traj_->at_rel(t1);
       p.euler_rad.z() = wrap_deg180(p.euler_rad.z());
