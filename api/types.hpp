@@ -118,6 +118,9 @@ class UploadSink {
   virtual Response finish() = 0;
   /// The body ended early: keep what is stored so that the client can resume.
   virtual void abort() noexcept = 0;
+  /// Called once after finish(), when the response is on its way: slow
+  /// housekeeping the client need not wait for (deleting a replaced file).
+  virtual void after_response() noexcept {}
 };
 
 }  // namespace strapgrav::api

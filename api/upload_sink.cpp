@@ -92,9 +92,21 @@ class DbUploadSink final : public UploadSink {
       }
     }
     db::complete_upload(*c, u_.id, sha);
+    purge_ = true;  // the file it replaced goes after the response (after_response())
     return json_response(201, json{{"kind", u_.kind}, {"state", "complete"}, {"unchanged", false},
                                    {"size", total}, {"sha256", sha}, {"upload_id", u_.id}}
                                   .dump());
+  }
+
+  void after_response() noexcept override {
+    if (!purge_) return;
+    purge_ = false;
+    try {
+      auto c = pool_.acquire();
+      db::purge_superseded(*c, u_.flight_id, u_.kind);
+    } catch (...) {
+      // Left superseded (invisible); the next completion of this file purges it.
+    }
   }
 
   void abort() noexcept override {
@@ -119,6 +131,7 @@ class DbUploadSink final : public UploadSink {
   std::string buf_;
   Sha256 whole_;
   bool done_ = false;
+  bool purge_ = false;
 
   // Storing runs on its own thread, one chunk behind the network: while
   // chunk k is hashed and inserted, chunk k+1 is received. At most two

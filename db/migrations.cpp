@@ -153,11 +153,22 @@ CREATE TABLE lines (
 );
 )SQL";
 
+// A replaced complete upload is marked superseded in the transaction that
+// completes its successor, and its chunks are deleted afterwards, off the
+// request path (deleting hundreds of MB of chunks takes seconds).
+const char* kV2 = R"SQL(
+ALTER TABLE uploads DROP CONSTRAINT uploads_state_check;
+ALTER TABLE uploads ADD CONSTRAINT uploads_state_check
+  CHECK (state IN ('partial', 'complete', 'superseded'));
+CREATE INDEX uploads_superseded ON uploads (flight_id, kind) WHERE state = 'superseded';
+)SQL";
+
 }  // namespace
 
 const std::vector<Migration>& migrations() {
   static const std::vector<Migration> all = {
       {1, "campaigns, flights, chunked uploads, jobs, results, tokens", kV1},
+      {2, "superseded uploads, deleted after the replacing upload completes", kV2},
   };
   return all;
 }

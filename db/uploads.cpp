@@ -82,12 +82,19 @@ void complete_upload(Connection& c, std::int64_t upload_id, const std::string& s
                     Params().int64(upload_id));
   if (r.rows() != 1)
     throw DbError("upload " + std::to_string(upload_id) + " is not a whole partial upload", "40001");
-  c.exec("DELETE FROM uploads WHERE flight_id = $1 AND kind = $2 AND state = 'complete'",
+  c.exec("UPDATE uploads SET state = 'superseded', updated_at = now()"
+         " WHERE flight_id = $1 AND kind = $2 AND state = 'complete'",
          Params().int64(r.int64(0, 0)).text(r.text(0, 1)));
   c.exec("UPDATE uploads SET state = 'complete', sha256 = $2, completed_at = now(), updated_at = now()"
          " WHERE id = $1",
          Params().int64(upload_id).text(sha256_hex));
   tx.commit();
+}
+
+int purge_superseded(Connection& c, std::int64_t flight_id, const std::string& kind) {
+  Result r = c.exec("DELETE FROM uploads WHERE flight_id = $1 AND kind = $2 AND state = 'superseded'",
+                    Params().int64(flight_id).text(kind));
+  return static_cast<int>(r.affected());
 }
 
 void delete_upload(Connection& c, std::int64_t upload_id) {

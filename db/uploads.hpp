@@ -8,7 +8,8 @@
  * (imu, gnss). A partial upload grows by append_chunk() (each chunk and the
  * new received_bytes commit together, guarded by the expected offset); when
  * it is whole it is validated and promoted with complete_upload(), which
- * replaces the previous complete file of that kind in one transaction.
+ * replaces the previous complete file of that kind in one transaction (the
+ * old one is marked superseded there and deleted by purge_superseded()).
  */
 #pragma once
 
@@ -57,8 +58,13 @@ UploadInfo begin_upload(Connection& c, std::int64_t flight_id, const std::string
 void append_chunk(Connection& c, const UploadInfo& u, int seq, std::int64_t offset,
                   const char* data, std::size_t size, const std::string& chunk_sha256_hex);
 
-/// Promotes a whole partial upload to complete (replacing the old complete one).
+/// Promotes a whole partial upload to complete; the old complete one of that
+/// flight and kind becomes `superseded` (invisible; see purge_superseded()).
 void complete_upload(Connection& c, std::int64_t upload_id, const std::string& sha256_hex);
+
+/// Deletes the superseded uploads (and their chunks) of a flight and kind;
+/// returns how many. Called after the replacing upload's response is sent.
+int purge_superseded(Connection& c, std::int64_t flight_id, const std::string& kind);
 
 /// Deletes an upload and its chunks.
 void delete_upload(Connection& c, std::int64_t upload_id);

@@ -353,14 +353,17 @@ class Session : public std::enable_shared_from_this<Session> {
   void finish_stream() {
     stream_.expires_never();
     net::post(st_->handlers, [self = shared_from_this()] {
+      std::unique_ptr<api::UploadSink> sink = std::move(self->sink_);
       api::Response r;
+      bool finished = false;
       try {
-        r = self->sink_->finish();
+        r = sink->finish();
+        finished = true;
       } catch (...) {
         r = api::Service::error_from_current_exception();
       }
-      self->sink_.reset();
       self->respond(std::move(r));
+      if (finished) sink->after_response();  // e.g. deleting the file it replaced
     });
   }
 

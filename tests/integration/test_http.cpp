@@ -405,7 +405,17 @@ TEST_F(Http, RepeatedIdenticalUploadIsIdempotent) {
   Reply other = upload(a, fid, "imu", data.substr(1));
   EXPECT_EQ(other.status, 201);
   EXPECT_NE(other.json()["sha256"], first.json()["sha256"]);
-  EXPECT_EQ(scalar("SELECT count(*) FROM uploads WHERE flight_id = " + std::to_string(fid)), 1);
+  // Only the new file is visible at once; the old one and its chunks are
+  // deleted right after the response.
+  EXPECT_EQ(a.get("/v1/flights/" + std::to_string(fid) + "/imu").json()["complete"]["sha256"], other.json()["sha256"]);
+  EXPECT_EQ(scalar("SELECT count(*) FROM uploads WHERE state <> 'superseded' AND flight_id = " + std::to_string(fid)), 1);
+  std::int64_t left = -1;
+  for (int i = 0; i < 250 && left != 1; ++i) {
+    left = scalar("SELECT count(*) FROM uploads WHERE flight_id = " + std::to_string(fid));
+    if (left != 1) std::this_thread::sleep_for(20ms);
+  }
+  EXPECT_EQ(left, 1);
+  EXPECT_EQ(chunks(), 3);  // 2 MiB + 4 bytes
 }
 
 TEST_F(Http, FileRefusedByTheReaderLeavesNothingBehind) {
