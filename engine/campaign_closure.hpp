@@ -20,9 +20,9 @@
  * gps_to_utc_date()).
  *
  * Summary rows over the flights whose closure is valid, per column:
- * mean, min, max, σ (sample standard deviation, n − 1 in the denominator:
- * with the Chile figures mean 20.0, σ 9.3 over 17 flights this gives the
- * published RMS 22.0) and RMS = √(Σx²/n).
+ * mean, min, max, σ (sample standard deviation, n − 1 in the denominator;
+ * the Chile figures, mean 20.0, σ 9.3, RMS 22.0 over 17 flights, agree
+ * with it, and with n, within their rounding) and RMS = √(Σx²/n).
  */
 #pragma once
 

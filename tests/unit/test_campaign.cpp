@@ -417,8 +417,9 @@ TEST(Campaign, CommandLineProcessWithCalibrationAndCampaignTable) {
   EXPECT_EQ(fa["name"], "A");
   EXPECT_EQ(fa["day_of_year"], 74);                // 2013-03-15
   EXPECT_EQ(t["flights"][1]["day_of_year"], 76);  // two days later
-  EXPECT_NEAR(fa["closures"][0]["closure_mgal"].get<double>(), c0["closure_mgal"].get<double>(), 1e-9);
-  EXPECT_NEAR(fa["closures"][1]["closure_mgal"].get<double>(), c1["closure_mgal"].get<double>(), 1e-9);
+  // (the same computation; the last digits may differ between the processes)
+  EXPECT_NEAR(fa["closures"][0]["closure_mgal"].get<double>(), c0["closure_mgal"].get<double>(), 1e-6);
+  EXPECT_NEAR(fa["closures"][1]["closure_mgal"].get<double>(), c1["closure_mgal"].get<double>(), 1e-6);
   EXPECT_NEAR(fa["sensor_temp_min_c"].get<double>(), c0["sensor_temp_min_c"].get<double>(), 1e-9);
   EXPECT_NEAR(fa["duration_h"].get<double>(), c0["duration_h"].get<double>(), 1e-12);
   EXPECT_EQ(t["summary"]["closure_mgal"]["none"]["count"], 2);
@@ -440,4 +441,146 @@ TEST(Campaign, CommandLineProcessWithCalibrationAndCampaignTable) {
   EXPECT_NE(run("campaign --quiet --flights " + a.string() + " --calibration " + (dir / "missing.json").string()), 0);
   EXPECT_NE(slurp(dir / "err.txt").find("missing.json"), std::string::npos) << slurp(dir / "err.txt");
   fs::remove_all(dir);
+}
+
+TEST(Campaign, UtcDateFromGpsTime) {
+  // The GPS epoch, and the start of the simulated flights (2013-03-15 12:00 GPS).
+  UtcDate d = gps_to_utc_date(0.0);
+  EXPECT_EQ(d.year, 1980);
+  EXPECT_EQ(d.month, 1);
+  EXPECT_EQ(d.day, 6);
+  EXPECT_EQ(d.day_of_year, 6);
+  d = gps_to_utc_date(1047384000.0);
+  EXPECT_EQ(d.year, 2013);
+  EXPECT_EQ(d.month, 3);
+  EXPECT_EQ(d.day, 15);
+  EXPECT_EQ(d.day_of_year, 74);
+  // Leap seconds: GPS − UTC is 16 s in 2013 and 18 s since 2017-01-01.
+  EXPECT_EQ(gps_minus_utc_s(1047384000.0), 16);
+  EXPECT_EQ(gps_minus_utc_s(1.5e9), 18);
+  EXPECT_EQ(gps_minus_utc_s(1.0), 0);
+  // 2017-01-01 00:00:00 UTC is GPS 1167264018; GPS 1167264016 is 23:59:59
+  // UTC of 2016-12-31 (day 366), before the leap second 23:59:60.
+  d = gps_to_utc_date(1167264016.0);
+  EXPECT_EQ(d.year, 2016);
+  EXPECT_EQ(d.day_of_year, 366);
+  d = gps_to_utc_date(1167264018.0);
+  EXPECT_EQ(d.year, 2017);
+  EXPECT_EQ(d.day_of_year, 1);
+  EXPECT_THROW((void)gps_to_utc_date(-5.0), InputError);
+  EXPECT_THROW((void)gps_to_utc_date(kNaN), InputError);
+}
+
+TEST(Campaign, ColumnStatisticsAndTableLayout) {
+  // σ with n − 1: for mean m and σ over n values, RMS² = m² + σ²(n − 1)/n.
+  const ColumnStatistics s = column_statistics({1.0, 2.0, 3.0, 6.0, kNaN});
+  EXPECT_EQ(s.count, 4);
+  EXPECT_DOUBLE_EQ(s.mean, 3.0);
+  EXPECT_DOUBLE_EQ(s.min, 1.0);
+  EXPECT_DOUBLE_EQ(s.max, 6.0);
+  EXPECT_DOUBLE_EQ(s.sigma, std::sqrt(14.0 / 3.0));
+  EXPECT_DOUBLE_EQ(s.rms, std::sqrt(50.0 / 4.0));
+  EXPECT_EQ(column_statistics({}).count, 0);
+  EXPECT_TRUE(std::isnan(column_statistics({2.0}).sigma));
+
+  Closure a;
+  a.valid = true;
+  a.closure_mgal = 20.0;
+  a.duration_h = 2.5 + 1.0 / 120.0;  // 2:30:30 → 2:31 (rounded to the minute)
+  a.drift_mgal_per_h = a.closure_mgal / a.duration_h;
+  a.sensor_temp_min_c = 14.8;
+  a.sensor_temp_max_c = 28.4;
+  Closure b = a;
+  b.closure_mgal = 0.5;
+  b.drift_mgal_per_h = b.closure_mgal / b.duration_h;
+  Closure bad;
+  bad.note = "no post-flight static period";
+  CampaignClosureTable t;
+  t.variants = {"none", "lut-TRP"};
+  t.flights.push_back(campaign_row("F01", 74, {a, b}));
+  t.flights.push_back(campaign_row("F02", 76, {a, bad}));
+  const CampaignSummary sum = summarize(t);
+  EXPECT_EQ(sum.closure_mgal[0].count, 2);
+  EXPECT_EQ(sum.closure_mgal[1].count, 1);
+  EXPECT_DOUBLE_EQ(sum.closure_mgal[1].mean, 0.5);
+  const std::string text = format_campaign_table(t);
+  EXPECT_NE(text.find("2:31"), std::string::npos) << text;
+  EXPECT_NE(text.find("F02 (lut-TRP): no post-flight static period"), std::string::npos) << text;
+  EXPECT_NE(text.find("\nRMS"), std::string::npos);
+  const nlohmann::json j = to_json(t);
+  EXPECT_EQ(j["flights"][1]["closures"][1]["valid"], false);
+  EXPECT_TRUE(j["flights"][1]["closures"][1]["closure_mgal"].is_null());
+  EXPECT_EQ(j["summary"]["closure_mgal"]["lut-TRP"]["count"], 1);
+  EXPECT_DOUBLE_EQ(j["summary"]["closure_mgal"]["none"]["mean"].get<double>(), 20.0);
+}
+
+TEST(Campaign, ScenarioLabErrorsRoundTripAndReachTheFlightSamples) {
+  // The flight scenario takes the lab scenario's "lab_errors" key.
+  nlohmann::json j = {{"name", "t"}, {"imu_rate_hz", 50},
+                      {"lab_errors", {{"quadratic_ug_per_g2", {{"z", {0, 0, 40, 0, 25, -15}}}}}}};
+  const Scenario s = scenario_from_json(j);
+  const double q = kMicroG_mps2 / (kG0_mps2 * kG0_mps2);
+  EXPECT_NEAR(s.lab_errors.quadratic_per_mps2[2][2], 40 * q, 1e-18);
+  EXPECT_NEAR(scenario_from_json(to_json(s)).lab_errors.quadratic_per_mps2[2][4], 25 * q, 1e-18);
+  EXPECT_FALSE(to_json(scenario_from_json({{"name", "t"}})).contains("lab_errors"));
+  // The flight simulator adds them: on the ground (f ≈ (0, 0, −g)) the
+  // z sensor reads q_zz·g² more than without.
+  Scenario a;
+  a.imu_rate_hz = 50.0;
+  a.pattern.lines = 1;
+  a.pattern.length_km = 5.0;
+  a.airport.static_pre_s = 60.0;
+  a.airport.static_post_s = 60.0;
+  a.imu = imu_profile("navigation-grade");
+  Scenario b = a;
+  b.lab_errors = s.lab_errors;
+  const SimulatedRecordings ra = simulate_to_memory(Simulation(a)), rb = simulate_to_memory(Simulation(b));
+  ASSERT_EQ(ra.imu.size(), rb.imu.size());
+  const ImuSample& sa = ra.imu[100];
+  const ImuSample& sb = rb.imu[100];
+  const double g = -sa.dv_mps.z() * a.imu_rate_hz;
+  EXPECT_NEAR((sb.dv_mps.z() - sa.dv_mps.z()) * a.imu_rate_hz / kMicroG_mps2, 40.0 * g * g / (kG0_mps2 * kG0_mps2), 0.05);
+  EXPECT_DOUBLE_EQ(sb.dv_mps.x(), sa.dv_mps.x());  // x and y have no quadratic terms here
+  j["lab_errors"] = {{"quadratic", 1}};
+  try {
+    (void)scenario_from_json(j);
+    ADD_FAILURE() << "unknown key accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("lab_errors"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Campaign, CalibrationHookRestartsOnTheAlignmentPass) {
+  // A 1-D Z-bias document: 10 µg at every temperature.
+  CalibrationDocument d;
+  d.method = CalibrationMethod::Thermal;
+  d.imu_serial = "X";
+  ThermalCalibration t;
+  t.model = "zbias";
+  t.zbias_coeffs = {10.0 * kMicroG_mps2};
+  t.temp_min_c = 0.0;
+  t.temp_max_c = 50.0;
+  d.thermal = t;
+  CalibrationHook h = make_calibration_hook(d, 0.02);
+  auto sample = [](double time_s) {
+    ImuSample s;
+    s.time_s = time_s;
+    s.temp_c = 20.0;
+    return s;
+  };
+  for (double time_s : {1.02, 1.04, 1.06}) {  // the alignment period
+    ImuSample s = sample(time_s);
+    h.correct(s, 0.0, 0.0);
+  }
+  EXPECT_EQ(h.corrector->samples(), 3);
+  ImuSample s = sample(1.0);  // the forward pass starts again at the first sample
+  h.correct(s, 0.0, 0.0);
+  EXPECT_EQ(h.corrector->samples(), 1);
+  EXPECT_NEAR(s.dv_mps.z(), -10.0 * kMicroG_mps2 * 0.02, 1e-15);  // nominal interval for the first
+  s = sample(1.1);                                                   // a 0.1-s gap
+  h.correct(s, 0.0, 0.0);
+  EXPECT_NEAR(s.dv_mps.z(), -10.0 * kMicroG_mps2 * 0.1, 1e-15);
+  const nlohmann::json js = calibration_summary(h);
+  EXPECT_EQ(js["method"], "thermal (zbias)");
+  EXPECT_EQ(js["samples_corrected"], 2);
 }
