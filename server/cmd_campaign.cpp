@@ -4,10 +4,10 @@
 // error of closure and drift per variant) and the mean/min/max/sigma/RMS rows.
 //
 // Each --flights DIR holds imu.csv and gnss.csv (what `strapgrav simulate`
-// writes). The processing config of a flight: DIR/config.json when present
+// writes). The processing config of a flight: --config when given, with
+// the flight's reference gravity from DIR/config.json when present
 // (simulate writes one, with the reference gravity of the parking
-// position), else --config, else the defaults; with both, --config is used
-// and the flight's reference gravity is taken from DIR/config.json. The day
+// position); else DIR/config.json; else the defaults. The day
 // of year is the UTC day of the first GNSS fix (GPS time minus the leap
 // seconds): the date of the recording, not of a scenario file.
 #include <chrono>
