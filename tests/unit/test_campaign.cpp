@@ -313,11 +313,11 @@ void check_campaign(const CampaignRun& r, bool with_drift) {
 // covariance propagated at 2 Hz (a quarter of the CPU of the default 10 Hz;
 // the closures agree within 0.01 mGal on a test flight). The drift
 // criterion is checked by the _Long form only: with flights this short it
-// is below what the processing resolves — the same flights simulated
-// without any thermal error close with 0.76 mGal RMS, 0.43 mGal/h (the
-// closure floor of engine/process, issue 3), while 0.15 mGal/h needs
-// closures of 0.3 mGal over 2 h; over Chile's 6.6-h mean duration that
-// floor is ~0.12 mGal/h.
+// is below what the processing resolves — the first four of these flights,
+// simulated without the thermal terms and processed without correction,
+// close with 0.76 mGal RMS, 0.43 mGal/h (the closure floor of
+// engine/process, issue 3), while 0.15 mGal/h needs closures of 0.3 mGal
+// over 2 h (the LUT-corrected flights here: 0.67 mGal, 0.31 mGal/h RMS).
 TEST(Campaign, ChileLikeClosuresWithLookUpTable) {
   check_campaign(run_campaign(chile_like_plans(false), 50.0, 2.0), false);
 }
