@@ -6,26 +6,31 @@
 // profile, Z thermal bias 1.5 µg/°C + 0.02 µg/°C² − 0.0015 µg/°C³, negative
 // scale asymmetry, Z scale vs temperature, quadratic response = pose-
 // dependent cross-coupling), with the lab error extension applied in flight
-// too (Scenario::lab_errors). One change: the accelerometer in-run wander
-// (bias instability, navigation-grade B = 2 µg with τc 8 h) is reduced to
-// kCampaignWander_ug, so that the sensor's error is dominated by its thermal
-// model, which is what a calibration can remove (with B = 2 µg the wander
-// alone moves the Z bias by ~1.7 µg over a 3-h flight, and the LUT built
-// from the lab session then carries ±2.7 µg of it: the 1 mGal level needs a
-// sensor whose in-run instability is well below 1 µg, as the Chile results
-// after calibration imply; METHODS.md).
+// too (Scenario::lab_errors). Two changes:
+//  - the accelerometer in-run wander (bias instability, navigation-grade
+//    B = 2 µg with τc 8 h) is reduced to kCampaignWander_ug, so that the
+//    sensor's error is dominated by its thermal model, which is what a
+//    calibration can remove (with B = 2 µg the wander alone moves the Z
+//    bias by ~1.7 µg over a 3-h flight, and the LUT built from the lab
+//    session carries ±2.7 µg of it: the 1 mGal level needs a sensor whose
+//    in-run instability is well below 1 µg, as the Chile results after
+//    calibration imply; METHODS.md);
+//  - the Z thermal bias is scaled by kCampaignZThermalFactor for the
+//    ~20 mGal RMS uncorrected closures of Chile.
 //
-// The lab session: lab_lut_64h.json as it is (15 oven set points −1 … 52 °C,
-// level + 114-pose roll × pitch grid, 1 min per pose, 64 h at 10 Hz), run
-// once per test binary, in memory. From it: the TRP look-up table (the
-// defaults of `strapgrav calibrate --method lut`), and the thermal BSC and
-// BSSC calibrations (`--method thermal --model bsc|bssc`, degree 2) fitted
-// to the same static intervals.
+// The lab session: lab_lut_64h.json (15 oven set points −1 … 52 °C, level
+// + 114-pose roll × pitch grid, 1 min per pose, 64 h at 10 Hz) with the 26
+// BSC poses added at every temperature (30 min less settling, still 64 h),
+// run once per test binary, in memory (~2 s). From it: the TRP look-up table
+// from the level and grid holds (the defaults of `strapgrav calibrate
+// --method lut`), and the thermal BSC and BSSC calibrations (`--method
+// thermal --model bsc|bssc`, degree 2) from the 26-pose holds.
 //
-// The campaign: flights whose sensor temperatures span the Chile 2013 ranges
-// (minimum 14.8 … 33.5 °C, maximum 28.4 … 42.4 °C), warming from the pre- to
-// the post-flight static period, processed without correction and with each
-// calibration (process_campaign_flight) into the closure table.
+// The campaign: 12 flights whose sensor temperatures span the Chile 2013
+// ranges (minimum 14.8 … 33.5 °C, maximum 28.4 … 42.4 °C), warming from the
+// pre- to the post-flight static period, at 200 kt on lines 20 km apart
+// near Santiago, processed without correction and with each calibration
+// (process_campaign_flight) into the closure table.
 #include <gtest/gtest.h>
 
 #include <chrono>
