@@ -3,6 +3,8 @@
 #include <nlohmann/json.hpp>
 
 #include <condition_variable>
+#include <deque>
+#include <memory>
 #include <exception>
 #include <istream>
 #include <mutex>
@@ -28,7 +30,70 @@ bool parse_u64(const std::string& s, std::uint64_t& out) {
   return true;
 }
 
-/// The sink of one request: buffers at most one chunk, stores each full chunk.
+/**
+ * @brief The bytes of an upload handed to the file validator while they
+ *        arrive (a std::streambuf fed chunk by chunk): the file is parsed
+ *        alongside storing it, instead of being read back from the database
+ *        at the end. At most kDepth chunks wait; push() blocks beyond (the
+ *        network then waits for the parser), and drops them once the
+ *        validator stopped reading (it refused the file, or needs no more).
+ */
+class ValidationFeed : public std::streambuf {
+ public:
+  using Piece = std::shared_ptr<const std::string>;
+
+  /// Queues a piece; false (dropped) when the validator no longer reads.
+  bool push(Piece p) {
+    std::unique_lock lk(m_);
+    cv_.wait(lk, [&] { return q_.size() < kDepth || consumer_done_; });
+    if (consumer_done_ || closed_) return false;
+    q_.push_back(std::move(p));
+    cv_.notify_all();
+    return true;
+  }
+  /// No more pieces: the validator sees the end of the file.
+  void close() {
+    std::lock_guard lk(m_);
+    closed_ = true;
+    cv_.notify_all();
+  }
+  /// Called by the validator's thread when it returns or throws.
+  void consumer_done() {
+    std::lock_guard lk(m_);
+    consumer_done_ = true;
+    q_.clear();
+    cv_.notify_all();
+  }
+
+ protected:
+  int_type underflow() override {
+    if (gptr() < egptr()) return traits_type::to_int_type(*gptr());
+    std::unique_lock lk(m_);
+    for (;;) {
+      cv_.wait(lk, [&] { return !q_.empty() || closed_; });
+      if (q_.empty()) return traits_type::eof();
+      cur_ = std::move(q_.front());
+      q_.pop_front();
+      cv_.notify_all();
+      if (!cur_->empty()) break;
+    }
+    char* b = const_cast<char*>(cur_->data());
+    setg(b, b, b + cur_->size());
+    return traits_type::to_int_type(*gptr());
+  }
+
+ private:
+  static constexpr std::size_t kDepth = 4;
+  std::mutex m_;
+  std::condition_variable cv_;
+  std::deque<Piece> q_;
+  Piece cur_;
+  bool closed_ = false;
+  bool consumer_done_ = false;
+};
+
+/// The sink of one request: buffers at most one chunk, stores each full
+/// chunk, and feeds the validator as the chunks go by.
 class DbUploadSink final : public UploadSink {
  public:
   DbUploadSink(db::Pool& pool, db::UploadInfo upload, std::uint64_t body_bytes,
@@ -36,14 +101,30 @@ class DbUploadSink final : public UploadSink {
       : pool_(pool), u_(std::move(upload)), offset_(u_.received_bytes), seq_(u_.chunks),
         body_bytes_(body_bytes), validator_(std::move(validator)) {
     buf_.reserve(db::kChunkBytes);
-    if (u_.received_bytes > 0) {
-      // Resuming: the digest of the whole file covers the stored prefix too.
+    if (validator_) start_validation();
+    try {
+      if (u_.received_bytes > 0) feed_stored_prefix();
+    } catch (...) {
+      end_validation();
+      throw;
+    }
+  }
+
+  /// Resuming: the digest (and the validator) cover the stored prefix too.
+  void feed_stored_prefix() {
+    {
       auto c = pool_.acquire();
       db::ChunkReader reader(*c, u_.id);
       std::istream in(&reader);
-      std::string piece(1 << 16, '\0');
-      while (in.read(piece.data(), static_cast<std::streamsize>(piece.size())) || in.gcount() > 0)
-        whole_.update(piece.data(), static_cast<std::size_t>(in.gcount()));
+      for (;;) {
+        auto piece = std::make_shared<std::string>(db::kChunkBytes, '\0');
+        in.read(piece->data(), static_cast<std::streamsize>(piece->size()));
+        piece->resize(static_cast<std::size_t>(in.gcount()));
+        if (piece->empty()) break;
+        whole_.update(piece->data(), piece->size());
+        if (feed_) feed_->push(std::move(piece));
+      }
+      if (in.bad()) throw ApiError(503, "unavailable", "reading the stored part of the upload failed");
     }
   }
 
@@ -64,6 +145,7 @@ class DbUploadSink final : public UploadSink {
     flush();
     drain();
     done_ = true;
+    end_validation();
     const std::int64_t total = u_.total_bytes;
     if (offset_ < total) {
       json j = {{"kind", u_.kind}, {"state", "partial"}, {"received_bytes", offset_},
@@ -81,14 +163,14 @@ class DbUploadSink final : public UploadSink {
                                      {"size", total}, {"sha256", sha}, {"upload_id", existing->id}}
                                     .dump());
     }
-    if (validator_) {
+    if (validation_error_) {
+      db::delete_upload(*c, u_.id);
       try {
-        db::ChunkReader reader(*c, u_.id);
-        std::istream in(&reader);
-        validator_(in, u_.kind, "flight " + std::to_string(u_.flight_id) + " " + u_.kind + " upload");
+        std::rethrow_exception(validation_error_);
       } catch (const std::exception& e) {
-        db::delete_upload(*c, u_.id);
         throw ApiError(422, "invalid_file", u_.kind + " file refused: " + e.what());
+      } catch (...) {
+        throw ApiError(422, "invalid_file", u_.kind + " file refused");
       }
     }
     db::complete_upload(*c, u_.id, sha);
@@ -118,6 +200,7 @@ class DbUploadSink final : public UploadSink {
     } catch (...) {
       // The stored prefix stays consistent (each chunk commits whole).
     }
+    end_validation();  // a partial file: the verdict is not used
   }
 
  private:
@@ -141,7 +224,7 @@ class DbUploadSink final : public UploadSink {
   std::condition_variable cv_;
   bool has_pending_ = false;
   bool quit_ = false;
-  std::string pending_;
+  std::shared_ptr<const std::string> pending_;  // the chunk being stored (shared with the validator)
   int pending_seq_ = 0;
   std::int64_t pending_offset_ = 0;
   std::exception_ptr store_error_;
@@ -153,9 +236,9 @@ class DbUploadSink final : public UploadSink {
       if (!has_pending_) return;
       lk.unlock();
       try {
-        const std::string chunk_sha = sha256_hex(pending_);
+        const std::string chunk_sha = sha256_hex(*pending_);
         auto c = pool_.acquire();
-        db::append_chunk(*c, u_, pending_seq_, pending_offset_, pending_.data(), pending_.size(),
+        db::append_chunk(*c, u_, pending_seq_, pending_offset_, pending_->data(), pending_->size(),
                          chunk_sha);
       } catch (...) {
         lk.lock();
@@ -181,19 +264,47 @@ class DbUploadSink final : public UploadSink {
     if (buf_.empty()) return;
     whole_.update(buf_.data(), buf_.size());
     drain();
+    auto chunk = std::make_shared<const std::string>(std::move(buf_));
     {
       std::lock_guard lk(m_);
-      pending_.swap(buf_);
+      pending_ = chunk;
       pending_seq_ = seq_;
       pending_offset_ = offset_;
       has_pending_ = true;
     }
-    offset_ += static_cast<std::int64_t>(pending_.size());
+    offset_ += static_cast<std::int64_t>(chunk->size());
     ++seq_;
-    buf_.clear();
+    buf_ = std::string();
     buf_.reserve(db::kChunkBytes);
     if (!storer_.joinable()) storer_ = std::thread([this] { store_loop(); });
     cv_.notify_all();
+    if (feed_) feed_->push(std::move(chunk));  // waits while the parser is kDepth chunks behind
+  }
+
+  // The validator runs on its own thread over the feed, one step behind the
+  // network; its verdict is read once the whole file went by.
+  std::unique_ptr<ValidationFeed> feed_;
+  std::thread validation_;
+  std::exception_ptr validation_error_;
+
+  void start_validation() {
+    feed_ = std::make_unique<ValidationFeed>();
+    validation_ = std::thread([this] {
+      try {
+        std::istream in(feed_.get());
+        validator_(in, u_.kind, "flight " + std::to_string(u_.flight_id) + " " + u_.kind + " upload");
+      } catch (...) {
+        validation_error_ = std::current_exception();
+      }
+      feed_->consumer_done();
+    });
+  }
+
+  /// Ends the feed and waits for the verdict (validation_error_).
+  void end_validation() noexcept {
+    if (!feed_) return;
+    feed_->close();
+    if (validation_.joinable()) validation_.join();
   }
 
   void stop_storer() noexcept {
@@ -206,7 +317,10 @@ class DbUploadSink final : public UploadSink {
   }
 
  public:
-  ~DbUploadSink() override { stop_storer(); }
+  ~DbUploadSink() override {
+    stop_storer();
+    end_validation();
+  }
 };
 
 }  // namespace

@@ -13,6 +13,7 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <thread>
 
@@ -163,6 +164,29 @@ TEST(ServeCli, EmbeddedDatabaseTokenWhileRunningSigtermAndReuse) {
       auto e = c.send("PUT", flight + "/imu", imu_header);
       EXPECT_EQ(e.status, 422) << e.body;
       EXPECT_NE(e.body.find("no data rows"), std::string::npos) << e.body;
+      // Resumed uploads are validated whole: the stored part and the new one.
+      std::string rows;
+      for (int i = 1; i <= 3000; ++i) rows += std::to_string(i) + ".5,0.001,0,-0.098,0,0,0\n";
+      const std::string whole = imu_header + rows;
+      const std::size_t cut = whole.size() / 2 + 3;  // mid-line
+      auto range = [&](std::size_t from, std::size_t to, std::size_t total) {
+        return std::map<std::string, std::string>{
+            {"Content-Range", "bytes " + std::to_string(from) + "-" + std::to_string(to - 1) + "/" + std::to_string(total)}};
+      };
+      auto p1 = c.send("PUT", flight + "/imu", whole.substr(0, cut), range(0, cut, whole.size()));
+      EXPECT_EQ(p1.status, 202) << p1.body;
+      auto p2 = c.send("PUT", flight + "/imu", whole.substr(cut), range(cut, whole.size(), whole.size()));
+      EXPECT_EQ(p2.status, 201) << p2.body;
+      std::string bad_rows = whole;
+      const std::size_t at = bad_rows.find("2900.5,0.001");
+      ASSERT_NE(at, std::string::npos);
+      bad_rows.replace(at + 7, 5, "0.0x1");  // line 2901 (header is line 1)
+      auto b1 = c.send("PUT", flight + "/imu", bad_rows.substr(0, cut), range(0, cut, bad_rows.size()));
+      EXPECT_EQ(b1.status, 202) << b1.body;
+      auto b2 = c.send("PUT", flight + "/imu", bad_rows.substr(cut), range(cut, bad_rows.size(), bad_rows.size()));
+      EXPECT_EQ(b2.status, 422) << b2.body;
+      EXPECT_NE(b2.body.find("imu upload:2901: column 'dvx_mps': not a number: '0.0x1'"), std::string::npos) << b2.body;
+      EXPECT_EQ(c.get(flight + "/imu").json()["complete"]["total_bytes"], whole.size());
       auto state = c.get(flight).json();
       EXPECT_TRUE(state["uploads"]["gnss"]["partial"].is_null()) << state.dump();
       EXPECT_FALSE(state["uploads"]["gnss"]["complete"].is_null()) << state.dump();
