@@ -242,10 +242,11 @@ JobRunner make_process_runner(ProcessRunnerOptions options) {
     ctx.check_stop();
     argv.push_back("--out");
     argv.push_back((dir / "out").string());
-    // The engine's progress (0…1 of the processing) maps onto 0.05…0.95 of the job.
+    // The engine's progress (0…1 of the processing) maps onto 0.05…0.95 of
+    // the job; its stage, when the child names one, follows: "processing: filter".
     ctx.progress("processing", 0.05);
     int status = run_child(argv, dir / "process.log", ctx, [&ctx](const std::string& stage, double f) {
-      ctx.progress(stage.empty() ? "processing" : stage, 0.05 + 0.9 * std::clamp(f, 0.0, 1.0));
+      ctx.progress(stage.empty() ? "processing" : "processing: " + stage, 0.05 + 0.9 * std::clamp(f, 0.0, 1.0));
     });
     ctx.check_stop();
     if (WIFSIGNALED(status))

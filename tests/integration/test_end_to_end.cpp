@@ -8,6 +8,7 @@
 
 #include <chrono>
 #include <fstream>
+#include <map>
 #include <iostream>
 #include <sstream>
 #include <thread>
@@ -136,7 +137,8 @@ TEST(EndToEnd, UploadQueuePollDownloadMatchesProcess) {
   while (std::chrono::steady_clock::now() - t0 < 300s) {
     st = c.get(job).json();
     stages.insert(st["stage"].get<std::string>());
-    if (st["state"] == "running" && st["stage"] == "processing")
+    // "processing", or "processing: STAGE" when the engine names its stage.
+    if (st["state"] == "running" && st["stage"].get<std::string>().rfind("processing", 0) == 0)
       processing_fractions.insert(st["progress"].get<double>());
     if (st["state"] == "running") {
       backwards += st["progress"].get<double>() < last_progress;
@@ -148,7 +150,7 @@ TEST(EndToEnd, UploadQueuePollDownloadMatchesProcess) {
   ASSERT_EQ(st["state"], "succeeded") << st.dump();
   std::cout << "[ measure ] job: queued to succeeded in "
             << std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() << " s\n";
-  EXPECT_TRUE(stages.count("processing")) << "progress stages seen: " << json(stages).dump();
+  EXPECT_FALSE(processing_fractions.empty()) << "progress stages seen: " << json(stages).dump();
   // Fine-grained progress: the engine's fraction reaches the poller with the
   // heartbeat (0.25 s here), so several distinct values strictly inside the
   // processing span 0.05…0.95 are seen, never going backwards.
@@ -189,8 +191,9 @@ TEST(EndToEnd, UploadQueuePollDownloadMatchesProcess) {
   auto q2 = c.post(flight + "/jobs", {{"config", config}});
   ASSERT_EQ(q2.status, 202);
   const std::string job2 = "/v1/jobs/" + std::to_string(q2.json()["job_id"].get<std::int64_t>());
-  for (int i = 0; i < 600 && c.get(job2).json()["stage"] != "processing"; ++i) std::this_thread::sleep_for(20ms);
-  ASSERT_EQ(c.get(job2).json()["stage"], "processing");
+  auto processing = [&] { return c.get(job2).json()["stage"].get<std::string>().rfind("processing", 0) == 0; };
+  for (int i = 0; i < 600 && !processing(); ++i) std::this_thread::sleep_for(20ms);
+  ASSERT_TRUE(processing()) << c.get(job2).body;
   std::this_thread::sleep_for(500ms);
   auto tc = std::chrono::steady_clock::now();
   ASSERT_EQ(c.send("POST", job2 + "/cancel").status, 202);
@@ -225,6 +228,41 @@ TEST(EndToEnd, UploadQueuePollDownloadMatchesProcess) {
   EXPECT_NE(s3["error"].get<std::string>().find("no_such_key"), std::string::npos) << s3.dump();
   EXPECT_EQ(s3["attempt"], 1);
   workers.stop();
+
+  // The progress protocol (STRAPGRAV_PROGRESS_FD) with named stages, from a
+  // stand-in for `strapgrav process` that reports "progress F STAGE" lines.
+  const fs::path fake = dir / "fake-process.sh";
+  std::ofstream(fake) << "#!/bin/sh\n"
+                         "for a; do out=\"$a\"; done\n"
+                         "for f in 0.25 0.5 0.75; do echo \"progress $f filter\" >&3; sleep 0.6; done\n"
+                         "mkdir -p \"$out\"\n"
+                         "printf 'time_s,lat_deg,lon_deg,h_m,line,dgn_mgal,dge_mgal,dgd_mgal,sdgn_mgal,sdge_mgal,sdgd_mgal\\n"
+                         "1,50,10,300,L1,0,0,1.5,1,1,0.5\\n' > \"$out/gravity.csv\"\n";
+  fs::permissions(fake, fs::perms::owner_all);
+  server::ProcessRunnerOptions fo;
+  fo.executable = fake;
+  server::WorkerPool fake_workers(pool, w, server::make_process_runner(fo));
+  fake_workers.start();
+  auto q4 = c.post(flight + "/jobs", {{"config", config}});
+  ASSERT_EQ(q4.status, 202);
+  const std::string job4 = "/v1/jobs/" + std::to_string(q4.json()["job_id"].get<std::int64_t>());
+  std::map<double, std::string> seen;  // progress -> stage
+  json s4;
+  for (int i = 0; i < 1500; ++i) {
+    s4 = c.get(job4).json();
+    if (s4["state"] == "running") seen[s4["progress"].get<double>()] = s4["stage"];
+    if (s4["state"] == "succeeded" || s4["state"] == "failed") break;
+    std::this_thread::sleep_for(20ms);
+  }
+  EXPECT_EQ(s4["state"], "succeeded") << s4.dump();
+  for (double reported : {0.25, 0.5, 0.75}) {
+    const double p = 0.05 + 0.9 * reported;
+    auto it = seen.lower_bound(p - 1e-9);
+    ASSERT_TRUE(it != seen.end() && std::abs(it->first - p) < 1e-9) << "progress " << p << " not seen: " << json(seen).dump();
+    EXPECT_EQ(it->second, "processing: filter");
+  }
+  EXPECT_EQ(c.get(flight + "/gravity?format=csv").body.substr(0, 6), "time_s");
+  fake_workers.stop();
   http.stop();
 }
 
