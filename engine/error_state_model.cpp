@@ -65,6 +65,9 @@ double bias_decay_rate(const BiasModel& b) {
 /// Rate dξ/dt / λ of the gravity process of axis i (1/s).
 double gravity_rate(const LinearizationPoint& p, const GravityProcessModel& g, int i) {
   if (g.domain == CorrelationDomain::kTime) return 1.0 / g.correlation_time_s(i);
+  // GravityProcessModel::ground_h_m: near the ground, a rougher field along the 3-D path.
+  if (p.h_m < g.ground_h_m + g.near_ground_band_m)
+    return std::hypot(p.horizontal_speed_mps, p.vel_ned_mps.z()) / g.near_ground_correlation_m;
   return p.horizontal_speed_mps / g.correlation_distance_m(i);
 }
 
@@ -100,6 +103,10 @@ void ErrorModelConfig::validate() const {
             "gravity.correlation_distance_m must be finite and > 0");
     require(std::isfinite(gravity.correlation_time_s(i)) && gravity.correlation_time_s(i) > 0.0,
             "gravity.correlation_time_s must be finite and > 0");
+    require(std::isfinite(gravity.near_ground_band_m) && gravity.near_ground_band_m >= 0.0,
+            "gravity.near_ground_band_m must be finite and >= 0");
+    require(std::isfinite(gravity.near_ground_correlation_m) && gravity.near_ground_correlation_m > 0.0,
+            "gravity.near_ground_correlation_m must be finite and > 0");
   }
 }
 

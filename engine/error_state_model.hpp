@@ -181,6 +181,20 @@ struct GravityProcessModel {
   Eigen::Vector3d correlation_distance_m{5000.0, 5000.0, 5000.0};
   /// λ = 1/β per axis in the time domain, s.
   Eigen::Vector3d correlation_time_s{60.0, 60.0, 60.0};
+  /// Near-ground process (distance domain): below `ground_h_m` +
+  /// `near_ground_band_m` the field is far rougher than at survey altitude
+  /// (the sources are close: a disturbance changes by tens of mGal between
+  /// the parking position and a few hundred metres up), so there the
+  /// correlation distance is `near_ground_correlation_m` and the distance
+  /// runs along the 3-D path (climbs and descents cross the field
+  /// vertically). Without it a take-off through such a field is misfitted
+  /// and the misfit is pushed into the accelerometer biases and the tilt,
+  /// which carry it into every line. NaN `ground_h_m` disables it.
+  double ground_h_m = std::numeric_limits<double>::quiet_NaN();
+  /// Height band above the ground of the near-ground process, m.
+  double near_ground_band_m = 1000.0;
+  /// Correlation distance of the near-ground process, m.
+  double near_ground_correlation_m = 1000.0;
 };
 
 /**

@@ -51,6 +51,8 @@ GravityFilterConfig gravity_filter_config(const ProcessingConfig& c, double imu_
     g.sigma_mps2[k] = c.gravity_sigma_mgal[static_cast<std::size_t>(k)] * kMgal;
     g.correlation_distance_m[k] = c.gravity_correlation_km[static_cast<std::size_t>(k)] * 1000.0;
   }
+  g.near_ground_band_m = c.gravity_near_ground_band_m;
+  g.near_ground_correlation_m = c.gravity_near_ground_correlation_km * 1000.0;
   f.lever_arm_b_m = {c.lever_arm_m[0], c.lever_arm_m[1], c.lever_arm_m[2]};
   f.covariance_interval_s = 1.0 / c.covariance_rate_hz;
   f.max_imu_interval_s = 2.5 * imu_dt_s;
@@ -89,6 +91,16 @@ ProcessResult process_flight(const FlightData& data, const ProcessingConfig& con
 
   // Initial state and attitude.
   GravityFilterConfig fc = gravity_filter_config(config, data.imu_dt_s);
+  // The ground for the near-ground gravity process: the lowest parking position.
+  if (config.gravity_near_ground_band_m > 0.0)
+    for (const StaticInterval& st : res.statics)
+      for (const GnssFix& f : gnss)
+        if (f.time_s >= st.t_start_s) {
+          fc.model.gravity.ground_h_m = std::isnan(fc.model.gravity.ground_h_m)
+                                            ? f.h_m
+                                            : std::min(fc.model.gravity.ground_h_m, f.h_m);
+          break;
+        }
   const Eigen::Vector3d lever = fc.lever_arm_b_m;
   NavState init;
   std::size_t first = 0;

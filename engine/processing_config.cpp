@@ -110,6 +110,9 @@ ProcessingConfig processing_config_from_json(const nlohmann::json& j) {
     JsonObject g = o.object("gravity");
     c.gravity_sigma_mgal = positive3(g, "sigma_mgal", c.gravity_sigma_mgal);
     c.gravity_correlation_km = positive3(g, "correlation_km", c.gravity_correlation_km);
+    c.gravity_near_ground_band_m = g.number_or("near_ground_band_m", c.gravity_near_ground_band_m, 0.0, 1e4);
+    c.gravity_near_ground_correlation_km =
+        g.number_or("near_ground_correlation_km", c.gravity_near_ground_correlation_km, 1e-3, 1e3);
     g.finish();
   }
   if (o.has("gnss")) {
@@ -185,7 +188,11 @@ nlohmann::json to_json(const ProcessingConfig& c) {
           {"filter", {{"length_s", c.filter_length_s}, {"raw", c.raw}}},
           {"reference", refs},
           {"reference_sigma_mgal", c.reference_sigma_mgal},
-          {"gravity", {{"sigma_mgal", c.gravity_sigma_mgal}, {"correlation_km", c.gravity_correlation_km}}},
+          {"gravity",
+           {{"sigma_mgal", c.gravity_sigma_mgal},
+            {"correlation_km", c.gravity_correlation_km},
+            {"near_ground_band_m", c.gravity_near_ground_band_m},
+            {"near_ground_correlation_km", c.gravity_near_ground_correlation_km}}},
           {"gnss",
            {{"sigma_pos_m", c.gnss_sigma_pos_m}, {"sigma_vel_mps", c.gnss_sigma_vel_mps},
             {"use_velocity", c.use_gnss_velocity}, {"gate_chi2", c.gate_chi2}}},

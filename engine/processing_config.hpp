@@ -21,6 +21,8 @@
  * | reference_sigma_mgal | mGal | 0.1 | 1-σ of the reference values in the filter |
  * | gravity.sigma_mgal | mGal [N,E,D] | [30,30,30] | a-priori 1-σ of δg (the RMS of a typical field at flight level) |
  * | gravity.correlation_km | km [N,E,D] | [5,5,5] | correlation distance of the 3rd-order GM process |
+ * | gravity.near_ground_band_m | m | 1000 | below this height above the parking positions the process is the rougher near-ground one (0: off; error_state_model.hpp GravityProcessModel) |
+ * | gravity.near_ground_correlation_km | km | 1 | its correlation distance, along the 3-D path |
  * | gnss.sigma_pos_m | m [N,E,D] | [0.02,0.02,0.04] | used where the file has no σ |
  * | gnss.sigma_vel_mps | m/s [N,E,D] | [0.01,0.01,0.02] | used where the file has no σ |
  * | gnss.use_velocity | bool | true | also update with the GNSS velocity |
@@ -78,6 +80,8 @@ struct ProcessingConfig {
   double reference_sigma_mgal = 0.1;                ///< σ of the references
   std::vector<double> gravity_sigma_mgal{30.0, 30.0, 30.0};   ///< a-priori σ of δg
   std::vector<double> gravity_correlation_km{5.0, 5.0, 5.0};  ///< GM3 correlation distance
+  double gravity_near_ground_band_m = 1000.0;        ///< near-ground process band (0: off)
+  double gravity_near_ground_correlation_km = 1.0;  ///< near-ground correlation distance
   std::vector<double> gnss_sigma_pos_m{0.02, 0.02, 0.04};     ///< default position σ
   std::vector<double> gnss_sigma_vel_mps{0.01, 0.01, 0.02};   ///< default velocity σ
   bool use_gnss_velocity = true;                    ///< velocity updates

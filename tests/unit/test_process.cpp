@@ -93,18 +93,31 @@ TEST(Process, ErrorFreeFlightRecoversTheTruth) {
 }
 
 // Seed 31 taxis, holds on the runway and takes off through a rough
-// near-ground field that the gravity process cannot follow: the error grows
-// past the gate and, without the gate recovery, every later fix is rejected
-// (6.8 mGal error, 4400 of 9400 updates lost).
+// near-ground field. Without the near-ground gravity process the filter
+// cannot follow it: the error grows past the gate and, without the gate
+// recovery, every later fix is rejected (6.8 mGal error, 4400 of 9400
+// updates lost).
 TEST(Process, ErrorFreeFlightRecoversFromARunOfRejections) {
-  const FlightRun r = run(make_ideal(survey(3, 40, 31)));
-  print("error-free, runway hold", r);
+  const FlightRun r = run(make_ideal(survey(3, 40, 31)), [](ProcessingConfig& c) { c.gravity_near_ground_band_m = 0; });
+  print("error-free, runway hold, no near-ground process", r);
   const auto& st = r.result.statistics;
   std::printf("rejected %zu, recovered %zu, position updates %zu of %zu fixes\n", st.rejected, st.gate_recoveries,
               st.position_updates, r.result.gnss_fixes);
   EXPECT_GT(st.gate_recoveries, 0u);
   EXPECT_GT(st.position_updates, 8 * r.result.gnss_fixes / 10);
   EXPECT_LT(r.accuracy.rms_error_mgal.z(), 0.1);
+}
+
+// The same flight with the near-ground process (the default): the take-off
+// is followed, nothing is rejected but the first fixes, and the misfit no
+// longer reaches the biases and the tilt (horizontal 6.4 / 2.3 mGal without).
+TEST(Process, NearGroundProcessFollowsARoughTakeOff) {
+  const FlightRun r = run(make_ideal(survey(3, 40, 31)));
+  print("error-free, runway hold", r);
+  EXPECT_LT(r.result.statistics.rejected, 10u);
+  EXPECT_LT(r.accuracy.rms_error_mgal.z(), 0.1);
+  EXPECT_LT(r.accuracy.rms_error_mgal.x(), 0.5);
+  EXPECT_LT(r.accuracy.rms_error_mgal.y(), 0.5);
 }
 
 // The vertical product is the measured sum δĝ_D − (C b̂)_D with the bias
