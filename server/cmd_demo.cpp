@@ -11,6 +11,7 @@
 #include <boost/beast/http.hpp>
 
 #include <array>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -202,9 +203,9 @@ struct DemoFlight {
   json reference;            ///< parking-position gravity (the flight's "reference")
   double speed_mps = 0;      ///< survey speed (half wavelength)
   double duration_h = 0;     ///< flight duration
-  std::int64_t flight_id = 0;
-  std::int64_t job_id = 0;
-  json status;               ///< last GET /v1/jobs/{id}
+  std::int64_t flight_id = 0;  ///< id given by POST /v1/campaigns/{cid}/flights
+  std::int64_t job_id = 0;     ///< its processing job
+  json status;                 ///< last GET /v1/jobs/{id}
 };
 
 /// Simulates flight `n` of the campaign (its own seed, day and sensor warm-up).
@@ -300,7 +301,7 @@ void add_demo(CLI::App& app, Registry& reg) {
   c->add_option("--listen", o->listen, "HOST:PORT of the HTTP API (port 0: any free port)")->capture_default_str();
   c->add_option("--flights", o->flights, "flights in the campaign")->check(CLI::Range(1, 6))->capture_default_str();
   c->add_option("--workers", o->workers, "worker threads processing jobs")->check(CLI::Range(1, 16))->capture_default_str();
-  c->add_option("--scenario", o->scenario, "scenario JSON of the flights (default: a 2-line survey of ~35 min)");
+  c->add_option("--scenario", o->scenario, "scenario JSON of the flights (default: two 20-km lines and a tie, ~55 min, 300 Hz)");
   c->add_flag("--quick", o->quick, "a bounded form (two short 100 Hz flights) for tests");
   c->add_flag("--serve", o->serve, "keep serving after the demo until Ctrl-C (SIGINT/SIGTERM)");
   reg.push_back({c, [o]() {
@@ -308,11 +309,22 @@ void add_demo(CLI::App& app, Registry& reg) {
     server::set_log_quiet(true);
     const fs::path data = fs::absolute(o->data);
     const fs::path root = data / "demo";
-    fs::create_directories(root);
     const Scenario base = !o->scenario.empty() ? read_scenario_file(o->scenario)
                                                : scenario_from_json(json::parse(o->quick ? kQuickScenario : kDemoScenario));
     const int nflights = o->quick && o->flights == 3 ? 2 : o->flights;
 
+    server::HttpOptions h;
+    {
+      const auto colon = o->listen.rfind(':');
+      if (colon == std::string::npos) throw InputError("--listen: expected HOST:PORT, got '" + o->listen + "'");
+      h.address = o->listen.substr(0, colon);
+      const std::string p = o->listen.substr(colon + 1);
+      int v = -1;
+      if (!p.empty() && p.size() <= 5 && p.find_first_not_of("0123456789") == std::string::npos) v = std::stoi(p);
+      if (v < 0 || v > 65535) throw InputError("--listen: bad port '" + p + "'");
+      h.port = static_cast<unsigned short>(v);
+    }
+    fs::create_directories(root);
     // 1. The service: embedded PostgreSQL, HTTP API and worker pool (what `serve` runs).
     std::cout << "== starting the service (embedded PostgreSQL in " << (data / "pg").string() << ")\n" << std::flush;
     server::ServiceDatabase database("", data);
@@ -321,13 +333,6 @@ void add_demo(CLI::App& app, Registry& reg) {
     validators.config = [](const json& config) { (void)processing_config_from_json(config); };
     validators.file = api::engine_file_validator();
     api::Service service(pool, {}, validators);
-    server::HttpOptions h;
-    {
-      const auto colon = o->listen.rfind(':');
-      if (colon == std::string::npos) throw InputError("--listen: expected HOST:PORT, got '" + o->listen + "'");
-      h.address = o->listen.substr(0, colon);
-      h.port = static_cast<unsigned short>(std::stoi(o->listen.substr(colon + 1)));
-    }
     server::HttpServer http_server(service, h);
     http_server.start();
     server::WorkerOptions w;
@@ -354,10 +359,12 @@ void add_demo(CLI::App& app, Registry& reg) {
     std::vector<std::future<DemoFlight>> simulated;
     std::vector<std::promise<DemoFlight>> promises(static_cast<std::size_t>(nflights));
     for (auto& p : promises) simulated.push_back(p.get_future());
+    std::atomic<bool> give_up{false};  // set when the demo fails: simulate no more flights
     std::thread simulator([&] {
       for (int n = 1; n <= nflights; ++n) {
         auto& p = promises[static_cast<std::size_t>(n - 1)];
         try {
+          if (give_up) throw std::runtime_error("demo stopped");
           p.set_value(simulate_flight(base, n, root));
         } catch (...) {
           p.set_exception(std::current_exception());
@@ -366,10 +373,12 @@ void add_demo(CLI::App& app, Registry& reg) {
     });
     struct Joiner {
       std::thread& t;
+      std::atomic<bool>& stop;
       ~Joiner() {
+        stop = true;
         if (t.joinable()) t.join();
       }
-    } joiner{simulator};
+    } joiner{simulator, give_up};
 
     // 3. The campaign, through the HTTP API as a crew would create it.
     DemoClient api(port, crew);
