@@ -269,18 +269,27 @@ TEST(Process, GnssOutageAndOutliersDoNotBreakTheRun) {
   EXPECT_GT(sigma_gap, sigma_line);
 }
 
-TEST(Process, CovarianceRateDoesNotChangeTheProduct) {
-  Scenario s = survey(2, 30, 51);
-  const FlightRun a = run(s, [](ProcessingConfig& c) { c.covariance_rate_hz = 10.0; });
-  const FlightRun b = run(s, [](ProcessingConfig& c) { c.covariance_rate_hz = 50.0; });
-  ASSERT_EQ(a.result.products.rows.size(), b.result.products.rows.size());
+namespace {
+/// Largest |Δ dgd| between two runs' products on the lines, mGal.
+double largest_line_difference_mgal(const FlightRun& a, const FlightRun& b) {
+  EXPECT_EQ(a.result.products.rows.size(), b.result.products.rows.size());
   double worst = 0;
-  for (std::size_t i = 0; i < a.result.products.rows.size(); ++i) {
+  for (std::size_t i = 0; i < std::min(a.result.products.rows.size(), b.result.products.rows.size()); ++i) {
     const ProductRow& x = a.result.products.rows[i];
     const ProductRow& y = b.result.products.rows[i];
     if (x.line.empty()) continue;
     worst = std::max(worst, std::abs(x.dg_mgal.z() - y.dg_mgal.z()));
   }
+  return worst;
+}
+}  // namespace
+
+TEST(Process, CovarianceRateDoesNotChangeTheProduct) {
+  Scenario s = survey(2, 30, 51);
+  const FlightRun a = run(s, [](ProcessingConfig& c) { c.covariance_rate_hz = 10.0; });
+  const FlightRun b = run(s, [](ProcessingConfig& c) { c.covariance_rate_hz = 50.0; });
+  ASSERT_EQ(a.result.products.rows.size(), b.result.products.rows.size());
+  const double worst = largest_line_difference_mgal(a, b);
   std::printf("largest product difference 10 Hz vs 50 Hz covariance rate: %.4f mGal\n", worst);
   EXPECT_LT(worst, 0.05);
 }
@@ -293,13 +302,7 @@ TEST(Process, StoreIntervalDoesNotChangeTheProduct) {
   const FlightRun b = run(s, [](ProcessingConfig& c) { c.store_interval_s = 1.0; });
   ASSERT_EQ(a.result.products.rows.size(), b.result.products.rows.size());
   EXPECT_GT(a.result.statistics.stored_epochs, 5 * b.result.statistics.stored_epochs);
-  double worst = 0;
-  for (std::size_t i = 0; i < a.result.products.rows.size(); ++i) {
-    const ProductRow& x = a.result.products.rows[i];
-    const ProductRow& y = b.result.products.rows[i];
-    if (x.line.empty()) continue;
-    worst = std::max(worst, std::abs(x.dg_mgal.z() - y.dg_mgal.z()));
-  }
+  const double worst = largest_line_difference_mgal(a, b);
   std::printf("largest product difference, smoother epochs every covariance epoch vs every 1 s: %.4f mGal "
               "(%zu vs %zu epochs)\n",
               worst, a.result.statistics.stored_epochs, b.result.statistics.stored_epochs);
