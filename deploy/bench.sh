@@ -26,3 +26,9 @@ echo "== process it end to end (read, filter, smoother, product) on one core"
 /usr/bin/time -v ./build/strapgrav process --imu "$out/six/imu.csv" --gnss "$out/six/gnss.csv" \
   --config "$out/six/config.json" --out "$out/six/product" --quiet 2> "$out/time.txt"
 grep -E "User time|System time|Elapsed|Maximum resident" "$out/time.txt"
+echo "== a 10-hour 300 Hz flight (tests/data/survey_10h.json): peak memory of process (target < 2 GB)"
+./build/strapgrav simulate --scenario tests/data/survey_10h.json --out "$out/ten" --quiet
+/usr/bin/time -v ./build/strapgrav process --imu "$out/ten/imu.csv" --gnss "$out/ten/gnss.csv" \
+  --config "$out/ten/config.json" --out "$out/ten/product" --quiet 2> "$out/time.txt"
+grep -E "User time|System time|Elapsed|Maximum resident" "$out/time.txt"
+./build/strapgrav evaluate --product "$out/ten/product/gravity.csv" --truth "$out/ten/truth.csv"
