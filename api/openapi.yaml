@@ -404,6 +404,10 @@ paths:
       - name: format
         in: query
         schema: {type: string, enum: [json, csv], default: json}
+      - name: job
+        in: query
+        description: a successful job of this flight (default the latest); 404 otherwise
+        schema: {type: integer}
     get:
       summary: the gravity product of the latest successful job
       description: >-

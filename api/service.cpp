@@ -592,7 +592,23 @@ void Service::build_routes() {
                [&pool](Request& r) {
                  auto c = pool.acquire();
                  db::Flight f = flight_for(*c, r);
-                 auto job = db::latest_result_job(*c, f.id);
+                 std::optional<std::int64_t> job;
+                 if (auto it = r.query.find("job"); it != r.query.end()) {
+                   // A given job's product (e.g. with and without calibration side by side).
+                   Request jr;
+                   jr.params["jid"] = it->second;
+                   const std::int64_t id = id_param(jr, "jid", "job");
+                   db::Result ok_job = c->exec(
+                       "SELECT 1 FROM result_sets r JOIN jobs j ON j.id = r.job_id"
+                       " WHERE r.job_id = $1 AND r.flight_id = $2 AND j.state = 'succeeded'",
+                       db::Params().int64(id).int64(f.id));
+                   if (ok_job.rows() == 0)
+                     throw ApiError(404, "not_found", "job " + std::to_string(id) + " has no results for flight " +
+                                                          std::to_string(f.id), "job");
+                   job = id;
+                 } else {
+                   job = db::latest_result_job(*c, f.id);
+                 }
                  if (!job) throw ApiError(404, "not_found", "flight " + std::to_string(f.id) + " has no results yet");
                  std::string format = r.query.count("format") ? r.query.at("format") : "json";
                  if (format != "json" && format != "csv")

@@ -28,6 +28,7 @@
 #include "api/file_validator.hpp"
 #include "api/service.hpp"
 #include "db/pool.hpp"
+#include "engine/calibration.hpp"
 #include "engine/gravity_product.hpp"
 #include "engine/processing_config.hpp"
 #include "engine/product_evaluation.hpp"
@@ -51,11 +52,15 @@ using nlohmann::json;
 using Clock = std::chrono::steady_clock;
 
 /// The demonstration flight: a short version of tests/data/short_survey.json
-/// (two 20-km lines and a tie at 2500 m, 5-minute parked periods).
+/// (two 20-km lines and a tie at 2500 m, 5-minute parked periods), with the
+/// navigation-grade IMU whose Z accelerometer drifts 4 µg/°C as the sensor
+/// warms up (what the thermal calibration removes).
 const char* kDemoScenario = R"json({
   "name": "demo survey",
   "seed": 21,
   "imu_rate_hz": 300,
+  "imu": {"profile": "navigation-grade",
+          "accel": {"bias_vs_temp": {"z": {"ref_c": 20, "coeffs_ug": [4.0]}}}},
   "airport": {"static_pre_s": 300, "static_post_s": 300, "taxi_m": 300},
   "pattern": {"start_lat_deg": 50.03, "start_lon_deg": 10.03, "lines": 2, "length_km": 20,
               "spacing_km": 5, "ties": 1, "altitude_m": 2500, "tie_altitude_m": 2500},
@@ -68,6 +73,8 @@ const char* kQuickScenario = R"json({
   "name": "demo survey (quick)",
   "seed": 21,
   "imu_rate_hz": 100,
+  "imu": {"profile": "navigation-grade",
+          "accel": {"bias_vs_temp": {"z": {"ref_c": 20, "coeffs_ug": [4.0]}}}},
   "airport": {"static_pre_s": 180, "static_post_s": 180, "taxi_m": 200},
   "pattern": {"start_lat_deg": 50.03, "start_lon_deg": 10.03, "lines": 1, "length_km": 20,
               "ties": 0, "fly_ties": false, "run_in_km": 2, "altitude_m": 1500, "tie_altitude_m": 1500},
@@ -204,8 +211,10 @@ struct DemoFlight {
   double speed_mps = 0;      ///< survey speed (half wavelength)
   double duration_h = 0;     ///< flight duration
   std::int64_t flight_id = 0;  ///< id given by POST /v1/campaigns/{cid}/flights
-  std::int64_t job_id = 0;     ///< its processing job
+  std::int64_t job_id = 0;     ///< its processing job (no calibration)
   json status;                 ///< last GET /v1/jobs/{id}
+  std::int64_t thermal_job_id = 0;  ///< its job with the thermal calibration
+  json thermal_status;              ///< last GET of that job
 };
 
 /// Simulates flight `n` of the campaign (its own seed, day and sensor warm-up).
@@ -230,6 +239,34 @@ DemoFlight simulate_flight(const Scenario& base, int n, const fs::path& root) {
   return f;
 }
 
+/**
+ * @brief The thermal calibration a laboratory would give for the simulated
+ *        sensor: the 1-D Z-bias model (engine/calibration_thermal.hpp) with
+ *        the simulation's own Z-accelerometer thermal bias as its polynomial
+ *        (e_z(T) = measured − true). An ideal calibration, so that the
+ *        closure table shows what the thermal correction removes.
+ */
+CalibrationDocument ideal_thermal_calibration(const Scenario& s, const std::string& serial) {
+  const TemperaturePoly& b = s.imu.accel.bias_vs_temp[2];
+  ThermalCalibration t;
+  t.model = "zbias";
+  t.ref_c = b.ref_c;
+  t.temp_min_c = -10.0;
+  t.temp_max_c = 60.0;
+  t.zbias_coeffs.push_back(0.0);  // value(ref_c) = 0: the constant belongs to the turn-on bias
+  for (double c : b.coeffs) t.zbias_coeffs.push_back(c);
+  t.degree = static_cast<int>(t.zbias_coeffs.size()) - 1;
+  t.notes.push_back("ideal: the simulated sensor's thermal Z bias (strapgrav demo)");
+  CalibrationDocument d;
+  d.method = CalibrationMethod::Thermal;
+  d.imu_serial = serial;
+  d.temp_min_c = t.temp_min_c;
+  d.temp_max_c = t.temp_max_c;
+  d.source = {{"demo", "the simulation's thermal Z-bias model"}};
+  d.thermal = t;
+  return d;
+}
+
 std::string fmt(const json& v, int decimals, int width) {
   std::ostringstream s;
   s << std::setw(width);
@@ -247,17 +284,21 @@ void print_closures(const json& table) {
             << std::setw(9) << "Tmin C" << std::setw(9) << "Tmax C" << std::setw(14) << "closure mGal" << std::setw(14)
             << "thermal mGal" << std::setw(12) << "duration h" << std::setw(14) << "drift mGal/h" << std::setw(16)
             << "thermal mGal/h" << "\n";
-  std::vector<double> closures, drifts;
+  std::vector<double> closures, drifts, closures_t, drifts_t;
   for (const json& r : table["closures"]) {
     std::cout << std::left << std::setw(8) << r["flight"].get<std::string>() << std::setw(11)
               << r["date"].get<std::string>() << std::right << std::setw(4) << r["day_of_year"].get<int>() << fmt(r["sensor_temp_min_c"], 1, 9) << fmt(r["sensor_temp_max_c"], 1, 9)
               << fmt(r["closure_mgal"], 2, 14) << fmt(r["closure_thermal_mgal"], 2, 14) << fmt(r["duration_h"], 2, 12)
               << fmt(r["drift_mgal_per_h"], 3, 14) << fmt(r["drift_thermal_mgal_per_h"], 3, 16) << "\n";
-    if (r["closure_mgal"].is_number()) closures.push_back(r["closure_mgal"].get<double>());
-    if (r["drift_mgal_per_h"].is_number()) drifts.push_back(r["drift_mgal_per_h"].get<double>());
+    for (auto [key, into] : {std::pair{"closure_mgal", &closures}, std::pair{"drift_mgal_per_h", &drifts},
+                             std::pair{"closure_thermal_mgal", &closures_t},
+                             std::pair{"drift_thermal_mgal_per_h", &drifts_t}})
+      if (r[key].is_number()) into->push_back(r[key].get<double>());
   }
-  auto stats = [](const std::vector<double>& v) {
-    double mean = 0, rms = 0, lo = v.empty() ? 0 : v[0], hi = lo;
+  // mean, min, max, sigma (n − 1), RMS; null when there is nothing to summarise.
+  auto stat = [](const std::vector<double>& v, int k) -> json {
+    if (v.empty()) return nullptr;
+    double mean = 0, rms = 0, lo = v[0], hi = v[0];
     for (double x : v) {
       mean += x;
       rms += x * x;
@@ -268,17 +309,15 @@ void print_closures(const json& table) {
     mean /= n;
     double var = 0;
     for (double x : v) var += (x - mean) * (x - mean);
-    return std::array<double, 5>{mean, lo, hi, v.size() > 1 ? std::sqrt(var / (n - 1)) : 0.0, std::sqrt(rms / n)};
+    const double values[] = {mean, lo, hi, v.size() > 1 ? std::sqrt(var / (n - 1)) : 0.0, std::sqrt(rms / n)};
+    return values[k];
   };
-  if (closures.empty()) return;
-  const auto c = stats(closures), d = stats(drifts.empty() ? closures : drifts);
   const char* names[] = {"mean", "min", "max", "sigma", "RMS"};
   for (int k = 0; k < 5; ++k)
     std::cout << std::left << std::setw(8) << names[k] << std::right << std::setw(11 + 4 + 9 + 9) << ""
-              << fmt(c[static_cast<std::size_t>(k)], 2, 14) << std::setw(14) << "-" << std::setw(12) << ""
-              << fmt(drifts.empty() ? json() : json(d[static_cast<std::size_t>(k)]), 3, 14) << std::setw(16) << "-"
-              << "\n";
-  std::cout << "(thermal columns: jobs queued with a calibration_id; this demo queues none)\n";
+              << fmt(stat(closures, k), 2, 14) << fmt(stat(closures_t, k), 2, 14) << std::setw(12) << ""
+              << fmt(stat(drifts, k), 3, 14) << fmt(stat(drifts_t, k), 3, 16) << "\n";
+  std::cout << "(thermal: the jobs queued with calibration_id, an ideal 1-D Z-bias thermal calibration of the simulated sensor)\n";
 }
 
 }  // namespace
@@ -332,6 +371,7 @@ void add_demo(CLI::App& app, Registry& reg) {
     api::Validators validators;
     validators.config = [](const json& config) { (void)processing_config_from_json(config); };
     validators.file = api::engine_file_validator();
+    validators.calibration = [](const json& document) { (void)calibration_from_json(document); };
     api::Service service(pool, {}, validators);
     server::HttpServer http_server(service, h);
     http_server.start();
@@ -386,6 +426,11 @@ void add_demo(CLI::App& app, Registry& reg) {
                            {"imu", {{"model", "simulated navigation-grade IMU"}, {"serial", "SIM-" + std::to_string(base.seed)}}},
                            {"lever_arm_m", base.aircraft.lever_arm_m}};
     const std::int64_t cid = expect(api.post("/v1/campaigns", campaign), 201, "create campaign").parsed()["id"];
+    const std::string serial = "SIM-" + std::to_string(base.seed);
+    const json calibration = {{"method", "thermal"},
+                              {"imu_serial", serial},
+                              {"document", to_json(ideal_thermal_calibration(base, serial))}};
+    const std::int64_t kid = expect(api.post("/v1/calibrations", calibration), 201, "store calibration").parsed()["id"];
     json config = {{"imu", {{"profile", base.ideal ? "ideal" : base.imu.profile}}}, {"filter", {{"length_s", 120}}}};
     std::vector<DemoFlight> flights;
     double upload_bytes = 0, upload_s = 0;
@@ -409,66 +454,86 @@ void add_demo(CLI::App& app, Registry& reg) {
                   << r.parsed()["sha256"].get<std::string>().substr(0, 12) << "…)";
       }
       f.job_id = expect(api.post(flight + "/jobs", {{"config", config}}), 202, "queue job").parsed()["job_id"];
-      std::cout << ", job " << f.job_id << " queued\n" << std::flush;
+      f.thermal_job_id = expect(api.post(flight + "/jobs", {{"config", config}, {"calibration_id", kid}}), 202,
+                                "queue calibrated job")
+                             .parsed()["job_id"];
+      std::cout << ", jobs " << f.job_id << " and " << f.thermal_job_id << " (calibration " << kid << ") queued\n"
+                << std::flush;
       flights.push_back(std::move(f));
     }
     std::cout << "   uploaded " << std::setprecision(1) << upload_bytes << " MB at " << upload_bytes / upload_s
               << " MB/s (validated by the engine's readers)\n";
 
     // 4. Poll the jobs to completion, as a dashboard would.
-    std::cout << "== processing (" << o->workers << " workers; GET /v1/jobs/{id})\n" << std::flush;
+    std::cout << "== processing (" << o->workers << " workers; GET /v1/jobs/{id}; per flight: without / with calibration)\n"
+              << std::flush;
     const auto t_poll = Clock::now();
     auto last_print = Clock::now() - std::chrono::hours(1);
+    auto finished = [](const json& st) {
+      const std::string state = st.is_object() ? st.value("state", "") : "";
+      return state == "succeeded" || state == "failed" || state == "cancelled";
+    };
+    auto brief = [](const json& st) {
+      std::ostringstream b;
+      b << st.value("state", "?");
+      if (st.value("state", "") == "running")
+        b << " " << st.value("stage", "") << " " << std::fixed << std::setprecision(0)
+          << 100.0 * st.value("progress", 0.0) << "%";
+      return b.str();
+    };
     for (;;) {
       bool all_done = true;
-      for (DemoFlight& f : flights) {
-        const std::string state = f.status.is_object() ? f.status.value("state", "") : "";
-        if (state == "succeeded" || state == "failed" || state == "cancelled") continue;
-        f.status = expect(api.get("/v1/jobs/" + std::to_string(f.job_id)), 200, "job status").parsed();
-        const std::string now = f.status.value("state", "");
-        if (now != "succeeded" && now != "failed" && now != "cancelled") all_done = false;
-      }
+      for (DemoFlight& f : flights)
+        for (auto [id, st] : {std::pair{f.job_id, &f.status}, std::pair{f.thermal_job_id, &f.thermal_status}}) {
+          if (finished(*st)) continue;
+          *st = expect(api.get("/v1/jobs/" + std::to_string(id)), 200, "job status").parsed();
+          all_done = all_done && finished(*st);
+        }
       if (all_done || Clock::now() - last_print > std::chrono::seconds(5)) {
         last_print = Clock::now();
-        std::cout << "   [" << std::setw(4) << std::setprecision(0) << seconds_since(t_poll) << " s]";
+        std::cout << "   [" << std::setw(4) << std::fixed << std::setprecision(0) << seconds_since(t_poll) << " s]";
         for (const DemoFlight& f : flights)
-          std::cout << "  " << f.name << ": " << f.status.value("state", "?") << " " << f.status.value("stage", "")
-                    << " " << std::setprecision(0) << 100.0 * f.status.value("progress", 0.0) << "%";
+          std::cout << "  " << f.name << ": " << brief(f.status) << " / " << brief(f.thermal_status);
         std::cout << "\n" << std::flush;
       }
       if (all_done) break;
       std::this_thread::sleep_for(std::chrono::milliseconds(500));
     }
     for (const DemoFlight& f : flights)
-      if (f.status.value("state", "") != "succeeded")
-        throw std::runtime_error(f.name + ": job " + std::to_string(f.job_id) + " " + f.status.value("state", "") + ": " +
-                                 f.status["error"].dump());
+      for (auto [id, st] : {std::pair{f.job_id, &f.status}, std::pair{f.thermal_job_id, &f.thermal_status}})
+        if (st->value("state", "") != "succeeded")
+          throw std::runtime_error(f.name + ": job " + std::to_string(id) + " " + st->value("state", "") + ": " +
+                                   (*st)["error"].dump());
 
     // 5. The closure table.
     const json table = expect(api.get("/v1/campaigns/" + std::to_string(cid) + "/closures"), 200, "closures").parsed();
     print_closures(table);
 
     // 6. Accuracy of each product (downloaded through the API) against the simulated truth.
-    std::cout << "\n== accuracy against the simulated truth (on the lines; truth filtered like the product, L = 120 s)\n"
-              << "flight  epochs  RMS dgd mGal  mean dgd  max |dgd|  RMS sigma  RMS signal  half wavelength km\n";
+    std::cout << "\n== accuracy of the products against the simulated truth (on the lines; truth filtered like the"
+                 " product, L = 120 s)\n"
+              << "flight  thermal  epochs  RMS dgd mGal  mean dgd  max |dgd|  RMS sigma  RMS signal  half wavelength km\n";
     double worst = 0;
-    for (const DemoFlight& f : flights) {
-      const fs::path product = f.dir / "gravity_from_service.csv";
-      {
-        const Reply g = expect(api.get("/v1/flights/" + std::to_string(f.flight_id) + "/gravity?format=csv"), 200,
-                               "gravity product");
-        std::ofstream(product, std::ios::binary) << g.body;
+    for (const DemoFlight& f : flights)
+      for (const bool corrected : {false, true}) {
+        const std::int64_t job = corrected ? f.thermal_job_id : f.job_id;
+        const fs::path product = f.dir / (corrected ? "gravity_thermal_from_service.csv" : "gravity_from_service.csv");
+        {
+          const Reply g = expect(api.get("/v1/flights/" + std::to_string(f.flight_id) + "/gravity?format=csv&job=" +
+                                         std::to_string(job)),
+                                 200, "gravity product");
+          std::ofstream(product, std::ios::binary) << g.body;
+        }
+        const auto truth = read_truth_csv((f.dir / "truth.csv").string());
+        const ProductAccuracy a = evaluate_product(read_gravity_csv(product.string()), truth, 120.0, truth_statics(truth));
+        if (a.samples == 0) throw std::runtime_error(f.name + ": no product epochs on the lines");
+        if (corrected) worst = std::max(worst, a.rms_error_mgal.z());
+        std::cout << std::left << std::setw(8) << f.name << std::setw(7) << (corrected ? "with" : "without") << std::right
+                  << std::setw(8) << a.samples << std::fixed << std::setprecision(3) << std::setw(14)
+                  << a.rms_error_mgal.z() << std::setw(10) << a.mean_error_mgal.z() << std::setw(11)
+                  << a.max_error_mgal.z() << std::setw(11) << a.rms_sigma_mgal.z() << std::setw(12) << a.rms_truth_mgal.z()
+                  << std::setw(20) << std::setprecision(1) << f.speed_mps * 120.0 / 2.0 / 1000.0 << "\n";
       }
-      const auto truth = read_truth_csv((f.dir / "truth.csv").string());
-      const ProductAccuracy a = evaluate_product(read_gravity_csv(product.string()), truth, 120.0, truth_statics(truth));
-      worst = std::max(worst, a.rms_error_mgal.z());
-      std::cout << std::left << std::setw(8) << f.name << std::right << std::setw(6) << a.samples << std::fixed
-                << std::setprecision(3) << std::setw(14) << a.rms_error_mgal.z() << std::setw(10) << a.mean_error_mgal.z()
-                << std::setw(11) << a.max_error_mgal.z() << std::setw(11) << a.rms_sigma_mgal.z() << std::setw(12)
-                << a.rms_truth_mgal.z() << std::setw(20) << std::setprecision(1) << f.speed_mps * 120.0 / 2.0 / 1000.0
-                << "\n";
-      if (a.samples == 0) throw std::runtime_error(f.name + ": no product epochs on the lines");
-    }
 
     // 7. Where to look.
     const std::string k = std::to_string(cid);
@@ -480,10 +545,11 @@ void add_demo(CLI::App& app, Registry& reg) {
               << "   flights:        " << base_url << "/v1/campaigns/" << k << "/flights\n";
     for (const DemoFlight& f : flights)
       std::cout << "   " << std::left << std::setw(16) << (f.name + ":") << std::right << base_url << "/v1/flights/"
-                << f.flight_id << "/gravity?format=csv   (job: " << base_url << "/v1/jobs/" << f.job_id << ")\n";
+                << f.flight_id << "/gravity?format=csv   (jobs: " << base_url << "/v1/jobs/" << f.job_id << ", "
+                << f.thermal_job_id << ")\n";
     std::cout << "   e.g. curl -H 'Authorization: Bearer " << viewer << "' " << base_url << "/v1/campaigns/" << k
               << "/closures\n";
-    std::cout << "demo finished in " << std::setprecision(0) << seconds_since(t_start) << " s (worst RMS dgd error "
+    std::cout << "demo finished in " << std::setprecision(0) << seconds_since(t_start) << " s (worst RMS dgd error with the thermal correction "
               << std::setprecision(3) << worst << " mGal)\n";
     if (o->serve) {
       std::cout << "serving on " << base_url << " until Ctrl-C\n" << std::flush;

@@ -7,6 +7,7 @@
 #include "api/file_validator.hpp"
 #include "api/service.hpp"
 #include "db/pool.hpp"
+#include "engine/calibration.hpp"
 #include "engine/processing_config.hpp"
 #include "server/commands.hpp"
 #include "server/http_server.hpp"
@@ -91,6 +92,8 @@ void add_serve(CLI::App& app, Registry& reg) {
     validators.config = [](const nlohmann::json& config) { (void)processing_config_from_json(config); };
     // An uploaded file is read whole by the engine's readers before it is accepted.
     validators.file = api::engine_file_validator();
+    // A calibration document is checked by the engine's strict reader when it is stored.
+    validators.calibration = [](const nlohmann::json& document) { (void)calibration_from_json(document); };
     api::Service service(pool, so, validators);
     server::HttpServer http(service, h);
     http.start();

@@ -102,10 +102,10 @@ TEST(Demo, QuickCampaignThroughTheServiceWithClosuresAndAccuracy) {
 
   // Both flights uploaded (validated), processed, in the closure table by date.
   EXPECT_NE(out.find("uploaded "), std::string::npos) << out;
-  // Per flight: a closure row and an accuracy row start with its name.
-  ASSERT_EQ(lines_starting(out, "day 1 ").size() + lines_starting(out, "day 2 ").size(), 4u) << out;
+  // Per flight: a closure row and two accuracy rows (without, with the thermal correction) start with its name.
+  ASSERT_EQ(lines_starting(out, "day 1 ").size() + lines_starting(out, "day 2 ").size(), 6u) << out;
   const std::size_t table = out.find("== closure table");
-  const std::size_t accuracy = out.find("== accuracy against the simulated truth");
+  const std::size_t accuracy = out.find("against the simulated truth");
   const std::size_t look = out.find("== where to look");
   ASSERT_NE(table, std::string::npos) << out;
   ASSERT_NE(accuracy, std::string::npos) << out;
@@ -118,23 +118,32 @@ TEST(Demo, QuickCampaignThroughTheServiceWithClosuresAndAccuracy) {
     SCOPED_TRACE(day);
     auto c = lines_starting(closure_part, day);
     ASSERT_EQ(c.size(), 1u) << closure_part;
-    // day, DOY, Tmin, Tmax, closure, duration, drift (the thermal columns are '-').
+    // day, DOY, Tmin, Tmax, closure, closure thermal, duration, drift, drift thermal
     auto v = numbers_in(c[0]);
-    ASSERT_EQ(v.size(), 7u) << c[0];
+    ASSERT_EQ(v.size(), 9u) << c[0];
     EXPECT_EQ(v[1], std::string(day) == "day 1" ? 74 : 75) << c[0];  // 2013-03-15 and -16
     EXPECT_LT(v[2], v[3]) << "sensor warms up: " << c[0];
-    EXPECT_LT(std::abs(v[4]), 2.0) << "closure of a navigation-grade simulation: " << c[0];
-    EXPECT_GT(v[5], 0.3) << "duration: " << c[0];
-    EXPECT_LT(v[5], 1.0) << "duration: " << c[0];
+    // The simulated Z accelerometer drifts 4 µg/°C over a warm-up of several °C:
+    // mGal-level closures, which the thermal calibration reduces.
+    EXPECT_GT(std::abs(v[4]), 3.0) << "closure without thermal correction: " << c[0];
+    EXPECT_LT(std::abs(v[5]), 0.5 * std::abs(v[4])) << "closure with thermal correction: " << c[0];
+    EXPECT_LT(std::abs(v[5]), 3.0) << "closure with thermal correction: " << c[0];
+    EXPECT_GT(v[6], 0.3) << "duration: " << c[0];
+    EXPECT_LT(v[6], 1.0) << "duration: " << c[0];
+    EXPECT_NEAR(v[7], v[4] / v[6], 0.05 * std::abs(v[7]) + 0.01) << "drift = closure / duration: " << c[0];
     auto a = lines_starting(accuracy_part, day);
-    ASSERT_EQ(a.size(), 1u) << accuracy_part;
-    // day, epochs, RMS, mean, max, RMS sigma, RMS signal, half wavelength
-    auto e = numbers_in(a[0]);
-    ASSERT_EQ(e.size(), 8u) << a[0];
-    EXPECT_GT(e[1], 100) << "epochs on the lines: " << a[0];
-    EXPECT_GT(e[2], 0.0) << a[0];
-    EXPECT_LT(e[2], 3.0) << "RMS dgd error against the truth: " << a[0];
-    EXPECT_GT(e[6], 5.0 * e[2]) << "the signal stands well above the error: " << a[0];
+    ASSERT_EQ(a.size(), 2u) << accuracy_part;  // without and with the thermal correction
+    EXPECT_NE(a[0].find("without"), std::string::npos) << a[0];
+    EXPECT_NE(a[1].find("with "), std::string::npos) << a[1];
+    for (const std::string& row : a) {
+      // day, epochs, RMS, mean, max, RMS sigma, RMS signal, half wavelength
+      auto e = numbers_in(row);
+      ASSERT_EQ(e.size(), 8u) << row;
+      EXPECT_GT(e[1], 100) << "epochs on the lines: " << row;
+      EXPECT_GT(e[2], 0.0) << row;
+      EXPECT_LT(e[2], 8.0) << "RMS dgd error against the truth: " << row;
+      EXPECT_GT(e[6], 3.0 * e[2]) << "the signal stands well above the error: " << row;
+    }
   }
   EXPECT_EQ(lines_starting(closure_part, "RMS").size(), 1u) << closure_part;
 
@@ -172,6 +181,8 @@ TEST(Demo, QuickCampaignThroughTheServiceWithClosuresAndAccuracy) {
   ASSERT_EQ(table_json["closures"].size(), 2u) << table_json.dump();
   EXPECT_EQ(table_json["closures"][0]["flight"], "day 1");
   EXPECT_TRUE(table_json["closures"][0]["closure_mgal"].is_number());
+  EXPECT_TRUE(table_json["closures"][0]["closure_thermal_mgal"].is_number());
+  EXPECT_EQ(table_json["closures"][0]["calibration_method"], "thermal");
   EXPECT_EQ(c.get("/v1/flights/1/gravity?format=csv").status, 200);
   ::kill(serve, SIGTERM);
   int status = 0;

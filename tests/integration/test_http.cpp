@@ -532,6 +532,13 @@ TEST_F(Http, JobRunsAndResultsAreServedAsJsonAndCsv) {
   EXPECT_TRUE(ordered);
   EXPECT_TRUE(gj["rows"][big - 1][4].is_null());
   EXPECT_EQ(gj["rows"][0][4], "L1");
+  // An earlier job's product by ?job=; another job or flight is refused.
+  json first_product = a.get(f + "/gravity?job=" + std::to_string(jid)).json();
+  EXPECT_EQ(first_product["job_id"], jid);
+  EXPECT_EQ(first_product["rows"].size(), 40u);
+  EXPECT_EQ(a.get(f + "/gravity?job=999999").status, 404);
+  EXPECT_EQ(a.get(f + "/gravity?job=999999").field(), "job");
+  EXPECT_EQ(a.get(f + "/gravity?job=abc").status, 404);
   // The connection stays usable after a streamed response (keep-alive).
   EXPECT_EQ(a.get(f + "/closure").json()["closure_mgal"], 0.25);
 

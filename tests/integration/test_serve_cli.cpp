@@ -194,6 +194,10 @@ TEST(ServeCli, EmbeddedDatabaseTokenWhileRunningSigtermAndReuse) {
     auto bad = c.post(flight + "/jobs", {{"config", {{"filter", {{"lenght_s", 100}}}}}});
     EXPECT_EQ(bad.status, 400) << bad.body;
     EXPECT_EQ(bad.field(), "config.filter.lenght_s") << bad.body;
+    // Calibration documents are checked by the engine's strict reader when stored.
+    auto cal = c.post("/v1/calibrations", {{"method", "thermal"}, {"imu_serial", "s"}, {"document", {{"format", "nonsense"}}}});
+    EXPECT_EQ(cal.status, 400) << cal.body;
+    EXPECT_EQ(cal.field().rfind("document.", 0), 0u) << cal.body;
     // SIGTERM: graceful exit, embedded PostgreSQL stopped.
     ::kill(serve, SIGTERM);
     EXPECT_EQ(wait_exit(serve, 60s), 0);
