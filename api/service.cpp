@@ -189,14 +189,18 @@ void Service::authorize(const Route& route, Request& request) const {
     throw ApiError(401, "unauthorized", "missing bearer token (Authorization: Bearer TOKEN)");
   const std::string hash = sha256_hex(token);
   const auto now = std::chrono::steady_clock::now();
-  std::optional<Principal> known = cached_principal(hash);
+  std::optional<Principal> known = cached_principal(hash, true);
   if (!known) {
     std::optional<db::TokenRecord> t;
     {
       auto c = pool_.acquire();
       t = db::find_token(*c, hash);
     }
-    if (!t) throw ApiError(401, "unauthorized", "unknown or revoked token");
+    if (!t) {
+      std::lock_guard lk(cache_m_);
+      token_cache_.erase(hash);
+      throw ApiError(401, "unauthorized", "unknown or revoked token");
+    }
     auto parsed = parse_role(t->role);
     if (!parsed) throw ApiError(401, "unauthorized", "token has an unknown role");
     known = Principal{t->id, *parsed, t->org};
@@ -214,12 +218,28 @@ void Service::authorize(const Route& route, Request& request) const {
                    "role " + to_string(*role) + " may not " + route.method + " " + route.pattern);
 }
 
-std::optional<Principal> Service::cached_principal(const std::string& token_hash) const {
+namespace {
+/// How long other requests keep using an expired cache entry while one re-checks it.
+constexpr auto kRefreshGrace = std::chrono::seconds(2);
+
+/// Cache policy shared by tokens and job states: true when `e` may be used now;
+/// otherwise, with `claim`, marks this caller as the one re-checking it.
+template <class Entry>
+bool usable(Entry& e, std::chrono::steady_clock::time_point now, bool claim) {
+  if (e.expires > now) return true;
+  const bool refreshing = e.refreshing_since != std::chrono::steady_clock::time_point{} &&
+                          now - e.refreshing_since < kRefreshGrace;
+  if (refreshing) return true;
+  if (claim) e.refreshing_since = now;
+  return false;
+}
+}  // namespace
+
+std::optional<Principal> Service::cached_principal(const std::string& token_hash, bool claim) const {
   std::lock_guard lk(cache_m_);
-  if (auto it = token_cache_.find(token_hash);
-      it != token_cache_.end() && it->second.expires > std::chrono::steady_clock::now())
-    return it->second.principal;
-  return std::nullopt;
+  auto it = token_cache_.find(token_hash);
+  if (it == token_cache_.end() || !usable(it->second, std::chrono::steady_clock::now(), claim)) return std::nullopt;
+  return it->second.principal;
 }
 
 std::optional<Response> Service::answer_from_memory(Request& r) const noexcept {
@@ -231,13 +251,13 @@ std::optional<Response> Service::answer_from_memory(Request& r) const noexcept {
     if (route.pattern != "/v1/jobs/{jid}" || route.access != Access::Read) return std::nullopt;
     std::string token;
     if (!bearer_token(r, token)) return std::nullopt;
-    const auto principal = cached_principal(sha256_hex(token));
+    const auto principal = cached_principal(sha256_hex(token), false);
     if (!principal) return std::nullopt;
     r.principal = *principal;
     const std::int64_t id = id_param(r, "jid", "job");
     std::lock_guard lk(jobs_m_);
     auto it = job_cache_.find(id);
-    if (it == job_cache_.end() || it->second.expires <= std::chrono::steady_clock::now() ||
+    if (it == job_cache_.end() || !usable(it->second, std::chrono::steady_clock::now(), false) ||
         !visible(r.principal, it->second.org))
       return std::nullopt;
     return json_response(200, it->second.body);
@@ -251,7 +271,7 @@ std::string Service::job_status_body(const Request& r) const {
   const auto now = std::chrono::steady_clock::now();
   if (opt_.job_status_cache_s > 0) {
     std::lock_guard lk(jobs_m_);
-    if (auto it = job_cache_.find(id); it != job_cache_.end() && it->second.expires > now) {
+    if (auto it = job_cache_.find(id); it != job_cache_.end() && usable(it->second, now, true)) {
       if (!visible(r.principal, it->second.org)) throw ApiError(404, "not_found", "no job " + std::to_string(id));
       return it->second.body;
     }

@@ -111,9 +111,13 @@ class Service {
   ServiceOptions opt_;
   Validators validators_;
   Router router_;
+  // Cache entries past their time are re-checked by one request while the
+  // others keep using them (no burst of identical queries when a popular
+  // entry expires); refreshing_since is that request's start (epoch: none).
   struct CachedToken {
     Principal principal;
     std::chrono::steady_clock::time_point expires;
+    std::chrono::steady_clock::time_point refreshing_since{};
   };
   mutable std::mutex cache_m_;
   mutable std::unordered_map<std::string, CachedToken> token_cache_;
@@ -121,11 +125,16 @@ class Service {
     std::string org;   // for the visibility check
     std::string body;  // the response body
     std::chrono::steady_clock::time_point expires;
+    std::chrono::steady_clock::time_point refreshing_since{};
   };
   mutable std::mutex jobs_m_;
   mutable std::unordered_map<std::int64_t, CachedJob> job_cache_;
-  /// The principal of a known token hash, if cached and fresh.
-  std::optional<Principal> cached_principal(const std::string& token_hash) const;
+  /**
+   * The principal of a known token hash, if cached and fresh, or expired
+   * while another request re-checks it. `claim`: when it is expired and
+   * nobody re-checks it, this caller will (std::nullopt is returned).
+   */
+  std::optional<Principal> cached_principal(const std::string& token_hash, bool claim) const;
   /// The body of GET /v1/jobs/{jid} for `principal` (cached, see job_status_cache_s).
   std::string job_status_body(const Request& r) const;
   /// Drops the cached status of a job.
