@@ -335,15 +335,14 @@ TEST(Campaign, ChileLikeClosuresWithLookUpTable) {
 // Not met yet (hence DISABLED_): measured closure RMS none / BSC / BSSC /
 // LUT 17.97 / 7.46 / 7.33 / 1.24 mGal, drift RMS 4.25 / 1.82 / 1.80 /
 // 0.168 mGal/h (acceptance: LUT ≤ 1 mGal and ≤ 0.15 mGal/h). The LUT
-// residual is not the thermal calibration: the same 12 flights simulated
-// without the sensor's thermal terms and processed without correction
-// close with 1.92 mGal RMS, 0.209 mGal/h, the worst on the longest flights
-// (F04 11:32 h: −4.87 mGal; with the LUT on the thermal sensor −2.80).
-// What remains are the errors no TRP table indexed by temperature and
-// specific-force direction can hold — the scale-type errors times
-// |f| − g in turns and turbulence (scale 50 ppm, negative-reading scale
-// 90 ppm, quadratic 40 µg/g² on Z) — and what the processing lets the
-// in-flight Z-bias estimate absorb of them (engine/process, issue 3).
+// residual is below what the processing resolves on these flights: the
+// same 12 flights simulated with an error-free IMU (GNSS errors as here,
+// the navigation-grade filter model) close with 1.76 mGal RMS,
+// 0.275 mGal/h (F03 +3.59, F07 +2.91 mGal); without the sensor's thermal
+// terms (other errors kept) and without correction, 1.92 mGal RMS,
+// 0.209 mGal/h; without its thermal terms and lab_errors, 2.04 mGal RMS,
+// 0.222 mGal/h. The closure floor of engine/process (issue 3) has to come
+// down first; the test is ready for it.
 TEST(Campaign, DISABLED_ChileLikeClosuresWithLookUpTable_Long) {
   if (std::getenv("STRAPGRAV_LONG") == nullptr) GTEST_SKIP() << "set STRAPGRAV_LONG=1 to run";
   check_campaign(run_campaign(chile_like_plans(true), 100.0, kNaN), true);
