@@ -94,7 +94,10 @@ struct Scenario {
   PatternSpec pattern;              ///< survey lines
   TurbulenceSpec turbulence;        ///< turbulence (zero RMS = calm)
   GravityFieldSpec gravity;         ///< synthetic gravity field
-  ImuErrorSpec imu;                 ///< IMU error model
+  /// IMU error model; without an "imu" key the navigation-grade profile,
+  /// as the label and the example say (a default-constructed ImuErrorSpec is
+  /// labelled navigation-grade but has no errors at all).
+  ImuErrorSpec imu = imu_profile("navigation-grade");
   /// The lab simulator's extension of the accelerometer model (quadratic
   /// response, engine/lab_simulator.hpp), applied in flight too, so that a
   /// flight and a lab session can simulate the same sensor (key "lab_errors",
