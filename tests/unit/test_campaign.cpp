@@ -57,11 +57,9 @@ constexpr double kCampaignWander_ug = 0.1;
 /// The campaign sensor's Z thermal bias: lab_lut_64h.json's polynomial
 /// (1.5 µg/°C + 0.02 µg/°C² − 0.0015 µg/°C³) times this factor, for
 /// uncorrected closures of about 20 mGal RMS over the Chile temperature
-/// ranges (Chile: 22.0). With factor 1 the closures the processing
-/// measures are 8.3 mGal RMS (the cubic flattens the curve above 35 °C, and
-/// the measured closures are 60–85 % of the Z-bias change between the
-/// static periods), with 2.4 they are 26.3 mGal RMS.
-constexpr double kCampaignZThermalFactor = 2.0;
+/// ranges (Chile: 22.0; the cubic flattens the file's curve above 35 °C, and
+/// with factor 1 the closures are about 12 mGal RMS).
+constexpr double kCampaignZThermalFactor = 1.7;
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -314,15 +312,16 @@ void check_campaign(const CampaignRun& r, bool with_drift) {
 
 }  // namespace
 
-// Bounded form (default): 12 flights of 1:30 … 2:30 h at 50 Hz, the
+// Bounded form (default): 12 flights of 1:30 … 2:32 h at 50 Hz, the
 // covariance propagated at 2 Hz (a quarter of the CPU of the default 10 Hz;
-// the closures agree within 0.01 mGal on a test flight). The drift
-// criterion is checked by the _Long form only: with flights this short it
-// is below what the processing resolves — the first four of these flights,
-// simulated without the thermal terms and processed without correction,
-// close with 0.76 mGal RMS, 0.43 mGal/h (the closure floor of
-// engine/process, issue 3), while 0.15 mGal/h needs closures of 0.3 mGal
-// over 2 h (the LUT-corrected flights here: 0.67 mGal, 0.31 mGal/h RMS).
+// the closures agree within 0.01 mGal on a test flight); ~70 s. Measured
+// (processing of 99e134a): closure RMS none / BSC / BSSC / LUT
+// 20.87 / 10.21 / 10.06 / 0.33 mGal, drift RMS 10.72 / 5.20 / 5.12 /
+// 0.154 mGal/h. The drift criterion is left to the full form: on flights
+// this short 0.15 mGal/h means closures of 0.3 mGal over 2 h, at the
+// resolution of the processing (with the processing of aba6818 the first
+// four of these flights, simulated without the thermal terms and processed
+// without correction, closed with 0.76 mGal RMS, 0.43 mGal/h).
 TEST(Campaign, ChileLikeClosuresWithLookUpTable) {
   check_campaign(run_campaign(chile_like_plans(false), 50.0, 2.0), false);
 }
@@ -332,7 +331,9 @@ TEST(Campaign, ChileLikeClosuresWithLookUpTable) {
 // a loaded 2-core machine. Run with STRAPGRAV_LONG=1 and
 // --gtest_also_run_disabled_tests.
 //
-// Not met yet (hence DISABLED_): measured closure RMS none / BSC / BSSC /
+// Not met yet (hence DISABLED_), measured with the processing of aba6818
+// (before the issue-3 commits 5ad71f2, 18423a4, 99e134a; not re-run since)
+// and the Z thermal factor 2.0: closure RMS none / BSC / BSSC /
 // LUT 17.97 / 7.46 / 7.33 / 1.24 mGal, drift RMS 4.25 / 1.82 / 1.80 /
 // 0.168 mGal/h (acceptance: LUT ≤ 1 mGal and ≤ 0.15 mGal/h). The LUT
 // residual is below what the processing resolves on these flights: the
