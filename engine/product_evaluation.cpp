@@ -64,4 +64,18 @@ ProductAccuracy evaluate_product(const std::vector<ProductRow>& rows, const std:
   return a;
 }
 
+std::vector<StaticInterval> truth_static_periods(const std::vector<TruthRecord>& truth) {
+  constexpr double kStillSpeed_mps = 1e-3;
+  constexpr double kMinDuration_s = 30.0;
+  std::vector<StaticInterval> statics;
+  for (std::size_t i = 0; i < truth.size();) {
+    std::size_t j = i;
+    while (j + 1 < truth.size() && truth[j + 1].nav.vel_ned_mps.norm() < kStillSpeed_mps) ++j;
+    if (truth[j].nav.time_s - truth[i].nav.time_s > kMinDuration_s)
+      statics.push_back({truth[i].nav.time_s, truth[j].nav.time_s});
+    i = j + 1;
+  }
+  return statics;
+}
+
 }  // namespace strapgrav

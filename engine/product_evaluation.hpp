@@ -25,6 +25,12 @@ struct ProductAccuracy {
 };
 
 /**
+ * @brief The parked periods of a simulation's truth: runs longer than 30 s
+ *        where the speed stays below 1 mm/s (what the product cuts out too).
+ */
+[[nodiscard]] std::vector<StaticInterval> truth_static_periods(const std::vector<TruthRecord>& truth);
+
+/**
  * @brief Compares product rows on lines (non-empty `line`) with the truth.
  * @param rows      the product (filtered unless raw)
  * @param truth     truth records (time order, any rate ≥ 1 Hz)

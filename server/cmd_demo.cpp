@@ -189,17 +189,6 @@ std::string gps_date(double gps_s) {
 
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
-/// Parked periods of a simulation's truth (where it does not move), as `evaluate` finds them.
-std::vector<StaticInterval> truth_statics(const std::vector<TruthRecord>& truth) {
-  std::vector<StaticInterval> statics;
-  for (std::size_t i = 0; i < truth.size();) {
-    std::size_t j = i;
-    while (j + 1 < truth.size() && truth[j + 1].nav.vel_ned_mps.norm() < 1e-3) ++j;
-    if (truth[j].nav.time_s - truth[i].nav.time_s > 30.0) statics.push_back({truth[i].nav.time_s, truth[j].nav.time_s});
-    i = j + 1;
-  }
-  return statics;
-}
 
 /// One flight of the demo campaign.
 struct DemoFlight {
@@ -525,7 +514,7 @@ void add_demo(CLI::App& app, Registry& reg) {
           std::ofstream(product, std::ios::binary) << g.body;
         }
         const auto truth = read_truth_csv((f.dir / "truth.csv").string());
-        const ProductAccuracy a = evaluate_product(read_gravity_csv(product.string()), truth, 120.0, truth_statics(truth));
+        const ProductAccuracy a = evaluate_product(read_gravity_csv(product.string()), truth, 120.0, truth_static_periods(truth));
         if (a.samples == 0) throw std::runtime_error(f.name + ": no product epochs on the lines");
         if (corrected) worst = std::max(worst, a.rms_error_mgal.z());
         std::cout << std::left << std::setw(8) << f.name << std::setw(7) << (corrected ? "with" : "without") << std::right

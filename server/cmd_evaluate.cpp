@@ -24,15 +24,7 @@ void add_evaluate(CLI::App& app, Registry& reg) {
   reg.push_back({c, [o]() {
     const auto rows = read_gravity_csv(o->product);
     const auto truth = read_truth_csv(o->truth);
-    // Parked periods: where the truth does not move (the product cuts them too).
-    std::vector<StaticInterval> statics;
-    for (std::size_t i = 0; i < truth.size();) {
-      std::size_t j = i;
-      while (j + 1 < truth.size() && truth[j + 1].nav.vel_ned_mps.norm() < 1e-3) ++j;
-      if (truth[j].nav.time_s - truth[i].nav.time_s > 30.0) statics.push_back({truth[i].nav.time_s, truth[j].nav.time_s});
-      i = j + 1;
-    }
-    const ProductAccuracy a = evaluate_product(rows, truth, o->length_s, statics);
+    const ProductAccuracy a = evaluate_product(rows, truth, o->length_s, truth_static_periods(truth));
     if (a.samples == 0) throw InputError(o->product + ": no product epochs on lines to compare");
     auto v3 = [](const Eigen::Vector3d& v) { return nlohmann::json{v.x(), v.y(), v.z()}; };
     if (o->json) {

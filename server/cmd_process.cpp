@@ -39,7 +39,7 @@ void add_process(CLI::App& app, Registry& reg) {
       correction = hook->correct;
     }
     ProgressBar bar("process", o->quiet);
-    const ProcessResult r = process_flight(data, cfg, correction, [&](const std::string&, double f) { bar.update(f); });
+    const ProcessResult r = process_flight(data, cfg, correction, [&](const std::string& stage, double f) { bar.update(f, stage); });
     bar.done();
     write_process_outputs(r, cfg, o->out);
     nlohmann::json applied;
