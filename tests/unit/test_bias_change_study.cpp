@@ -4,6 +4,8 @@
 // table, plot, JSON and CLI.
 #include <gtest/gtest.h>
 
+#include "tests/unit/cli_runner.hpp"
+
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -52,16 +54,7 @@ const BiasChangeCase& find_case(BiasChangeKind kind) {
   throw std::runtime_error("case missing");
 }
 
-std::string run_cli(const std::string& args, int* status) {
-  const std::string cmd = std::string(STRAPGRAV_EXE) + " " + args + " 2>&1";
-  std::unique_ptr<FILE, int (*)(FILE*)> pipe(popen(cmd.c_str(), "r"), pclose);
-  std::string out;
-  char buf[4096];
-  std::size_t got = 0;
-  while ((got = std::fread(buf, 1, sizeof buf, pipe.get())) > 0) out.append(buf, got);
-  *status = pclose(pipe.release());
-  return out;
-}
+using strapgrav::test::run_cli;
 
 }  // namespace
 

@@ -3,6 +3,8 @@
 // specified, the unobservable bases really unobservable, parsing, and the CLI.
 #include <gtest/gtest.h>
 
+#include "tests/unit/cli_runner.hpp"
+
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <array>
@@ -65,16 +67,7 @@ bool contains(const std::vector<std::string>& v, const std::string& s) {
   return std::find(v.begin(), v.end(), s) != v.end();
 }
 
-std::string run_cli(const std::string& args, int* status) {
-  const std::string cmd = std::string(STRAPGRAV_EXE) + " " + args + " 2>&1";
-  std::unique_ptr<FILE, int (*)(FILE*)> pipe(popen(cmd.c_str(), "r"), pclose);
-  std::string out;
-  char buf[4096];
-  std::size_t got = 0;
-  while ((got = std::fread(buf, 1, sizeof buf, pipe.get())) > 0) out.append(buf, got);
-  *status = pclose(pipe.release());
-  return out;
-}
+using strapgrav::test::run_cli;
 
 }  // namespace
 
