@@ -190,7 +190,7 @@ void add_calibrate(CLI::App& app, Registry& reg) {
     std::vector<std::string> inputs;
     double gravity = kNaN, lat_deg = kNaN;
     int degree = 2, zbias_degree = 3;
-    double block_s = 1.0, min_static_s = 10.0, guard_s = 1.0;
+    double block_s = 1.0, min_static_s = 10.0, guard_s = 1.0, pose_separation_deg = BscOptions{}.pose_separation_deg;
     double t_step = 2.0, r_step = 5.0, p_step = 6.0, s_step = 0.05;
     double t_smooth = 0.0, r_smooth = 5.0, p_smooth = 3.0, s_smooth = 0.05;
     std::vector<double> t_range, r_range, p_range;
@@ -228,6 +228,10 @@ void add_calibrate(CLI::App& app, Registry& reg) {
   c->add_flag("--lut-gyro", o->lut_gyro, "also tabulate the gyro errors (lut)");
   c->add_flag("--no-deflection", o->no_deflection, "lut: assume no deflection of the vertical (no level poses)");
   c->add_option("--guard-s", o->guard_s, "lut: seconds dropped at both ends of each hold (default 1)");
+  c->add_option("--pose-separation-deg", o->pose_separation_deg,
+                "bsc, bssc, thermal: static intervals whose gravity directions are closer than this are one pose "
+                "(default 5; below half the pose spacing, e.g. 2 for the lut grid)")
+      ->check(CLI::Range(0.01, 90.0));
   c->add_option("--block-s", o->block_s, "static detection block length, s (default 1)");
   c->add_option("--min-static-s", o->min_static_s, "shortest static interval kept, s (default 10)");
   c->add_flag("--quiet", o->quiet, "no progress bar or summary");
@@ -283,6 +287,7 @@ void add_calibrate(CLI::App& app, Registry& reg) {
     BscOptions bo;
     bo.gravity_mps2 = gravity;
     bo.latitude_rad = lat_deg * kDeg;
+    bo.pose_separation_deg = o->pose_separation_deg;
     const auto gyro_decision = [&](bool observable) { return o->gyro == "yes" || (o->gyro == "auto" && observable); };
     if (o->method == "bsc" || o->method == "bssc") {
       bo.asymmetric = o->method == "bssc";

@@ -269,5 +269,19 @@ TEST(CalibrationBsc, CommandLineSimulateCalibrateCorrect) {
   ss << e.rdbuf();
   EXPECT_NE(ss.str().find("6 distinct poses"), std::string::npos) << ss.str();
   EXPECT_FALSE(fs::exists(dir / "f.json"));
+  // --pose-separation-deg reaches the pose grouping: a 70° radius leaves
+  // 6 of the 26 poses, fewer than BSC needs.
+  EXPECT_NE(run("calibrate --quiet --method bsc --pose-separation-deg 70 --input " + (dir / "sess").string() +
+                " --out " + (dir / "m.json").string()),
+            0);
+  std::ifstream e2(dir / "err.txt");
+  std::stringstream ss2;
+  ss2 << e2.rdbuf();
+  EXPECT_NE(ss2.str().find("6 distinct poses in 26 static intervals (directions closer than 70 deg merged)"), std::string::npos) << ss2.str();
+  EXPECT_FALSE(fs::exists(dir / "m.json"));
+  ASSERT_EQ(run("calibrate --quiet --method bsc --pose-separation-deg 2 --input " + (dir / "sess").string() +
+                " --out " + (dir / "m.json").string()),
+            0);
+  EXPECT_EQ(read_calibration((dir / "m.json").string()).bsc->distinct_poses, 26);
   fs::remove_all(dir);
 }

@@ -8,13 +8,11 @@
 // dependent cross-coupling), with the lab error extension applied in flight
 // too (Scenario::lab_errors). Two changes:
 //  - the accelerometer in-run wander (bias instability, navigation-grade
-//    B = 2 µg with τc 8 h) is reduced to kCampaignWander_ug, so that the
+//    B = 1 µg with τc 8 h) is reduced to kCampaignWander_ug, so that the
 //    sensor's error is dominated by its thermal model, which is what a
-//    calibration can remove (with B = 2 µg the wander alone moves the Z
-//    bias by ~1.7 µg over a 3-h flight, and the LUT built from the lab
-//    session carries ±2.7 µg of it: the 1 mGal level needs a sensor whose
-//    in-run instability is well below 1 µg, as the Chile results after
-//    calibration imply; METHODS.md);
+//    calibration can remove: the acceptance's 0.15 mGal/h drift RMS asks
+//    for a steadier sensor than Chile's (0.33 mGal/h after calibration);
+//    B = 1 µg alone moves the Z bias by ~1.1 µg over Chile's mean 6.6 h;
 //  - the Z thermal bias is scaled by kCampaignZThermalFactor for the
 //    ~20 mGal RMS uncorrected closures of Chile.
 //
@@ -254,23 +252,23 @@ CampaignRun run_campaign(const std::vector<FlightPlan>& plans, double imu_rate_h
 }
 
 /// The campaign's flights: sensor temperatures across the Chile 2013 ranges.
-std::vector<FlightPlan> chile_like_plans(bool long_flights) {
+std::vector<FlightPlan> chile_like_plans() {
   // (T min, T max) pairs spanning 14.8 … 33.5 and 28.4 … 42.4 °C.
   const double temps[][2] = {{14.8, 28.4}, {16.5, 31.0}, {18.0, 33.5}, {19.5, 36.0}, {21.0, 34.5}, {22.5, 38.0},
                              {24.0, 39.5}, {25.5, 37.0}, {27.0, 40.5}, {29.0, 42.4}, {31.0, 41.0}, {33.5, 40.0}};
   std::vector<FlightPlan> p;
   for (int i = 0; i < 12; ++i) {
     const auto k = static_cast<std::size_t>(i);
-    // Bounded: 1:30 … 2:30 h; long: 300-km lines, 2:41 … 10:53 h as in Chile.
-    const int lines = long_flights ? 2 + (i * 7) % 11 : 2 + i % 3;
-    const double length_km = long_flights ? 300.0 : 140.0;
+    // 300-km lines: 2:23 … 11:32 h (Chile: 2:41 … 10:53 h).
+    const int lines = 2 + (i * 7) % 11;
+    const double length_km = 300.0;
     p.push_back({temps[k][0], temps[k][1], lines, length_km, 1500.0 + 250.0 * (i % 4)});
   }
   return p;
 }
 
-/// The acceptance checks; with_drift: also the drift RMS ≤ 0.15 mGal/h.
-void check_campaign(const CampaignRun& r, bool with_drift) {
+/// The acceptance checks.
+void check_campaign(const CampaignRun& r) {
   const CampaignSummary& s = r.summary;
   std::printf("%s", format_campaign_table(r.table).c_str());
   std::printf("campaign: %zu flights x %zu variants in %.1f s\n", r.table.flights.size(), r.table.variants.size(),
@@ -295,9 +293,7 @@ void check_campaign(const CampaignRun& r, bool with_drift) {
   EXPECT_LT(none.rms, 35.0);
   // Acceptance: the look-up table takes the campaign to the 1 mGal level.
   EXPECT_LE(lut.rms, 1.0);
-  if (with_drift) {
-    EXPECT_LE(lut_drift.rms, 0.15);
-  }
+  EXPECT_LE(lut_drift.rms, 0.15);
   // The parametric thermal models are visibly worse on the same flights.
   EXPECT_GT(bsc.rms, 2.0 * lut.rms);
   EXPECT_GT(bssc.rms, 2.0 * lut.rms);
@@ -312,41 +308,21 @@ void check_campaign(const CampaignRun& r, bool with_drift) {
 
 }  // namespace
 
-// Bounded form (default): 12 flights of 1:30 … 2:32 h at 50 Hz, the
-// covariance propagated at 2 Hz (a quarter of the CPU of the default 10 Hz;
-// the closures agree within 0.01 mGal on a test flight); ~70 s. Measured
-// (processing of 99e134a): closure RMS none / BSC / BSSC / LUT
-// 20.87 / 10.21 / 10.06 / 0.33 mGal, drift RMS 10.72 / 5.20 / 5.12 /
-// 0.154 mGal/h. The drift criterion is left to the full form: on flights
-// this short 0.15 mGal/h means closures of 0.3 mGal over 2 h, at the
-// resolution of the processing (with the processing of aba6818 the first
-// four of these flights, simulated without the thermal terms and processed
-// without correction, closed with 0.76 mGal RMS, 0.43 mGal/h).
+// The acceptance: 12 flights of Chile's durations (2:23 … 11:32 h, mean
+// 6:51) and sensor temperatures. Bounded form (default, CI): 50 Hz IMU and
+// the covariance propagated at 2 Hz (a quarter of the CPU of the default
+// 10 Hz; the closures agree within 0.01 mGal on a test flight).
+// STRAPGRAV_LONG=1: 100 Hz with the default processing config (6 min on
+// one core). Measured with the processing of f3918c4, 100 Hz: closure RMS
+// none / BSC / BSSC / LUT 22.96 / 11.16 / 10.99 / 0.42 mGal, drift RMS
+// 4.544 / 2.138 / 2.107 / 0.074 mGal/h (Chile: 22.0 → 1.74 mGal, 3.69 →
+// 0.33 mGal/h). Before the held vertical bias and the near-ground gravity
+// process of issue 3 the LUT column was 1.24 mGal, 0.168 mGal/h: the
+// processing's own closure floor (1.76 mGal RMS with an error-free IMU)
+// was larger than the calibration residual.
 TEST(Campaign, ChileLikeClosuresWithLookUpTable) {
-  check_campaign(run_campaign(chile_like_plans(false), 50.0, 2.0), false);
-}
-
-// The full acceptance: 12 flights of Chile's durations (2:23 … 11:32 h,
-// mean 6:51) at 100 Hz with the default processing config; about 28 min on
-// a loaded 2-core machine. Run with STRAPGRAV_LONG=1 and
-// --gtest_also_run_disabled_tests.
-//
-// Not met yet (hence DISABLED_), measured with the processing of aba6818
-// (before the issue-3 commits 5ad71f2, 18423a4, 99e134a; not re-run since)
-// and the Z thermal factor 2.0: closure RMS none / BSC / BSSC /
-// LUT 17.97 / 7.46 / 7.33 / 1.24 mGal, drift RMS 4.25 / 1.82 / 1.80 /
-// 0.168 mGal/h (acceptance: LUT ≤ 1 mGal and ≤ 0.15 mGal/h). The LUT
-// residual is below what the processing resolves on these flights: the
-// same 12 flights simulated with an error-free IMU (GNSS errors as here,
-// the navigation-grade filter model) close with 1.76 mGal RMS,
-// 0.275 mGal/h (F03 +3.59, F07 +2.91 mGal); without the sensor's thermal
-// terms (other errors kept) and without correction, 1.92 mGal RMS,
-// 0.209 mGal/h; without its thermal terms and lab_errors, 2.04 mGal RMS,
-// 0.222 mGal/h. The closure floor of engine/process (issue 3) has to come
-// down first; the test is ready for it.
-TEST(Campaign, DISABLED_ChileLikeClosuresWithLookUpTable_Long) {
-  if (std::getenv("STRAPGRAV_LONG") == nullptr) GTEST_SKIP() << "set STRAPGRAV_LONG=1 to run";
-  check_campaign(run_campaign(chile_like_plans(true), 100.0, kNaN), true);
+  const bool full = std::getenv("STRAPGRAV_LONG") != nullptr;
+  check_campaign(run_campaign(chile_like_plans(), full ? 100.0 : 50.0, full ? kNaN : 2.0));
 }
 
 namespace {
