@@ -215,6 +215,28 @@ GravityProducts build_products(const std::vector<SmoothedEpoch>& epochs,
     cl.note = "fewer than two static periods (pre- and post-flight) found";
   }
 
+  // σ of the held vertical product: the measurements fix the sum
+  // δg_D − (C_b^n b_a)_D (its σ is q above); holding the bias at its
+  // pre-flight value adds the bias change since then, which no in-flight
+  // measurement sees. Under the filter's bias model, a random walk of PSD
+  // q_b (imu.accel_bias_rw), that change has the variance q_b·(t − t₀)
+  // after the pre-flight mid-time t₀, and q_b·(t − t₀)(t₁ − t)/(t₁ − t₀)
+  // (a Brownian bridge) when the linear drift correction ties it to the
+  // post-flight period at t₁ too. The 120-s low-pass does not reduce a
+  // variance that grows over hours.
+  if (c.hold_vertical_bias && !c.raw && statics.size() >= 2) {
+    const double qb = c.imu.accel_bias_rw_mps2_per_rts * c.imu.accel_bias_rw_mps2_per_rts;
+    const double t0 = 0.5 * (statics.front().t_start_s + statics.front().t_end_s);
+    const double t1 = 0.5 * (statics.back().t_start_s + statics.back().t_end_s);
+    const bool bridge = c.drift_correction && cl.valid && t1 > t0;
+    for (std::size_t o = 0; o < t_out.size(); ++o) {
+      const double t = std::clamp(t_out[o], t0, std::max(t0, t1));
+      const double var_mps4 = bridge ? qb * (t - t0) * (t1 - t) / (t1 - t0) : qb * (t_out[o] > t0 ? t_out[o] - t0 : 0.0);
+      double& s = sd[2][o];
+      if (std::isfinite(s)) s = std::sqrt(s * s + var_mps4 / (kMgal * kMgal));
+    }
+  }
+
   // Rows, with the optional linear drift correction.
   std::vector<TrackSample> track;
   for (std::size_t o = 0; o < t_out.size(); ++o) {

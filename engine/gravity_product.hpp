@@ -111,7 +111,10 @@ struct GravityProducts {
  *        the lines, computes the closure at the first and last static
  *        periods, ties the down component to the pre-flight reference
  *        (tie_to_reference) and, if the config asks, removes the closure
- *        drift linearly in time.
+ *        drift linearly in time. With hold_vertical_bias the vertical σ
+ *        adds the bias change since the pre-flight period under the
+ *        filter's random-walk bias model (a Brownian bridge between the two
+ *        periods when the drift correction is on).
  * @param epochs  smoothed epochs in time order (any spacing)
  * @param statics parked periods
  * @param lowpassed_sigma σ of the low-passed product from the smoother's

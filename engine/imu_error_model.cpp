@@ -236,7 +236,15 @@ ImuErrorSpec navigation_grade() {
   s.profile = "navigation-grade";
   TriadErrorSpec& a = s.accel;
   a.bias = Eigen::Vector3d(15.0, -10.0, 20.0) * kMicroG_mps2;
-  a.bias_instability = Eigen::Vector3d::Constant(2.0 * kMicroG_mps2);
+  // In-run wander from the reference campaign (METHODS.md, Chile 2013,
+  // iNAT-RQH class): after the look-up calibration the closures were
+  // 1.74 mGal RMS over flights of 6.6 h mean, so the wander alone is at most
+  // 1.74²/6.6 ≈ 0.46 µg²/h as a random walk. A Gauss–Markov bias of
+  // σ = 1.076·B (kGaussMarkovSigmaPerBiasInstability) and τc = 8 h moves by
+  // 2σ²/τc = 0.29 µg²/h for B = 1 µg, leaving the rest of Chile's residual
+  // to the calibration; B = 2 µg (1.16 µg²/h, about 2.3 mGal RMS
+  // closures on Chile's flights) would be a worse sensor than the reference.
+  a.bias_instability = Eigen::Vector3d::Constant(1.0 * kMicroG_mps2);
   a.bias_corr_time_s = 8.0 * 3600.0;
   a.white_noise = Eigen::Vector3d::Constant(4.0 * kMicroG_mps2);
   a.scale_ppm = Eigen::Vector3d(40.0, -30.0, 50.0);

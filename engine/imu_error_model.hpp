@@ -32,7 +32,7 @@
  * |---|---|---|
  * | class | RLG + quartz servo accelerometers: iMAR iNAT-RQH, Honeywell HG9900 | FOG/MEMS tactical: Honeywell HG1700, KVH 1750, iMAR iIMU-FSAS class |
  * | accel white noise (VRW) | 4 µg/√Hz | 55 µg/√Hz |
- * | accel bias instability B | 2 µg (τ_c 8 h) | 50 µg (τ_c 300 s) |
+ * | accel bias instability B | 1 µg (τ_c 8 h; METHODS Chile closures, see navigation_grade()) | 50 µg (τ_c 300 s) |
  * | accel turn-on bias | (15, −10, 20) µg | (800, −600, 1000) µg |
  * | accel scale factor | (40, −30, 50) ppm | (300, −250, 350) ppm |
  * | accel asymmetry | (5, −5, 8) ppm | (50, −40, 60) ppm |

@@ -6,12 +6,16 @@
 #include <filesystem>
 #include <fstream>
 
+#include "engine/calibration.hpp"
+#include "engine/calibration_bsc.hpp"
 #include "engine/earth.hpp"
 #include "engine/gravity_product.hpp"
 #include "engine/json_reader.hpp"
+#include "engine/lab_simulator.hpp"
 #include "engine/process.hpp"
 #include "engine/product_evaluation.hpp"
 #include "engine/simulator.hpp"
+#include "engine/static_detection.hpp"
 
 using namespace strapgrav;
 
@@ -62,7 +66,8 @@ struct FlightRun {
   SimulatedRecordings rec;
 };
 
-FlightRun run(const Scenario& s, const std::function<void(ProcessingConfig&)>& tweak = {}) {
+FlightRun run(const Scenario& s, const std::function<void(ProcessingConfig&)>& tweak = {},
+              const ImuCorrection& correction = {}) {
   const Simulation sim(s);
   FlightRun r;
   r.rec = simulate_to_memory(sim);
@@ -73,7 +78,7 @@ FlightRun run(const Scenario& s, const std::function<void(ProcessingConfig&)>& t
   d.has_temperature = true;
   ProcessingConfig cfg = config_for(sim);
   if (tweak) tweak(cfg);
-  r.result = process_flight(d, cfg);
+  r.result = process_flight(d, cfg, correction);
   r.accuracy = evaluate_product(r.result.products.rows, r.rec.truth, cfg.filter_length_s, r.result.statics);
   return r;
 }
@@ -185,28 +190,98 @@ TEST(Process, PpkGnssWithAnErrorFreeImu) {
   expect_sigma_consistent(r);
 }
 
-// Issue 3 acceptance, NOT met: with the whole navigation-grade profile
-// (15–20 µg biases, 2 µg bias instability, 40–50 ppm scale factors, 5–10″
-// uncalibrated triad misalignments, 4 µg/√Hz) the 1.4-h product is 2.5–4.9
-// mGal off (seeds 21–23) against a σ of 0.59: the 24-state filter has no
-// scale-factor or misalignment states, and the misalignment alone, which
-// turns put into the vertical (10″ × 3.6 m/s² in a 20° bank = 18 mGal),
-// accounts for most of it (0.72 mGal on seed 21 without it). Either
-// calibrate the triad first (issue 5, process --calibration) or add the
-// states. Kept so the next change can enable it.
-TEST(Process, DISABLED_NavigationGradeSurvey) {
-  const FlightRun r = run(survey(3, 40, 21));
-  print("navigation-grade 1.4 h", r);
+namespace {
+
+struct DetectorSink final : LabSink {
+  StaticIntervalDetector det;
+  void imu(const ImuSample& x) override { det.add(x); }
+};
+
+/// What a survey crew does before the campaign: a BSC of the flight's IMU
+/// from the 26 face/edge/corner poses, 1 min each (tests/data/lab_bsc_26.json),
+/// at the sensor's operating temperature, packaged as process_flight's
+/// per-sample correction (the hook of `strapgrav process --calibration`).
+CalibrationHook lab_bsc_of(const Scenario& flight, unsigned lab_seed) {
+  LabScenario lab = read_lab_scenario_file(STRAPGRAV_SOURCE_DIR "/tests/data/lab_bsc_26.json");
+  lab.imu = flight.imu;
+  lab.lab_errors = flight.lab_errors;
+  lab.seed = lab_seed;
+  lab.oven.temperatures_c = {flight.temperature.operating_c};
+  const LabSimulation sim(lab);
+  DetectorSink sink;
+  sim.run(sink);
+  sink.det.finish();
+  BscOptions o;
+  o.gravity_mps2 = lab.gravity_mps2();
+  o.latitude_rad = lab.site.lat_deg * M_PI / 180.0;
+  CalibrationDocument doc;
+  doc.method = CalibrationMethod::Bsc;
+  doc.imu_serial = lab.serial;
+  doc.bsc = fit_bsc(sink.det.intervals(), o);
+  doc.bsc->gyro_applied = doc.bsc->gyro_observable;  // --gyro auto
+  doc.temp_min_c = doc.bsc->temp_min_c;
+  doc.temp_max_c = doc.bsc->temp_max_c;
+  return make_calibration_hook(doc, 1.0 / flight.imu_rate_hz);
+}
+
+/// A navigation-grade flight as a crew processes it: BSC-corrected samples
+/// and the closure's linear drift correction (ProcessingConfig::drift_correction).
+FlightRun run_calibrated(const Scenario& s) {
+  const CalibrationHook bsc = lab_bsc_of(s, s.seed + 1000u);
+  return run(s, [](ProcessingConfig& c) { c.drift_correction = true; }, bsc.correct);
+}
+
+}  // namespace
+
+// Issue 3 acceptance with the whole navigation-grade profile (15–20 µg
+// biases, 1 µg bias instability, 40–50 ppm scale factors, 5–10″ triad
+// misalignments, 4 µg/√Hz, thermally stable), PPK GNSS. The triad's
+// non-orthogonality (the symmetric part of the misalignment; a rotation of
+// the whole triad is harmless) turns the aircraft's pitch in flight, a few
+// degrees unlike on the ground, into a vertical error: uncorrected, the
+// 1.4-h product is 3.0 mGal off (seed 21; 0.72 without the misalignment).
+// No in-flight measurement separates it from δg (the filter has no
+// misalignment states, and the pitch hardly changes on the lines), so the
+// crew calibrates the IMU in the lab first (METHODS.md: "sensor triad
+// misalignment/cross-coupling matter"). Measured with the BSC: 0.78 mGal
+// (σ 0.64); without the drift correction 0.84.
+TEST(Process, NavigationGradeSurvey) {
+  const Scenario s = survey(3, 40, 21);
+  const FlightRun raw = run(s);
+  print("navigation-grade 1.4 h, uncalibrated", raw);
+  EXPECT_GT(raw.accuracy.rms_error_mgal.z(), 2.0);  // what the calibration removes
+  const FlightRun r = run_calibrated(s);
+  print("navigation-grade 1.4 h, lab BSC, drift-corrected", r);
   expect_navigation_grade(r);
   expect_sigma_consistent(r);
 }
 
-TEST(Process, DISABLED_NavigationGradeFourHourSurvey_Long) {
-  const FlightRun r = run(survey(12, 70, 22));
-  print("navigation-grade 4 h", r);
-  EXPECT_GT(r.result.end_s - r.result.start_s, 3.9 * 3600.0);
-  expect_navigation_grade(r);
-  expect_sigma_consistent(r);
+// The 4-hour acceptance on three independent flights (seeds 22–24, each
+// with its own lab session): the RMS over all their line samples ≤ 1 mGal,
+// each σ consistent. Measured: 0.985 / 0.851 / 0.923 mGal (seed 25: 0.934),
+// σ 0.725 (ratios 0.74–0.85). What separates them from the noise floor
+// (4 µg/√Hz → 0.45 mGal; this GNSS model's white + 300-s Gauss–Markov
+// vertical errors → 0.59 mGal with an error-free IMU; together ≈ 0.74):
+// the bias wander that only the closures see (B = 1 µg: ~0.45 mGal RMS
+// left after the linear drift correction over 4 h, in σ as a Brownian
+// bridge) and the BSC's residual (0.84 vs 0.70 mGal with the triad's
+// errors inverted exactly, seed 21: the triad's rotation against the gyros,
+// which scalar gravity cannot see).
+TEST(Process, NavigationGradeFourHourSurveys_Long) {
+  double sum_sq = 0.0;
+  std::size_t n = 0;
+  for (unsigned seed : {22u, 23u, 24u}) {
+    const FlightRun r = run_calibrated(survey(12, 70, seed));
+    print(("navigation-grade 4 h, lab BSC, drift-corrected, seed " + std::to_string(seed)).c_str(), r);
+    EXPECT_GT(r.result.end_s - r.result.start_s, 3.9 * 3600.0);
+    ASSERT_GT(r.accuracy.samples, 1000u);
+    expect_sigma_consistent(r);
+    sum_sq += r.accuracy.rms_error_mgal.z() * r.accuracy.rms_error_mgal.z() * static_cast<double>(r.accuracy.samples);
+    n += r.accuracy.samples;
+  }
+  const double rms = std::sqrt(sum_sq / static_cast<double>(n));
+  std::printf("navigation-grade 4 h: RMS over the three flights %.3f mGal\n", rms);
+  EXPECT_LE(rms, 1.0);
 }
 
 TEST(Process, PpkGnssWithAnErrorFreeImuFourHours_Long) {
