@@ -264,9 +264,10 @@ TEST(Process, NavigationGradeSurvey) {
 // vertical errors → 0.59 mGal with an error-free IMU; together ≈ 0.74):
 // the bias wander that only the closures see (B = 1 µg: ~0.45 mGal RMS
 // left after the linear drift correction over 4 h, in σ as a Brownian
-// bridge) and the BSC's residual (0.84 vs 0.70 mGal with the triad's
-// errors inverted exactly, seed 21: the triad's rotation against the gyros,
-// which scalar gravity cannot see).
+// bridge). The BSC itself leaves little: on the 1.4-h flight of seed 21
+// (no drift correction) BSC-corrected 0.84 mGal, the same flight simulated
+// without any triad misalignment 0.84, every simulated triad error
+// inverted exactly 0.70–0.71 mGal.
 TEST(Process, NavigationGradeFourHourSurveys_Long) {
   double sum_sq = 0.0;
   std::size_t n = 0;
