@@ -285,7 +285,8 @@ nlohmann::json process_report(const ProcessResult& r, const ProcessingConfig& co
           {"lines", to_json(r.products.lines)["lines"]}};
 }
 
-void write_process_outputs(const ProcessResult& r, const ProcessingConfig& config, const std::string& dir) {
+void write_process_outputs(const ProcessResult& r, const ProcessingConfig& config, const std::string& dir,
+                           const nlohmann::json& report_extra) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) throw InputError(dir + ": cannot create directory: " + ec.message());
@@ -297,7 +298,9 @@ void write_process_outputs(const ProcessResult& r, const ProcessingConfig& confi
   };
   write_json("closure.json", to_json(r.products.closure));
   write_json("lines.json", to_json(r.products.lines));
-  write_json("report.json", process_report(r, config));
+  nlohmann::json report = process_report(r, config);
+  for (const auto& [key, value] : report_extra.items()) report[key] = value;
+  write_json("report.json", report);
 }
 
 std::string process_summary(const ProcessResult& r, const ProcessingConfig& config) {

@@ -65,9 +65,10 @@ struct ProcessResult {
                                            const ImuCorrection& correction = {},
                                            const ProcessProgress& progress = {});
 
-/// Writes gravity.csv, closure.json, lines.json and report.json into dir.
+/// Writes gravity.csv, closure.json, lines.json and report.json into dir;
+/// report_extra: keys added to report.json (e.g. the calibration applied).
 void write_process_outputs(const ProcessResult& r, const ProcessingConfig& config,
-                           const std::string& dir);
+                           const std::string& dir, const nlohmann::json& report_extra = nlohmann::json::object());
 
 /// The run's report (what report.json holds).
 [[nodiscard]] nlohmann::json process_report(const ProcessResult& r, const ProcessingConfig& config);

@@ -1,7 +1,6 @@
 // `strapgrav process`: one flight's imu.csv and gnss.csv to gravity.csv,
 // closure.json, lines.json and report.json, with a summary on stdout.
 #include <chrono>
-#include <fstream>
 #include <iostream>
 #include <optional>
 
@@ -41,20 +40,14 @@ void add_process(CLI::App& app, Registry& reg) {
     ProgressBar bar("process", o->quiet);
     const ProcessResult r = process_flight(data, cfg, correction, [&](const std::string& stage, double f) { bar.update(f, stage); });
     bar.done();
-    write_process_outputs(r, cfg, o->out);
+    // report.json records the calibration applied (process_report knows
+    // nothing of calibrations).
     nlohmann::json applied;
     if (hook) {
-      // report.json records the calibration applied (process_report knows
-      // nothing of calibrations): the report is written again with it.
       applied = calibration_summary(*hook);
       applied["file"] = o->calibration;
-      nlohmann::json rep = process_report(r, cfg);
-      rep["calibration"] = applied;
-      const std::string path = o->out + "/report.json";
-      std::ofstream out(path);
-      out << rep.dump(2) << "\n";
-      if (!out) throw InputError(path + ": write failed");
     }
+    write_process_outputs(r, cfg, o->out, hook ? nlohmann::json{{"calibration", applied}} : nlohmann::json::object());
     if (!o->quiet) {
       const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       if (hook)
