@@ -53,11 +53,17 @@ class Workers : public ::testing::Test {
     }
   }
 
+  /// Starts a worker process and returns once it has said "ready" (its
+  /// pool started), so that no test measures process start-up or database
+  /// connection time, which a loaded machine stretches without limit.
   pid_t spawn(double lease_s, double heartbeat_s) {
+    const std::string out = runs + ".out" + std::to_string(spawned++);
+    std::remove(out.c_str());
     pid_t pid = ::fork();
     if (pid == 0) {
       int devnull = ::open("/dev/null", O_WRONLY);
-      ::dup2(devnull, 1);
+      int log = ::open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      ::dup2(log, 1);
       ::dup2(devnull, 2);
       std::string conn = PgEnvironment::conninfo();
       std::string l = std::to_string(lease_s), h = std::to_string(heartbeat_s);
@@ -66,6 +72,12 @@ class Workers : public ::testing::Test {
       ::_exit(127);
     }
     pids.insert(pid);
+    const bool ready = wait_for([&] {
+      std::ifstream in(out);
+      std::string line;
+      return std::getline(in, line) && line == "ready";
+    }, std::chrono::seconds(60));
+    EXPECT_TRUE(ready) << "worker " << pid << " did not start within 60 s";
     return pid;
   }
   int stop(pid_t pid, int sig) {
@@ -113,13 +125,15 @@ class Workers : public ::testing::Test {
   std::int64_t flight = 0;
   std::string runs;
   std::set<pid_t> pids;
+  int spawned = 0;
 };
 
 }  // namespace
 
 TEST_F(Workers, TwoWorkerProcessesRunTenJobsEachExactlyOnce) {
-  for (int i = 0; i < 10; ++i) enqueue(R"({"test_duration_s": 0.3, "rows": 10})");
+  // Both workers polling before the jobs arrive, so that both take some.
   pid_t a = spawn(5, 1), b = spawn(5, 1);
+  for (int i = 0; i < 10; ++i) enqueue(R"({"test_duration_s": 0.3, "rows": 10})");
   ASSERT_TRUE(wait_for([&] { return scalar("SELECT count(*) FROM jobs WHERE state = 'succeeded'") == 10; }, 30s))
       << scalar("SELECT count(*) FROM jobs WHERE state = 'succeeded'");
   auto ex = executions();
@@ -151,10 +165,13 @@ TEST_F(Workers, KilledWorkersJobCompletesElsewhereWithExactlyOneResultSet) {
   }, 10s));
   // Mid-job, with progress already written by a heartbeat.
   ASSERT_TRUE(wait_for([&] { return scalar("SELECT (progress > 0)::int FROM jobs WHERE id = " + std::to_string(job)) == 1; }, 5s));
+  // The rescuer is already polling when the first worker dies: the time
+  // measured is the lease expiry and the rescue, not a process start.
+  pid_t b = spawn(lease, 0.5);
+  EXPECT_EQ(scalar("SELECT attempt FROM jobs WHERE id = " + std::to_string(job)), 1);
   const int killed = stop(a, SIGKILL);
   EXPECT_TRUE(WIFSIGNALED(killed));
   auto t_kill = std::chrono::steady_clock::now();
-  pid_t b = spawn(lease, 0.5);
   ASSERT_TRUE(wait_for([&] { return scalar("SELECT attempt FROM jobs WHERE id = " + std::to_string(job)) == 2; }, 15s));
   const double lost = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_kill).count();
   ASSERT_TRUE(wait_for([&] { return text("SELECT state FROM jobs WHERE id = " + std::to_string(job)) == "succeeded"; }, 15s));

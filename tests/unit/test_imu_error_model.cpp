@@ -391,7 +391,7 @@ TEST(ImuErrorModel, TimeOffsetIdealAndDeterminism) {
 TEST(ImuErrorModel, Profiles) {
   const ImuErrorSpec nav = imu_profile("navigation-grade");
   EXPECT_NEAR(nav.accel.white_noise.z() / kMicroG_mps2, 4.0, 1e-12);
-  EXPECT_NEAR(nav.accel.bias_instability.z() / kMicroG_mps2, 2.0, 1e-12);
+  EXPECT_NEAR(nav.accel.bias_instability.z() / kMicroG_mps2, 1.0, 1e-12);  // navigation_grade(): from the Chile closures
   EXPECT_NEAR(nav.accel.bias_corr_time_s, 8.0 * 3600.0, 1e-9);
   EXPECT_NEAR(nav.gyro.white_noise.x() / kDegPerRootHour_radprts, 0.002, 1e-15);
   EXPECT_NEAR(nav.gyro.bias_instability.x() / kDegPerHour_radps, 0.003, 1e-15);
