@@ -2,7 +2,8 @@
 #include "engine/calibration.hpp"
 
 #include <cmath>
-#include <deque>
+#include <algorithm>
+#include <array>
 #include <fstream>
 
 #include "engine/json_reader.hpp"
@@ -194,11 +195,19 @@ CalibrationHook make_calibration_hook(CalibrationDocument doc, double nominal_dt
   CalibrationHook h;
   h.doc = std::make_shared<const CalibrationDocument>(std::move(doc));
   h.corrector = std::make_shared<ImuCorrector>(*h.doc, nominal_dt_s);
-  // Running 1-s sum of the increments for the apparent attitude.
+  // The apparent attitude: the level attitude of the mean specific force
+  // over the last second, kept in 0.1-s blocks so that the two arctangents
+  // run ten times a second rather than per sample (the table is smooth over
+  // degrees; the window then moves in 0.1-s steps).
+  constexpr double kBlock_s = 0.1;
+  constexpr std::size_t kBlocks = 10;  // kBlocks × kBlock_s = the 1-s window
   struct Window {
-    std::deque<std::pair<double, Eigen::Vector3d>> samples;  // (time, dv)
-    Eigen::Vector3d sum_dv = Eigen::Vector3d::Zero();
-    double first_t = kNaN;
+    std::array<Eigen::Vector3d, kBlocks> dv{};  // complete blocks: sum of Δv
+    std::array<double, kBlocks> span_s{};       // and their lengths
+    std::size_t filled = 0, next = 0;
+    Eigen::Vector3d cur_dv = Eigen::Vector3d::Zero();  // the block being summed
+    double cur_start_s = kNaN;                         // its start (end of the previous sample)
+    double roll_rad = kNaN, pitch_rad = kNaN;
   };
   auto win = std::make_shared<Window>();
   const bool apparent = attitude == TableAttitude::SpecificForce && h.doc->method == CalibrationMethod::Lut;
@@ -211,20 +220,32 @@ CalibrationHook make_calibration_hook(CalibrationDocument doc, double nominal_dt
       *win = Window{};
     }
     if (apparent) {
-      constexpr double kWindow_s = 1.0;
       Window& w = *win;
-      w.samples.emplace_back(s.time_s, s.dv_mps);
-      w.sum_dv += s.dv_mps;
-      while (w.samples.size() > 1 && s.time_s - w.samples.front().first >= kWindow_s) {
-        w.first_t = w.samples.front().first;  // the window starts after the dropped sample
-        w.sum_dv -= w.samples.front().second;
-        w.samples.pop_front();
+      if (!std::isfinite(w.cur_start_s)) w.cur_start_s = s.time_s - nominal_dt_s;
+      w.cur_dv += s.dv_mps;
+      const double cur_span_s = s.time_s - w.cur_start_s;
+      const bool block_done = cur_span_s >= kBlock_s;
+      if (block_done) {
+        w.dv[w.next] = w.cur_dv;
+        w.span_s[w.next] = cur_span_s;
+        w.next = (w.next + 1) % kBlocks;
+        if (w.filled < kBlocks) ++w.filled;
+        w.cur_dv.setZero();
+        w.cur_start_s = s.time_s;
       }
-      const double span_s = std::isfinite(w.first_t) ? s.time_s - w.first_t
-                                                     : static_cast<double>(w.samples.size()) * nominal_dt_s;
-      const auto rp = level_attitude(w.sum_dv / span_s);
-      roll_rad = rp[0];
-      pitch_rad = rp[1];
+      if (block_done || w.filled == 0) {  // until the first block: every sample
+        Eigen::Vector3d sum = w.cur_dv;
+        double span = s.time_s - w.cur_start_s;
+        for (std::size_t k = 0; k < w.filled; ++k) {
+          sum += w.dv[k];
+          span += w.span_s[k];
+        }
+        const auto rp = level_attitude(sum / span);
+        w.roll_rad = rp[0];
+        w.pitch_rad = rp[1];
+      }
+      roll_rad = w.roll_rad;
+      pitch_rad = w.pitch_rad;
     }
     (void)c->correct(s, roll_rad, pitch_rad);
   };

@@ -122,7 +122,7 @@ class ImuCorrector {
 /// TPS, TRS) when a calibration corrects flight data.
 enum class TableAttitude {
   /// The apparent (level) attitude of the sensed specific force, averaged
-  /// over the last second (level_attitude()): the pose whose gravity
+  /// over the last second, updated every 0.1 s (level_attitude()): the pose whose gravity
   /// reaction points along the sensed specific force, i.e. the table's
   /// error as a function of the specific-force direction in the body. In a
   /// coordinated turn the specific force stays along body z, and so does

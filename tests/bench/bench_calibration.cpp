@@ -190,6 +190,33 @@ static void BM_ApplyTrpLut(benchmark::State& state) {
 }
 BENCHMARK(BM_ApplyTrpLut);
 
+// The table as processing applies it (`process --calibration`): the hook
+// with the apparent attitude of the 1-s mean specific force. Compare
+// ns_per_sample with BM_FlightPerImuEpoch/10/1 (filter and smoother per
+// IMU epoch); the target is under 5 %.
+static void BM_HookTrpLut(benchmark::State& state) {
+  CalibrationDocument d;
+  d.method = CalibrationMethod::Lut;
+  d.lut = build_lut(synthesised_averages(), trp_options());
+  const CalibrationHook hook = make_calibration_hook(d, 0.005);
+  const std::vector<ImuSample> in = flight_like_samples(1 << 16);
+  long n = 0;
+  double t_offset = 0.0;  // time keeps increasing across iterations (no restart)
+  for (auto _ : state) {
+    for (const ImuSample& x : in) {
+      ImuSample s = x;
+      s.time_s += t_offset;
+      hook.correct(s, 0.0, 0.0);
+      benchmark::DoNotOptimize(s.dv_mps);
+    }
+    t_offset += static_cast<double>(in.size()) * 0.005;
+    n += static_cast<long>(in.size());
+  }
+  state.counters["ns_per_sample"] =
+      benchmark::Counter(static_cast<double>(n) * 1e-9, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_HookTrpLut);
+
 static void BM_ApplyThermalBssc(benchmark::State& state) {
   CalibrationDocument d;
   d.method = CalibrationMethod::Thermal;
