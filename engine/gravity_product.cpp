@@ -224,10 +224,12 @@ GravityProducts build_products(const std::vector<SmoothedEpoch>& epochs,
   // (a Brownian bridge) when the linear drift correction ties it to the
   // post-flight period at t₁ too. The 120-s low-pass does not reduce a
   // variance that grows over hours.
-  if (c.hold_vertical_bias && !c.raw && statics.size() >= 2) {
+  // Without a pre-flight period the bias is held at the first epoch's.
+  if (c.hold_vertical_bias && !c.raw) {
     const double qb = c.imu.accel_bias_rw_mps2_per_rts * c.imu.accel_bias_rw_mps2_per_rts;
-    const double t0 = 0.5 * (statics.front().t_start_s + statics.front().t_end_s);
-    const double t1 = 0.5 * (statics.back().t_start_s + statics.back().t_end_s);
+    const double t0 = statics.empty() ? e.front().nav.time_s
+                                      : 0.5 * (statics.front().t_start_s + statics.front().t_end_s);
+    const double t1 = statics.size() < 2 ? t0 : 0.5 * (statics.back().t_start_s + statics.back().t_end_s);
     const bool bridge = c.drift_correction && cl.valid && t1 > t0;
     for (std::size_t o = 0; o < t_out.size(); ++o) {
       const double t = std::clamp(t_out[o], t0, std::max(t0, t1));

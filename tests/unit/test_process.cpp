@@ -166,6 +166,44 @@ TEST(Process, HeldVerticalBiasUndoesThePriorDrivenSplit) {
   EXPECT_GT(std::abs(b.back().dg_mps2.z() - a.back().dg_mps2.z()), 5e-5);  // the split was there
 }
 
+// The held product's vertical σ adds the bias change since the pre-flight
+// period under the filter's random-walk model: q·(t − t₀), or the Brownian
+// bridge q·(t − t₀)(t₁ − t)/(t₁ − t₀) once the drift correction ties the
+// bias to the post-flight period too.
+TEST(Process, HeldVerticalBiasSigmaGrowsWithTheBiasRandomWalk) {
+  const double t0 = 300.0, t1 = 3.0 * 3600.0 - 300.0;  // mid-times of the parks
+  const std::vector<StaticInterval> statics{{0.0, 600.0}, {t1 - 300.0, t1 + 300.0}};
+  std::vector<SmoothedEpoch> e;
+  for (int i = 0; i <= 3 * 3600; ++i) {
+    SmoothedEpoch x;
+    x.nav.time_s = i;
+    x.nav.lat_rad = 50.0 * M_PI / 180.0;
+    x.nav.lon_rad = 10.0 * M_PI / 180.0;
+    x.sdg_mps2 = Eigen::Vector3d::Constant(0.5 * earth::kMgal_mps2);
+    e.push_back(x);
+  }
+  ProcessingConfig c = default_processing_config();
+  c.reference = {{50.0, 10.0, 0.0, 0.0}};
+  c.imu.accel_bias_rw_mps2_per_rts = 1.0 * kMicroG_mps2 / 60.0;  // 1 µg/√h
+  const double q_mgal2_per_s = std::pow(1.0 * kMicroG_mps2 / earth::kMgal_mps2, 2) / 3600.0;
+  auto sigma_d_at = [](const GravityProducts& p, double t) {
+    for (const ProductRow& r : p.rows)
+      if (std::abs(r.time_s - t) < 0.5) return r.sdg_mgal.z();
+    return std::nan("");
+  };
+  const double tm = 0.5 * (t0 + t1);
+  c.drift_correction = false;
+  const GravityProducts walk = build_products(e, statics, c);
+  EXPECT_NEAR(sigma_d_at(walk, tm), std::sqrt(0.25 + q_mgal2_per_s * (tm - t0)), 1e-3);
+  c.drift_correction = true;
+  const GravityProducts bridge = build_products(e, statics, c);
+  ASSERT_TRUE(bridge.closure.valid) << bridge.closure.note;
+  EXPECT_NEAR(sigma_d_at(bridge, tm), std::sqrt(0.25 + q_mgal2_per_s * (tm - t0) * (t1 - tm) / (t1 - t0)), 1e-3);
+  EXPECT_NEAR(sigma_d_at(bridge, 1800.0), std::sqrt(0.25 + q_mgal2_per_s * 1500.0 * (t1 - 1800.0) / (t1 - t0)), 1e-3);
+  c.hold_vertical_bias = false;  // the filter's own split: its σ as it is
+  EXPECT_NEAR(sigma_d_at(build_products(e, statics, c), tm), 0.5, 1e-3);
+}
+
 namespace {
 void expect_navigation_grade(const FlightRun& r) {
   ASSERT_GT(r.accuracy.samples, 1000u);
