@@ -97,6 +97,10 @@ int purge_superseded(Connection& c, std::int64_t flight_id, const std::string& k
   return static_cast<int>(r.affected());
 }
 
+int purge_all_superseded(Connection& c) {
+  return static_cast<int>(c.exec("DELETE FROM uploads WHERE state = 'superseded'").affected());
+}
+
 void delete_upload(Connection& c, std::int64_t upload_id) {
   c.exec("DELETE FROM uploads WHERE id = $1", Params().int64(upload_id));
 }

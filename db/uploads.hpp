@@ -66,6 +66,11 @@ void complete_upload(Connection& c, std::int64_t upload_id, const std::string& s
 /// returns how many. Called after the replacing upload's response is sent.
 int purge_superseded(Connection& c, std::int64_t flight_id, const std::string& kind);
 
+/// Deletes every superseded upload (all flights and kinds); returns how
+/// many. Run at service start: a process that died between a replacing
+/// upload's response and its purge_superseded() leaves one behind.
+int purge_all_superseded(Connection& c);
+
 /// Deletes an upload and its chunks.
 void delete_upload(Connection& c, std::int64_t upload_id);
 

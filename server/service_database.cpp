@@ -5,6 +5,7 @@
 
 #include "db/connection.hpp"
 #include "db/migrations.hpp"
+#include "db/uploads.hpp"
 
 namespace strapgrav::server {
 
@@ -26,6 +27,7 @@ ServiceDatabase::ServiceDatabase(const std::string& url, const std::filesystem::
   if (migrate) {
     db::Connection c(conninfo_);
     db::migrate(c);
+    db::purge_all_superseded(c);  // left by a process that died before its purge
   }
 }
 

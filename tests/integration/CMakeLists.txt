@@ -34,6 +34,7 @@ strapgrav_integration_test(test_job_queue)
 # Service code of server/ compiled into the tests that run it in-process
 # (the strapgrav executable globs server/*.cpp itself).
 set(SERVICE_SOURCES ${CMAKE_SOURCE_DIR}/server/http_server.cpp
+                    ${CMAKE_SOURCE_DIR}/server/service_database.cpp
                     ${CMAKE_SOURCE_DIR}/server/service_log.cpp
                     ${CMAKE_SOURCE_DIR}/server/service_worker.cpp)
 set(SERVICE_LIBS strapgrav_api Boost::headers OpenSSL::Crypto)

@@ -8,6 +8,7 @@
 #include "api/service.hpp"
 #include "db/pool.hpp"
 #include "server/http_server.hpp"
+#include "server/service_database.hpp"
 #include "server/service_log.hpp"
 #include "server/service_worker.hpp"
 #include "tests/integration/http_client.hpp"
@@ -416,6 +417,27 @@ TEST_F(Http, RepeatedIdenticalUploadIsIdempotent) {
   }
   EXPECT_EQ(left, 1);
   EXPECT_EQ(chunks(), 3);  // 2 MiB + 4 bytes
+}
+
+// A replaced upload whose purge never ran (the process died after the
+// response) is deleted when the service next starts on the database.
+TEST_F(Http, OrphanedSupersededUploadIsPurgedAtStartup) {
+  Client a(port, crew_a);
+  std::int64_t fid = make_flight(a, make_campaign(a));
+  ASSERT_EQ(upload(a, fid, "gnss", pseudo_random((1 << 20) + 7, 12)).status, 201);
+  ASSERT_EQ(upload(a, fid, "imu", pseudo_random(1000, 13)).status, 201);
+  {
+    auto c = pool->acquire();
+    c->exec("UPDATE uploads SET state = 'superseded' WHERE kind = 'gnss' AND flight_id = " + std::to_string(fid));
+  }
+  { server::ServiceDatabase db(PgEnvironment::conninfo(), {}, true); }
+  EXPECT_EQ(scalar("SELECT count(*) FROM uploads WHERE kind = 'gnss' AND flight_id = " + std::to_string(fid)), 0);
+  EXPECT_EQ(scalar("SELECT count(*) FROM upload_chunks k JOIN uploads u ON u.id = k.upload_id WHERE u.kind = 'gnss' "
+                   "AND u.flight_id = " + std::to_string(fid)),
+            0);
+  EXPECT_EQ(scalar("SELECT count(*) FROM uploads WHERE state = 'complete' AND kind = 'imu' AND flight_id = " +
+                   std::to_string(fid)),
+            1);  // the complete ones stay
 }
 
 TEST_F(Http, FileRefusedByTheReaderLeavesNothingBehind) {
