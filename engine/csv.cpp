@@ -9,6 +9,11 @@ namespace strapgrav {
 
 namespace {
 constexpr std::size_t kFlushBytes = 1 << 20;
+/// Longest line a reader accepts: a record of these formats is a few
+/// hundred bytes, a header with extra columns a few kilobytes; a file
+/// without line breaks (binary data sent as a CSV) is refused here instead
+/// of being read whole into memory.
+constexpr std::size_t kMaxLineBytes = 1 << 20;
 
 std::string_view trim(std::string_view s) {
   while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
@@ -136,16 +141,32 @@ CsvReader::~CsvReader() {
 bool CsvReader::read_line() {
   line_buf_.clear();
   bool any = false;
+  auto too_long = [&] {
+    return InputError(path_ + ":" + std::to_string(line_ + 1) + ": line longer than " +
+                      std::to_string(kMaxLineBytes) + " bytes (not a text file of this format?)");
+  };
   if (in_ != nullptr) {
-    any = static_cast<bool>(std::getline(*in_, line_buf_));
-    // A failing stream buffer (e.g. a database read) sets badbit: never take it for the end.
-    if (in_->bad()) throw InputError(path_ + ":" + std::to_string(line_ + 1) + ": read error");
+    char chunk[4096];
+    for (;;) {
+      in_->getline(chunk, sizeof chunk);
+      // A failing stream buffer (e.g. a database read) sets badbit: never take it for the end.
+      if (in_->bad()) throw InputError(path_ + ":" + std::to_string(line_ + 1) + ": read error");
+      // gcount counts the delimiter when it was extracted (not stored).
+      const auto got = static_cast<std::size_t>(in_->gcount());
+      if (got > 0) any = true;
+      const bool full = in_->fail() && !in_->eof();  // n − 1 stored: the line goes on
+      line_buf_.append(chunk, full || in_->eof() || got == 0 ? got : got - 1);
+      if (line_buf_.size() > kMaxLineBytes) throw too_long();
+      if (!full) break;
+      in_->clear();
+    }
   } else {
     char chunk[4096];
     while (std::fgets(chunk, sizeof chunk, f_) != nullptr) {
       any = true;
       line_buf_ += chunk;
       if (!line_buf_.empty() && line_buf_.back() == '\n') break;
+      if (line_buf_.size() > kMaxLineBytes) throw too_long();
     }
   }
   if (!any) return false;

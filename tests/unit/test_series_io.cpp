@@ -102,6 +102,35 @@ TEST(SeriesIoStream, ErrorsNameTheSourceLineAndColumn) {
             "upload 9 (imu): empty file (expected a header line)");
 }
 
+// Lines longer than the 4-KiB read buffer are joined (a header with many
+// extra columns, a last line without a line break); a "line" of more than
+// 1 MiB (binary data sent as CSV) is refused instead of being read whole.
+TEST(SeriesIoStream, LongLinesAreJoinedAndEndlessOnesRefused) {
+  std::string header = "time_s,dvx_mps,dvy_mps,dvz_mps,dthx_rad,dthy_rad,dthz_rad";
+  for (int i = 0; i < 900; ++i) header += ",extra_column_" + std::to_string(i);
+  ASSERT_GT(header.size(), 3u * 4096u);
+  const std::string body = "1,0.1,0,0,0,0,0\n2,0.2,0,0,0,0,0";  // no final line break
+  for (const std::string& text : {header + "\n" + body, header + "\r\n" + body + "\n"}) {
+    std::istringstream in(text);
+    const auto s = read_imu_csv(in, "wide");
+    ASSERT_EQ(s.size(), 2u);
+    EXPECT_DOUBLE_EQ(s[1].dv_mps.x(), 0.2);
+    const auto path = std::filesystem::temp_directory_path() / "sg_series_io_wide.csv";
+    std::ofstream(path, std::ios::binary) << text;
+    EXPECT_EQ(read_imu_csv(path.string()).size(), 2u);
+    std::filesystem::remove(path);
+  }
+  const std::string endless = header + "\n" + std::string(3u << 20, '7');
+  std::istringstream in(endless);
+  EXPECT_EQ(message_of([&] { (void)read_imu_csv(in, "upload 5 (imu)"); }),
+            "upload 5 (imu):2: line longer than 1048576 bytes (not a text file of this format?)");
+  const auto path = std::filesystem::temp_directory_path() / "sg_series_io_endless.csv";
+  std::ofstream(path, std::ios::binary) << endless;
+  EXPECT_NE(message_of([&] { (void)read_imu_csv(path.string()); }).find(":2: line longer than 1048576 bytes"),
+            std::string::npos);
+  std::filesystem::remove(path);
+}
+
 TEST(SeriesIoStream, AFailingStreamIsAnErrorNotAShortFile) {
   FailingBuf buf(
       "time_s,dvx_mps,dvy_mps,dvz_mps,dthx_rad,dthy_rad,dthz_rad\n"
