@@ -27,22 +27,8 @@ std::uint64_t stream_seed(std::uint64_t seed, std::uint64_t stream) {
 /// A vector key: one number for all axes or [n, e, d] (≥ min).
 Eigen::Vector3d vec3_or(JsonObject& o, const std::string& key, const Eigen::Vector3d& def,
                         double min) {
-  const nlohmann::json* v = o.raw(key);
-  if (v == nullptr) return def;
-  Eigen::Vector3d out;
-  if (v->is_number()) {
-    out.setConstant(v->get<double>());
-  } else if (v->is_array()) {
-    const std::vector<double> a = o.numbers(key, 3);
-    out = Eigen::Vector3d(a[0], a[1], a[2]);
-  } else {
-    o.fail(key, "expected a number or an array [n, e, d]");
-  }
-  for (int k = 0; k < 3; ++k) {
-    if (!std::isfinite(out[k])) o.fail(key, "must be finite");
-    if (out[k] < min) o.fail(key, "must be >= " + std::to_string(min));
-  }
-  return out;
+  const std::array<double, 3> v = o.triple_or(key, {def.x(), def.y(), def.z()}, min, "n, e, d");
+  return {v[0], v[1], v[2]};
 }
 
 nlohmann::json vec3_json(const Eigen::Vector3d& v) {

@@ -65,22 +65,9 @@ const TriadUnits& gyro_units() {
 /// A vector key: one number for all axes or [x, y, z]; field units × unit_si.
 Eigen::Vector3d vec3_or(JsonObject& o, const std::string& key, const Eigen::Vector3d& def_si,
                         double unit_si, std::optional<double> min = {}) {
-  const nlohmann::json* v = o.raw(key);
-  if (v == nullptr) return def_si;
-  Eigen::Vector3d out;
-  if (v->is_number()) {
-    out.setConstant(v->get<double>());
-  } else if (v->is_array()) {
-    const std::vector<double> a = o.numbers(key, 3);
-    out = Eigen::Vector3d(a[0], a[1], a[2]);
-  } else {
-    o.fail(key, "expected a number or an array [x, y, z]");
-  }
-  for (int k = 0; k < 3; ++k) {
-    if (!std::isfinite(out[k])) o.fail(key, "must be finite");
-    if (min && out[k] < *min) o.fail(key, "must be >= " + std::to_string(*min));
-  }
-  return out * unit_si;
+  if (!o.has(key)) return def_si;  // the default exactly, not through the unit
+  const std::array<double, 3> v = o.triple_or(key, {}, min);
+  return Eigen::Vector3d(v[0], v[1], v[2]) * unit_si;
 }
 
 nlohmann::json vec3_json(const Eigen::Vector3d& v_si, double unit_si) {

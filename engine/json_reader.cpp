@@ -105,6 +105,26 @@ std::string JsonObject::string_or(const std::string& key, const std::string& def
   return s;
 }
 
+std::array<double, 3> JsonObject::triple_or(const std::string& key, const std::array<double, 3>& def,
+                                            std::optional<double> min, const std::string& axes) {
+  const nlohmann::json* v = raw(key);
+  if (v == nullptr) return def;
+  std::array<double, 3> out{};
+  if (v->is_number()) {
+    out.fill(v->get<double>());
+  } else if (v->is_array()) {
+    const std::vector<double> a = numbers(key, 3);
+    out = {a[0], a[1], a[2]};
+  } else {
+    fail(key, "expected a number or an array [" + axes + "]");
+  }
+  for (double x : out) {
+    if (!std::isfinite(x)) fail(key, "must be finite");
+    if (min && x < *min) fail(key, "must be >= " + std::to_string(*min));
+  }
+  return out;
+}
+
 std::vector<double> JsonObject::number_list(const std::string& key, std::size_t min_len) {
   const auto& v = get(key);
   if (!v.is_array()) fail(key, "expected an array of numbers");

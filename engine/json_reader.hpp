@@ -5,6 +5,7 @@
  */
 #pragma once
 
+#include <array>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <stdexcept>
@@ -55,6 +56,11 @@ class JsonObject {
   std::vector<double> numbers(const std::string& key, std::size_t n);
   /// Optional fixed-length array of numbers.
   std::vector<double> numbers_or(const std::string& key, std::vector<double> def);
+  /// Optional per-axis triple: one number for all three axes or an array of
+  /// three; each finite and ≥ min when given. `axes` names them in the
+  /// message ("x, y, z", "n, e, d").
+  std::array<double, 3> triple_or(const std::string& key, const std::array<double, 3>& def,
+                                  std::optional<double> min = {}, const std::string& axes = "x, y, z");
   /// Array of numbers of any length (≥ min_len).
   std::vector<double> number_list(const std::string& key, std::size_t min_len = 0);
   /// Sub-object (required).
