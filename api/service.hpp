@@ -39,8 +39,10 @@
 namespace strapgrav::api {
 
 /**
- * Checks a stored raw file (`kind` imu | gnss) read from `in`; throws (any
- * std::exception) with the reader's message to refuse it. `name` is how the
+ * Checks a stored raw file (`kind` imu | gnss) read from `in`; throws
+ * strapgrav::InputError with the reader's message to refuse it (422); any
+ * other exception is a failure of the check, not of the file (a
+ * db::DbError of a lost connection: 503; others: 500). `name` is how the
  * message should name the upload ("flight 7 imu upload"); see
  * api/file_validator.hpp for the engine's.
  */

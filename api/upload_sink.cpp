@@ -12,6 +12,7 @@
 
 #include "api/crypto.hpp"
 #include "db/uploads.hpp"
+#include "engine/json_reader.hpp"
 
 namespace strapgrav::api {
 
@@ -164,13 +165,14 @@ class DbUploadSink final : public UploadSink {
                                     .dump());
     }
     if (validation_error_) {
+      // Nothing is kept either way; only the reader's InputError refuses the
+      // file (422). Anything else failed the check itself (a database error:
+      // 503, so that the client sends the file again; others: 500).
       db::delete_upload(*c, u_.id);
       try {
         std::rethrow_exception(validation_error_);
-      } catch (const std::exception& e) {
+      } catch (const InputError& e) {
         throw ApiError(422, "invalid_file", u_.kind + " file refused: " + e.what());
-      } catch (...) {
-        throw ApiError(422, "invalid_file", u_.kind + " file refused");
       }
     }
     db::complete_upload(*c, u_.id, sha);

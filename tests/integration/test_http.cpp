@@ -6,7 +6,9 @@
 
 #include "api/crypto.hpp"
 #include "api/service.hpp"
+#include "db/connection.hpp"
 #include "db/pool.hpp"
+#include "engine/json_reader.hpp"
 #include "server/http_server.hpp"
 #include "server/service_database.hpp"
 #include "server/service_log.hpp"
@@ -61,8 +63,8 @@ class Http : public ::testing::Test {
     v.file = [](std::istream& in, const std::string& kind, const std::string&) {
       std::string line;
       std::getline(in, line);
-      if (line.rfind("BAD", 0) == 0)
-        throw std::runtime_error(kind + " line 1: expected the header 'time_s,...'");
+      if (line.rfind("BAD", 0) == 0) throw InputError(kind + " line 1: expected the header 'time_s,...'");
+      if (line.rfind("DBDOWN", 0) == 0) throw db::DbError("server closed the connection unexpectedly", "08006");
     };
     service = new api::Service(*pool, so, v);
     server::HttpOptions h;
@@ -456,6 +458,17 @@ TEST_F(Http, FileRefusedByTheReaderLeavesNothingBehind) {
   ASSERT_EQ(upload(a, fid, "imu", "time_s\n1\n").status, 201);
   EXPECT_EQ(upload(a, fid, "imu", "BAD\n").status, 422);
   EXPECT_EQ(a.get(path).json()["complete"]["sha256"], api::sha256_hex("time_s\n1\n"));
+}
+
+// A check that fails for a reason other than the file (here the database
+// connection the check needed) is not a refusal: 503, and nothing is kept.
+TEST_F(Http, ValidatorFailureIsUnavailableNotInvalid) {
+  Client a(port, crew_a);
+  std::int64_t fid = make_flight(a, make_campaign(a));
+  Reply r = upload(a, fid, "gnss", "DBDOWN\n" + std::string(300000, '2'));
+  EXPECT_EQ(r.status, 503);
+  EXPECT_EQ(r.code(), "unavailable");
+  EXPECT_EQ(scalar("SELECT count(*) FROM uploads WHERE flight_id = " + std::to_string(fid)), 0);
 }
 
 TEST_F(Http, JobRunsAndResultsAreServedAsJsonAndCsv) {
