@@ -29,10 +29,13 @@
 #include "api/service.hpp"
 #include "db/pool.hpp"
 #include "engine/calibration.hpp"
+#include "engine/calibration_thermal.hpp"
 #include "engine/gravity_product.hpp"
+#include "engine/lab_simulator.hpp"
 #include "engine/processing_config.hpp"
 #include "engine/product_evaluation.hpp"
 #include "engine/simulator.hpp"
+#include "engine/static_detection.hpp"
 #include "server/commands.hpp"
 #include "server/http_server.hpp"
 #include "server/service_database.hpp"
@@ -228,30 +231,47 @@ DemoFlight simulate_flight(const Scenario& base, int n, const fs::path& root) {
   return f;
 }
 
+/// Feeds a lab session's samples to the static-interval detector.
+struct DetectorSink final : LabSink {
+  StaticIntervalDetector det;
+  void imu(const ImuSample& x) override { det.add(x); }
+};
+
 /**
- * @brief The thermal calibration a laboratory would give for the simulated
- *        sensor: the 1-D Z-bias model (engine/calibration_thermal.hpp) with
- *        the simulation's own Z-accelerometer thermal bias as its polynomial
- *        (e_z(T) = measured − true). An ideal calibration, so that the
- *        closure table shows what the thermal correction removes.
+ * @brief The calibration the survey crew brings from the laboratory for the
+ *        simulated sensor: a simulated session of the same IMU (the 26
+ *        face/edge/corner poses, 1 min each, at four oven temperatures
+ *        15–36 °C with 3 h of settling, 10 Hz) and the thermal BSC of
+ *        `strapgrav calibrate --method thermal --model bsc` (degree 2): it
+ *        removes the Z thermal bias and the triad's non-orthogonality, which
+ *        turns the in-flight pitch into a vertical error (issue 3 note).
  */
-CalibrationDocument ideal_thermal_calibration(const Scenario& s, const std::string& serial) {
-  const TemperaturePoly& b = s.imu.accel.bias_vs_temp[2];
-  ThermalCalibration t;
-  t.model = "zbias";
-  t.ref_c = b.ref_c;
-  t.temp_min_c = -10.0;
-  t.temp_max_c = 60.0;
-  t.zbias_coeffs.push_back(0.0);  // value(ref_c) = 0: the constant belongs to the turn-on bias
-  for (double c : b.coeffs) t.zbias_coeffs.push_back(c);
-  t.degree = static_cast<int>(t.zbias_coeffs.size()) - 1;
-  t.notes.push_back("ideal: the simulated sensor's thermal Z bias (strapgrav demo)");
+CalibrationDocument lab_thermal_calibration(const Scenario& s, const std::string& serial) {
+  LabScenario lab;
+  lab.name = "demo lab session: 26 poses at 15-36 degC";
+  lab.serial = serial;
+  lab.seed = s.seed + 1000u;
+  lab.rate_hz = 10.0;
+  lab.imu = s.imu;
+  lab.lab_errors = s.lab_errors;
+  lab.oven.temperatures_c = {15.0, 22.0, 29.0, 36.0};
+  lab.poses.sets = {"26"};
+  lab.poses.hold_s = 60.0;
+  const LabSimulation sim(lab);
+  DetectorSink sink;
+  sim.run(sink);
+  sink.det.finish();
+  ThermalOptions o;
+  o.bsc.gravity_mps2 = lab.gravity_mps2();
+  o.bsc.latitude_rad = lab.site.lat_deg * M_PI / 180.0;
+  ThermalCalibration t = fit_thermal_bsc(sink.det.intervals(), o);
+  t.gyro_applied = (t.gyro_bias_radps.cwiseAbs().array() > 3.0 * t.gyro_sigma_radps.array()).any();  // --gyro auto
   CalibrationDocument d;
   d.method = CalibrationMethod::Thermal;
   d.imu_serial = serial;
   d.temp_min_c = t.temp_min_c;
   d.temp_max_c = t.temp_max_c;
-  d.source = {{"demo", "the simulation's thermal Z-bias model"}};
+  d.source = {{"demo", lab.name}, {"lab_hours", sim.duration_s() / 3600.0}};
   d.thermal = t;
   return d;
 }
@@ -306,7 +326,7 @@ void print_closures(const json& table) {
     std::cout << std::left << std::setw(8) << names[k] << std::right << std::setw(11 + 4 + 9 + 9) << ""
               << fmt(stat(closures, k), 2, 14) << fmt(stat(closures_t, k), 2, 14) << std::setw(12) << ""
               << fmt(stat(drifts, k), 3, 14) << fmt(stat(drifts_t, k), 3, 16) << "\n";
-  std::cout << "(thermal: the jobs queued with calibration_id, an ideal 1-D Z-bias thermal calibration of the simulated sensor)\n";
+  std::cout << "(thermal: the jobs queued with calibration_id, a thermal BSC of the sensor from a simulated 26-pose lab session)\n";
 }
 
 }  // namespace
@@ -418,7 +438,7 @@ void add_demo(CLI::App& app, Registry& reg) {
     const std::string serial = "SIM-" + std::to_string(base.seed);
     const json calibration = {{"method", "thermal"},
                               {"imu_serial", serial},
-                              {"document", to_json(ideal_thermal_calibration(base, serial))}};
+                              {"document", to_json(lab_thermal_calibration(base, serial))}};
     const std::int64_t kid = expect(api.post("/v1/calibrations", calibration), 201, "store calibration").parsed()["id"];
     json config = {{"imu", {{"profile", base.ideal ? "ideal" : base.imu.profile}}}, {"filter", {{"length_s", 120}}}};
     std::vector<DemoFlight> flights;

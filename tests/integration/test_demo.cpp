@@ -144,6 +144,9 @@ TEST(Demo, QuickCampaignThroughTheServiceWithClosuresAndAccuracy) {
       EXPECT_LT(e[2], 8.0) << "RMS dgd error against the truth: " << row;
       EXPECT_GT(e[6], 3.0 * e[2]) << "the signal stands well above the error: " << row;
     }
+    // The lab's thermal BSC removes the thermal drift and the triad's
+    // non-orthogonality (measured with --quick: 1.00 and 0.68 mGal).
+    EXPECT_LT(numbers_in(a[1])[2], 2.0) << "RMS dgd error with the lab calibration: " << a[1];
   }
   EXPECT_EQ(lines_starting(closure_part, "RMS").size(), 1u) << closure_part;
 
