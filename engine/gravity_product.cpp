@@ -15,6 +15,9 @@ namespace strapgrav {
 namespace {
 constexpr double kDeg = M_PI / 180.0;
 constexpr double kMgal = earth::kMgal_mps2;
+/// Two static periods closer than this are at one parking position (as
+/// reference_for() takes a reference within 1 km).
+constexpr double kSameParking_m = 1000.0;
 
 double distance_m(double lat0, double lon0, double lat1, double lon1) {
   const earth::Geodetic a{lat0 * kDeg, lon0 * kDeg, 0.0}, b{lat1 * kDeg, lon1 * kDeg, 0.0};
@@ -78,8 +81,9 @@ StaticEstimate static_estimate(const std::vector<SmoothedEpoch>& e, const Static
     return est;
   }
   est.estimate_mgal = sum / static_cast<double>(n) / kMgal;
-  const ReferenceGravity* r = reference_for(refs, lat / static_cast<double>(n) / kDeg,
-                                            lon / static_cast<double>(n) / kDeg);
+  est.lat_deg = lat / static_cast<double>(n) / kDeg;
+  est.lon_deg = lon / static_cast<double>(n) / kDeg;
+  const ReferenceGravity* r = reference_for(refs, est.lat_deg, est.lon_deg);
   if (r == nullptr) {
     note = "no reference gravity within 1 km of a parking position";
     est.reference_mgal = std::nan("");
@@ -208,9 +212,20 @@ GravityProducts build_products(const std::vector<SmoothedEpoch>& epochs,
     cl.post = static_estimate(e, statics.back(), c.reference, note);
     cl.duration_h = (0.5 * (cl.post.t0_s + cl.post.t1_s) - 0.5 * (cl.pre.t0_s + cl.pre.t1_s)) / 3600.0;
     cl.closure_mgal = cl.post.dgd_mgal - cl.pre.dgd_mgal;
-    cl.drift_mgal_per_h = cl.closure_mgal / cl.duration_h;
     cl.valid = note.empty();
     cl.note = note;
+    // Without a reference gravity the error of closure at one parking
+    // position is still the change of the estimate: the reference, whatever
+    // it is, is the same for both periods and cancels.
+    if (!cl.valid && std::isfinite(cl.pre.estimate_mgal) && std::isfinite(cl.post.estimate_mgal) &&
+        std::isnan(cl.pre.reference_mgal) && std::isnan(cl.post.reference_mgal) &&
+        distance_m(cl.pre.lat_deg, cl.pre.lon_deg, cl.post.lat_deg, cl.post.lon_deg) <= kSameParking_m) {
+      cl.closure_mgal = cl.post.estimate_mgal - cl.pre.estimate_mgal;
+      cl.valid = true;
+      cl.relative = true;
+      cl.note = "relative closure: no reference gravity, both static periods at one parking position";
+    }
+    cl.drift_mgal_per_h = cl.closure_mgal / cl.duration_h;
   } else {
     cl.note = "fewer than two static periods (pre- and post-flight) found";
   }
@@ -353,7 +368,8 @@ nlohmann::json to_json(const Closure& c) {
                    {"drift_mgal_per_h", c.valid ? num(c.drift_mgal_per_h) : nlohmann::json(nullptr)},
                    {"sensor_temp_min_c", num(c.sensor_temp_min_c)},
                    {"sensor_temp_max_c", num(c.sensor_temp_max_c)},
-                   {"valid", c.valid}};
+                   {"valid", c.valid},
+                   {"relative", c.relative}};
   if (!c.note.empty()) j["note"] = c.note;
   return j;
 }

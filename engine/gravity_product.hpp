@@ -60,6 +60,7 @@ struct StaticEstimate {
   double estimate_mgal = 0;    ///< mean smoothed δg_down over the period
   double reference_mgal = 0;   ///< reference δg_down for the position
   double dgd_mgal = 0;         ///< estimate − reference
+  double lat_deg = kNaN, lon_deg = kNaN;  ///< mean position over the period
 };
 
 /// Errors of closure (closure.json).
@@ -69,6 +70,10 @@ struct Closure {
   double closure_mgal = 0;     ///< post − pre
   double duration_h = 0;       ///< between the mid-times of the two periods
   double drift_mgal_per_h = 0; ///< closure / duration
+  /// No reference gravity, but both periods at one parking position (within
+  /// 1 km): the closure is the change of the estimate itself (the unknown
+  /// reference cancels) and pre/post dgd_mgal stay NaN.
+  bool relative = false;
   double sensor_temp_min_c = kNaN, sensor_temp_max_c = kNaN;  ///< over the flight
   std::string note;            ///< why not valid
 };

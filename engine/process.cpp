@@ -326,7 +326,8 @@ std::string process_summary(const ProcessResult& r, const ProcessingConfig& conf
   const Closure& c = r.products.closure;
   if (c.valid)
     os << "closure: " << std::setprecision(2) << c.closure_mgal << " mGal over " << c.duration_h
-       << " h, drift " << std::setprecision(3) << c.drift_mgal_per_h << " mGal/h\n";
+       << " h, drift " << std::setprecision(3) << c.drift_mgal_per_h << " mGal/h"
+       << (c.relative ? " (" + c.note + ")" : std::string()) << "\n";
   else
     os << "closure: not available (" << c.note << ")\n";
   return os.str();

@@ -204,6 +204,45 @@ TEST(Process, HeldVerticalBiasSigmaGrowsWithTheBiasRandomWalk) {
   EXPECT_NEAR(sigma_d_at(build_products(e, statics, c), tm), 0.5, 1e-3);
 }
 
+// Without a reference gravity the error of closure at one parking position
+// is still measured: the unknown reference cancels between the two periods.
+TEST(Process, ClosureWithoutReferenceAtOneParkingPosition) {
+  const std::vector<StaticInterval> statics{{0.0, 600.0}, {6600.0, 7200.0}};
+  auto flight = [](double post_lat_deg) {
+    std::vector<SmoothedEpoch> e;
+    for (int i = 0; i <= 7200; ++i) {
+      SmoothedEpoch x;
+      x.nav.time_s = i;
+      x.nav.lat_rad = (i >= 6600 ? post_lat_deg : 50.0) * M_PI / 180.0;
+      x.nav.lon_rad = 10.0 * M_PI / 180.0;
+      x.dg_mps2.z() = (i >= 6600 ? 13.0 : 10.0) * earth::kMgal_mps2;  // 3 mGal of drift
+      x.sdg_mps2 = Eigen::Vector3d::Constant(0.5 * earth::kMgal_mps2);
+      e.push_back(x);
+    }
+    return e;
+  };
+  ProcessingConfig c = default_processing_config();
+  c.reference = {{50.0, 10.0, 0.0, 4.0}};
+  const Closure with = build_products(flight(50.0), statics, c).closure;
+  ASSERT_TRUE(with.valid) << with.note;
+  EXPECT_FALSE(with.relative);
+  EXPECT_NEAR(with.pre.dgd_mgal, 6.0, 1e-9);
+  EXPECT_NEAR(with.closure_mgal, 3.0, 1e-9);
+  c.reference.clear();
+  const Closure without = build_products(flight(50.0), statics, c).closure;
+  ASSERT_TRUE(without.valid) << without.note;
+  EXPECT_TRUE(without.relative);
+  EXPECT_TRUE(std::isnan(without.pre.dgd_mgal));
+  EXPECT_NEAR(without.closure_mgal, with.closure_mgal, 1e-9);
+  EXPECT_NEAR(without.drift_mgal_per_h, 3.0 / without.duration_h, 1e-9);
+  EXPECT_EQ(to_json(without)["relative"], true);
+  EXPECT_EQ(to_json(without)["pre"]["dgd_mgal"], nullptr);
+  // Landing at another airfield (5.6 km away): nothing to compare with.
+  const Closure elsewhere = build_products(flight(50.05), statics, c).closure;
+  EXPECT_FALSE(elsewhere.valid);
+  EXPECT_NE(elsewhere.note.find("no reference gravity"), std::string::npos) << elsewhere.note;
+}
+
 namespace {
 void expect_navigation_grade(const FlightRun& r) {
   ASSERT_GT(r.accuracy.samples, 1000u);
