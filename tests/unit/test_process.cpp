@@ -316,7 +316,8 @@ FlightRun run_calibrated(const Scenario& s) {
 // non-orthogonality (the symmetric part of the misalignment; a rotation of
 // the whole triad is harmless) turns the aircraft's pitch in flight, a few
 // degrees unlike on the ground, into a vertical error: uncorrected, the
-// 1.4-h product is 3.0 mGal off (seed 21; 0.72 without the misalignment).
+// 1.4-h product is 3.0 mGal off (seed 21; 0.84 without the misalignment,
+// 0.83 with only its antisymmetric part, 3.05 with only its symmetric part).
 // No in-flight measurement separates it from δg (the filter has no
 // misalignment states, and the pitch hardly changes on the lines), so the
 // crew calibrates the IMU in the lab first (METHODS.md: "sensor triad
