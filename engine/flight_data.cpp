@@ -5,10 +5,37 @@
 #include <iomanip>
 #include <sstream>
 
+#include "engine/earth.hpp"
 #include "engine/json_reader.hpp"
 #include "engine/series_io.hpp"
 
 namespace strapgrav {
+
+std::vector<GnssFix> with_track_velocity(const std::vector<GnssFix>& gnss) {
+  std::vector<GnssFix> out = gnss;
+  const std::size_t n = gnss.size();
+  for (std::size_t k = 0; k < n; ++k) {
+    if (gnss[k].has_velocity()) continue;
+    // The baseline: back and forward to ~half-span, never across a gap.
+    std::size_t a = k, b = k;
+    while (a > 0 && gnss[a].time_s - gnss[a - 1].time_s <= kTrackVelocityMaxGap_s &&
+           gnss[k].time_s - gnss[a - 1].time_s <= kTrackVelocityHalfSpan_s)
+      --a;
+    while (b + 1 < n && gnss[b + 1].time_s - gnss[b].time_s <= kTrackVelocityMaxGap_s &&
+           gnss[b + 1].time_s - gnss[k].time_s <= kTrackVelocityHalfSpan_s)
+      ++b;
+    if (a == b) continue;
+    const GnssFix& p = gnss[a];
+    const GnssFix& q = gnss[b];
+    const double dt = q.time_s - p.time_s;
+    const earth::Radii r = earth::radii(gnss[k].lat_rad);
+    const double h = gnss[k].h_m;
+    out[k].vel_ned_mps = Eigen::Vector3d((r.meridian_m + h) * (q.lat_rad - p.lat_rad) / dt,
+                                         (r.prime_vertical_m + h) * std::cos(gnss[k].lat_rad) * (q.lon_rad - p.lon_rad) / dt,
+                                         -(q.h_m - p.h_m) / dt);
+  }
+  return out;
+}
 
 FlightData load_flight_data(const std::string& imu_path, const std::string& gnss_path,
                             const FlightDataLimits& limits) {

@@ -86,8 +86,18 @@ ProcessResult process_flight(const FlightData& data, const ProcessingConfig& con
     if (progress) progress(stage, f);
   };
 
-  // Parked periods.
-  res.statics = detect_static_periods(gnss, config.static_max_speed_mps, config.static_min_duration_s);
+  // Parked periods, and the in-motion alignment below, from the GNSS
+  // velocity, or from the track where the file has positions only.
+  const std::vector<GnssFix> track = with_track_velocity(gnss);
+  res.statics = detect_static_periods(track, config.static_max_speed_mps, config.static_min_duration_s);
+  // A track velocity averages over ±kTrackVelocityHalfSpan_s, so a park found
+  // from it may reach into the first and last seconds of taxiing: the
+  // zero-velocity updates keep that far from its ends.
+  if (std::any_of(gnss.begin(), gnss.end(), [](const GnssFix& f) { return !f.has_velocity(); }))
+    for (StaticInterval& st : res.statics) {
+      st.t_start_s += kTrackVelocityHalfSpan_s;
+      st.t_end_s -= kTrackVelocityHalfSpan_s;
+    }
 
   // Initial state and attitude.
   GravityFilterConfig fc = gravity_filter_config(config, data.imu_dt_s);
@@ -133,7 +143,7 @@ ProcessResult process_flight(const FlightData& data, const ProcessingConfig& con
   } else {
     // In motion: heading from the GNSS track at the first fast enough fix.
     const GnssFix* fm = nullptr;
-    for (const GnssFix& f : gnss)
+    for (const GnssFix& f : track)
       if (f.has_velocity() && f.vel_ned_mps.head<2>().norm() > 10.0) {
         fm = &f;
         break;
@@ -152,8 +162,8 @@ ProcessResult process_flight(const FlightData& data, const ProcessingConfig& con
   }
   // Position of the IMU point from the first fix at or after the start.
   const double t_start = first == 0 ? imu.front().time_s - data.imu_dt_s : imu[first - 1].time_s;
-  const GnssFix* fp = &gnss.front();
-  for (const GnssFix& f : gnss)
+  const GnssFix* fp = &track.front();
+  for (const GnssFix& f : track)
     if (f.time_s >= t_start) {
       fp = &f;
       break;

@@ -363,6 +363,69 @@ TEST(Process, NavigationGradeFourHourSurveys_Long) {
   EXPECT_LE(rms, 1.0);
 }
 
+// Position-only GNSS (many PPK solutions give no velocity): the parked
+// periods and the alignment come from the track (with_track_velocity), the
+// filter takes positions only, and the product stays at the GNSS noise floor
+// (measured: 0.601 mGal, with the velocities 0.591).
+TEST(Process, PositionOnlyGnssIsProcessedFromTheTrack) {
+  const Scenario s = survey_error_free_imu(3, 40, 21);
+  const Simulation sim(s);
+  const SimulatedRecordings rec = simulate_to_memory(sim);
+  FlightData d;
+  d.imu = rec.imu;
+  d.gnss = rec.gnss;
+  d.imu_dt_s = 1.0 / s.imu_rate_hz;
+  d.has_temperature = true;
+  ProcessingConfig cfg = config_for(sim);
+  cfg.imu = filter_imu_model("navigation-grade");
+  const ProcessResult with_v = process_flight(d, cfg);
+  for (GnssFix& f : d.gnss) {
+    f.vel_ned_mps.setConstant(std::nan(""));
+    f.sigma_vel_ned_mps.setConstant(std::nan(""));
+  }
+  const ProcessResult r = process_flight(d, cfg);
+  EXPECT_EQ(r.statistics.velocity_updates, 0);
+  EXPECT_GT(r.statistics.position_updates, 4000);
+  ASSERT_EQ(r.statics.size(), with_v.statics.size());
+  for (std::size_t k = 0; k < r.statics.size(); ++k) {
+    // Within the track velocity's half-span (and the trim by it).
+    EXPECT_NEAR(r.statics[k].t_start_s, with_v.statics[k].t_start_s, 2.0 * kTrackVelocityHalfSpan_s);
+    EXPECT_NEAR(r.statics[k].t_end_s, with_v.statics[k].t_end_s, 2.0 * kTrackVelocityHalfSpan_s);
+  }
+  EXPECT_EQ(r.alignment.rfind("static (levelling and gyrocompassing", 0), 0u) << r.alignment;
+  const ProductAccuracy a = evaluate_product(r.products.rows, rec.truth, cfg.filter_length_s, r.statics);
+  std::printf("position-only GNSS, error-free IMU, 1.4 h: D %.3f mGal (sigma %.3f)\n", a.rms_error_mgal.z(),
+              a.rms_sigma_mgal.z());
+  EXPECT_LE(a.rms_error_mgal.z(), 1.0);
+  EXPECT_TRUE(r.products.closure.valid) << r.products.closure.note;
+}
+
+// The track velocity itself: central differences of the positions, none
+// across a gap.
+TEST(Process, TrackVelocityFromPositions) {
+  std::vector<GnssFix> g;
+  const double lat0 = 50.0 * M_PI / 180.0;
+  const earth::Radii rr = earth::radii(lat0);
+  for (double t : {0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 30.0}) {
+    GnssFix f;
+    f.time_s = t;
+    f.lat_rad = lat0 + 10.0 * t / (rr.meridian_m + 100.0);                            // 10 m/s north
+    f.lon_rad = 5.0 * t / ((rr.prime_vertical_m + 100.0) * std::cos(lat0));          // 5 m/s east
+    f.h_m = 100.0 - 2.0 * t;                                                         // 2 m/s down
+    f.vel_ned_mps.setConstant(std::nan(""));
+    g.push_back(f);
+  }
+  g[1].vel_ned_mps = Eigen::Vector3d(1, 2, 3);  // a measured velocity is kept
+  const std::vector<GnssFix> v = with_track_velocity(g);
+  EXPECT_EQ(v[1].vel_ned_mps, Eigen::Vector3d(1, 2, 3));
+  for (std::size_t k : {0u, 2u, 4u, 7u}) {
+    EXPECT_NEAR(v[k].vel_ned_mps.x(), 10.0, 1e-3) << k;
+    EXPECT_NEAR(v[k].vel_ned_mps.y(), 5.0, 1e-3) << k;
+    EXPECT_NEAR(v[k].vel_ned_mps.z(), 2.0, 1e-9) << k;
+  }
+  EXPECT_FALSE(v[8].has_velocity());  // 23 s from its neighbour
+}
+
 TEST(Process, PpkGnssWithAnErrorFreeImuFourHours_Long) {
   const FlightRun r = run(survey_error_free_imu(12, 70, 22), [](ProcessingConfig& c) {
     c.imu = filter_imu_model("navigation-grade");
