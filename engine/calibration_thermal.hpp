@@ -104,7 +104,7 @@ struct ThermalCalibration {
   Eigen::VectorXd fit_rms;           ///< RMS of the polynomial residuals per parameter
   Eigen::Vector3d gyro_bias_radps = Eigen::Vector3d::Zero();  ///< weighted mean gyro bias of the fits
   Eigen::Vector3d gyro_sigma_radps = Eigen::Vector3d::Constant(kNaN);  ///< its σ
-  bool gyro_applied = false;         ///< corrections subtract the gyro bias
+  bool gyro_applied = false;         ///< corrections subtract the gyro bias (fit_thermal_bsc: where some |b_g| > 3σ)
   // 1-D approach
   std::vector<double> zbias_coeffs;       ///< e_z(T) = Σ c_k (T − ref_c)^k, m/s²
   std::vector<double> zbias_coeff_sigmas; ///< their 1-σ

@@ -735,4 +735,17 @@ void simulate_lab_to_directory(const LabSimulation& sim, const std::string& dir,
   if (!out) throw InputError((d / "lab.json").string() + ": write failed");
 }
 
+StaticIntervalDetector run_static_detector(const LabSimulation& sim, StaticDetectionOptions o) {
+  struct Feed final : LabSink {
+    StaticIntervalDetector& det;
+    explicit Feed(StaticIntervalDetector& d) : det(d) {}
+    void imu(const ImuSample& s) override { det.add(s); }
+  };
+  StaticIntervalDetector det(o);
+  Feed feed(det);
+  sim.run(feed);
+  det.finish();
+  return det;
+}
+
 }  // namespace strapgrav

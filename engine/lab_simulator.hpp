@@ -76,6 +76,7 @@
 #include <vector>
 
 #include "engine/imu_error_model.hpp"
+#include "engine/static_detection.hpp"
 #include "engine/types.hpp"
 
 namespace strapgrav {
@@ -286,6 +287,11 @@ class LabSimulation {
 
 /// The pose sequence of the scenario (the selected sets, in order).
 [[nodiscard]] std::vector<LabPose> lab_pose_sequence(const PoseSequenceSpec& p);
+
+/// Runs the session into a static-interval detector and finishes it: the
+/// intervals `calibrate` finds in the session's imu.csv, without the file.
+[[nodiscard]] StaticIntervalDetector run_static_detector(const LabSimulation& sim,
+                                                             StaticDetectionOptions o = {});
 
 /// Writes imu.csv (with temp_c), poses.csv and lab.json into `dir` (created).
 void simulate_lab_to_directory(const LabSimulation& sim, const std::string& dir,

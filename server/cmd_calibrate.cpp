@@ -311,9 +311,7 @@ void add_calibrate(CLI::App& app, Registry& reg) {
         t = fit_thermal_zbias(chunks, to);
       } else {
         t = fit_thermal_bsc(intervals, to);
-        const bool observable =
-            (t.gyro_bias_radps.cwiseAbs().array() > 3.0 * t.gyro_sigma_radps.array()).any();
-        t.gyro_applied = gyro_decision(observable);
+        t.gyro_applied = gyro_decision(t.gyro_applied);  // the fit sets it where some |b_g| > 3σ
       }
       doc.temp_min_c = t.temp_min_c;
       doc.temp_max_c = t.temp_max_c;

@@ -231,12 +231,6 @@ DemoFlight simulate_flight(const Scenario& base, int n, const fs::path& root) {
   return f;
 }
 
-/// Feeds a lab session's samples to the static-interval detector.
-struct DetectorSink final : LabSink {
-  StaticIntervalDetector det;
-  void imu(const ImuSample& x) override { det.add(x); }
-};
-
 /**
  * @brief The calibration the survey crew brings from the laboratory for the
  *        simulated sensor: a simulated session of the same IMU (the 26
@@ -258,14 +252,11 @@ CalibrationDocument lab_thermal_calibration(const Scenario& s, const std::string
   lab.poses.sets = {"26"};
   lab.poses.hold_s = 60.0;
   const LabSimulation sim(lab);
-  DetectorSink sink;
-  sim.run(sink);
-  sink.det.finish();
+  const StaticIntervalDetector det = run_static_detector(sim);
   ThermalOptions o;
   o.bsc.gravity_mps2 = lab.gravity_mps2();
   o.bsc.latitude_rad = lab.site.lat_deg * M_PI / 180.0;
-  ThermalCalibration t = fit_thermal_bsc(sink.det.intervals(), o);
-  t.gyro_applied = (t.gyro_bias_radps.cwiseAbs().array() > 3.0 * t.gyro_sigma_radps.array()).any();  // --gyro auto
+  const ThermalCalibration t = fit_thermal_bsc(det.intervals(), o);  // gyro_applied: --gyro auto
   CalibrationDocument d;
   d.method = CalibrationMethod::Thermal;
   d.imu_serial = serial;

@@ -20,12 +20,6 @@ namespace {
 
 constexpr double kDeg = M_PI / 180.0;
 
-/// Feeds the lab samples straight into a static detector.
-struct DetectorSink final : LabSink {
-  StaticIntervalDetector det;
-  void imu(const ImuSample& s) override { det.add(s); }
-};
-
 /**
  * A navigation-grade sensor whose accelerometer errors follow the BSC
  * model exactly: turn-on bias, scale, lower-triangular misalignment
@@ -56,10 +50,8 @@ struct LabRun {
 
 LabRun run_lab(const LabScenario& s) {
   const LabSimulation sim(s);
-  DetectorSink sink;
-  sim.run(sink);
-  sink.det.finish();
-  return {sink.det.intervals(), s};
+  const StaticIntervalDetector det = run_static_detector(sim);
+  return {det.intervals(), s};
 }
 
 BscOptions options(const LabScenario& s, bool asymmetric) {
@@ -264,20 +256,22 @@ TEST(CalibrationBsc, CommandLineSimulateCalibrateCorrect) {
   }
   ASSERT_EQ(run("simulate-lab --quiet --scenario " + (dir / "faces.json").string() + " --out " + (dir / "faces").string()), 0);
   EXPECT_NE(run("calibrate --quiet --method bssc --input " + (dir / "faces").string() + " --out " + (dir / "f.json").string()), 0);
-  std::ifstream e(dir / "err.txt");
-  std::stringstream ss;
-  ss << e.rdbuf();
-  EXPECT_NE(ss.str().find("6 distinct poses"), std::string::npos) << ss.str();
+  auto err_text = [&] {
+    std::ifstream e(dir / "err.txt");
+    std::stringstream ss;
+    ss << e.rdbuf();
+    return ss.str();
+  };
+  EXPECT_NE(err_text().find("6 distinct poses"), std::string::npos) << err_text();
   EXPECT_FALSE(fs::exists(dir / "f.json"));
   // --pose-separation-deg reaches the pose grouping: a 70° radius leaves
   // 6 of the 26 poses, fewer than BSC needs.
   EXPECT_NE(run("calibrate --quiet --method bsc --pose-separation-deg 70 --input " + (dir / "sess").string() +
                 " --out " + (dir / "m.json").string()),
             0);
-  std::ifstream e2(dir / "err.txt");
-  std::stringstream ss2;
-  ss2 << e2.rdbuf();
-  EXPECT_NE(ss2.str().find("6 distinct poses in 26 static intervals (directions closer than 70 deg merged)"), std::string::npos) << ss2.str();
+  EXPECT_NE(err_text().find("6 distinct poses in 26 static intervals (directions closer than 70 deg merged)"),
+            std::string::npos)
+      << err_text();
   EXPECT_FALSE(fs::exists(dir / "m.json"));
   ASSERT_EQ(run("calibrate --quiet --method bsc --pose-separation-deg 2 --input " + (dir / "sess").string() +
                 " --out " + (dir / "m.json").string()),

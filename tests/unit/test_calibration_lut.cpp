@@ -17,17 +17,10 @@ namespace {
 
 constexpr double kDeg = M_PI / 180.0;
 
-struct DetectorSink final : LabSink {
-  StaticIntervalDetector det;
-  void imu(const ImuSample& s) override { det.add(s); }
-};
-
 std::vector<PoseAverage> run_holds(const LabScenario& s) {
   const LabSimulation sim(s);
-  DetectorSink sink;
-  sim.run(sink);
-  sink.det.finish();
-  return average_holds(sink.det, sim.holds(), 1.0);
+  const StaticIntervalDetector det = run_static_detector(sim);
+  return average_holds(det, sim.holds(), 1.0);
 }
 
 /// A TRP lab: level poses + roll × pitch grid at five temperatures.

@@ -14,11 +14,6 @@ namespace {
 
 constexpr double kDeg = M_PI / 180.0;
 
-struct DetectorSink final : LabSink {
-  StaticIntervalDetector det;
-  void imu(const ImuSample& s) override { det.add(s); }
-};
-
 /// 3 oven temperatures × 2 repetitions of the 26 poses (30 s holds, 10 Hz);
 /// BSC-model errors whose bias and scale change with temperature.
 LabScenario thermal_lab(bool asymmetric) {
@@ -49,10 +44,8 @@ struct Session {
 
 Session run(const LabScenario& s) {
   const LabSimulation sim(s);
-  DetectorSink sink;
-  sim.run(sink);
-  sink.det.finish();
-  return {s, sink.det.intervals(), sink.det.intervals(60.0)};
+  const StaticIntervalDetector det = run_static_detector(sim);
+  return {s, det.intervals(), det.intervals(60.0)};
 }
 
 ThermalOptions options(const LabScenario& s, bool asymmetric) {

@@ -77,11 +77,6 @@ LabScenario campaign_lab() {
   return s;
 }
 
-struct DetectorSink final : LabSink {
-  StaticIntervalDetector det;
-  void imu(const ImuSample& s) override { det.add(s); }
-};
-
 /// The three calibrations of the session.
 struct LabCalibrations {
   LabScenario lab;
@@ -102,10 +97,7 @@ CalibrationDocument thermal_document(const std::vector<StaticAverage>& intervals
   CalibrationDocument d;
   d.method = CalibrationMethod::Thermal;
   d.imu_serial = lab.serial;
-  d.thermal = fit_thermal_bsc(intervals, to);
-  // --gyro auto: the gyro biases where some exceed 3σ.
-  d.thermal->gyro_applied =
-      (d.thermal->gyro_bias_radps.cwiseAbs().array() > 3.0 * d.thermal->gyro_sigma_radps.array()).any();
+  d.thermal = fit_thermal_bsc(intervals, to);  // gyro_applied: the --gyro auto decision (> 3σ)
   d.temp_min_c = d.thermal->temp_min_c;
   d.temp_max_c = d.thermal->temp_max_c;
   return d;
@@ -117,13 +109,11 @@ const LabCalibrations& lab_calibrations() {
     LabCalibrations r;
     r.lab = campaign_lab();
     const LabSimulation sim(r.lab);
-    DetectorSink sink;
-    sim.run(sink);
-    sink.det.finish();
+    const StaticIntervalDetector det = run_static_detector(sim);
     // BSC/BSSC: the static intervals of the 26-pose holds (the pose log
     // says which); the table: the level and grid holds.
     std::vector<StaticAverage> intervals;
-    for (const StaticAverage& a : sink.det.intervals()) {
+    for (const StaticAverage& a : det.intervals()) {
       const double mid = 0.5 * (a.t_start_s + a.t_end_s);
       for (const LabHold& h : sim.holds())
         if (mid > h.t_start_s && mid < h.t_end_s && h.pose.set != "level" && h.pose.set != "grid" &&
@@ -133,7 +123,7 @@ const LabCalibrations& lab_calibrations() {
         }
     }
     std::vector<PoseAverage> table_poses;
-    for (const PoseAverage& p : average_holds(sink.det, sim.holds(), 1.0))
+    for (const PoseAverage& p : average_holds(det, sim.holds(), 1.0))
       if (p.hold.pose.set == "level" || p.hold.pose.set == "grid") table_poses.push_back(p);
     // The look-up table with the defaults of `strapgrav calibrate --method lut`.
     LutOptions lo;

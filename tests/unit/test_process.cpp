@@ -269,11 +269,6 @@ TEST(Process, PpkGnssWithAnErrorFreeImu) {
 
 namespace {
 
-struct DetectorSink final : LabSink {
-  StaticIntervalDetector det;
-  void imu(const ImuSample& x) override { det.add(x); }
-};
-
 /// What a survey crew does before the campaign: a BSC of the flight's IMU
 /// from the 26 face/edge/corner poses, 1 min each (tests/data/lab_bsc_26.json),
 /// at the sensor's operating temperature, packaged as process_flight's
@@ -285,16 +280,14 @@ CalibrationHook lab_bsc_of(const Scenario& flight, unsigned lab_seed) {
   lab.seed = lab_seed;
   lab.oven.temperatures_c = {flight.temperature.operating_c};
   const LabSimulation sim(lab);
-  DetectorSink sink;
-  sim.run(sink);
-  sink.det.finish();
+  const StaticIntervalDetector det = run_static_detector(sim);
   BscOptions o;
   o.gravity_mps2 = lab.gravity_mps2();
   o.latitude_rad = lab.site.lat_deg * M_PI / 180.0;
   CalibrationDocument doc;
   doc.method = CalibrationMethod::Bsc;
   doc.imu_serial = lab.serial;
-  doc.bsc = fit_bsc(sink.det.intervals(), o);
+  doc.bsc = fit_bsc(det.intervals(), o);
   doc.bsc->gyro_applied = doc.bsc->gyro_observable;  // --gyro auto
   doc.temp_min_c = doc.bsc->temp_min_c;
   doc.temp_max_c = doc.bsc->temp_max_c;
