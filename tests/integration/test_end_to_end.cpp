@@ -89,7 +89,9 @@ TEST(EndToEnd, UploadQueuePollDownloadMatchesProcess) {
     strapgrav::testing::truncate_all(*c);
     token = api::create_token(*c, api::Role::Crew, "survey", "e2e");
   }
-  api::Service service(pool);
+  api::ServiceOptions so;
+  so.job_status_cache_s = 0.05;  // the poller sees each heartbeat's progress
+  api::Service service(pool, so);
   server::HttpOptions h;
   h.port = 0;
   server::HttpServer http(service, h);
@@ -97,7 +99,7 @@ TEST(EndToEnd, UploadQueuePollDownloadMatchesProcess) {
   server::WorkerOptions w;
   w.workers = 1;
   w.lease_s = 30;
-  w.heartbeat_s = 0.25;  // progress reaches the poller four times a second
+  w.heartbeat_s = 0.1;  // progress reaches the poller ten times a second (the job runs ~2 s)
   w.poll_s = 0.2;
   server::ProcessRunnerOptions ro;
   ro.executable = exe;
@@ -145,17 +147,18 @@ TEST(EndToEnd, UploadQueuePollDownloadMatchesProcess) {
       last_progress = st["progress"].get<double>();
     }
     if (st["state"] == "succeeded" || st["state"] == "failed") break;
-    std::this_thread::sleep_for(100ms);
+    std::this_thread::sleep_for(40ms);
   }
   ASSERT_EQ(st["state"], "succeeded") << st.dump();
   std::cout << "[ measure ] job: queued to succeeded in "
             << std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() << " s\n";
   EXPECT_FALSE(processing_fractions.empty()) << "progress stages seen: " << json(stages).dump();
   // Fine-grained progress: the engine's fraction reaches the poller with the
-  // heartbeat (0.25 s here), so several distinct values strictly inside the
+  // heartbeat (0.1 s here), so several distinct values strictly inside the
   // processing span 0.05…0.95 are seen, never going backwards.
   std::size_t intermediate = 0;
   for (double p : processing_fractions) intermediate += p > 0.05 && p < 0.95;
+  std::cout << "[ measure ] " << intermediate << " distinct progress fractions inside 0.05-0.95\n";
   EXPECT_GE(intermediate, 3u) << "processing fractions seen: " << json(processing_fractions).dump();
   EXPECT_EQ(backwards, 0);
 
