@@ -3,7 +3,7 @@
 #include <streambuf>
 #include <string>
 
-#include "engine/series_io.hpp"
+#include "engine/formats/series_io.hpp"
 
 namespace strapgrav::api {
 

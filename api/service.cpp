@@ -11,7 +11,7 @@
 #include "db/results.hpp"
 #include "db/tokens.hpp"
 #include "db/uploads.hpp"
-#include "engine/json_reader.hpp"
+#include "engine/formats/json_reader.hpp"
 
 namespace strapgrav::api {
 

@@ -12,7 +12,7 @@
 
 #include "api/crypto.hpp"
 #include "db/uploads.hpp"
-#include "engine/json_reader.hpp"
+#include "engine/formats/json_reader.hpp"
 
 namespace strapgrav::api {
 

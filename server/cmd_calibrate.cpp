@@ -15,9 +15,10 @@
 #include <iostream>
 #include <optional>
 
-#include "engine/calibration.hpp"
-#include "engine/lab_simulator.hpp"
-#include "engine/series_io.hpp"
+#include "engine/calibration/calibration.hpp"
+#include "engine/core/units.hpp"
+#include "engine/simulation/lab_simulator.hpp"
+#include "engine/formats/series_io.hpp"
 #include "server/commands.hpp"
 #include "server/progress.hpp"
 
@@ -27,7 +28,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-constexpr double kDeg = M_PI / 180.0;
 /// Bytes read to estimate the line length of a CSV file (progress bar).
 constexpr std::size_t kProbeBytes = 1 << 16;
 /// Temperature groups of different sessions are kept apart by this offset.
@@ -286,7 +286,7 @@ void add_calibrate(CLI::App& app, Registry& reg) {
     doc.source["static_intervals"] = intervals.size();
     BscOptions bo;
     bo.gravity_mps2 = gravity;
-    bo.latitude_rad = lat_deg * kDeg;
+    bo.latitude_rad = lat_deg * kDeg_rad;
     bo.pose_separation_deg = o->pose_separation_deg;
     const auto gyro_decision = [&](bool observable) { return o->gyro == "yes" || (o->gyro == "auto" && observable); };
     if (o->method == "bsc" || o->method == "bssc") {
@@ -321,17 +321,17 @@ void add_calibrate(CLI::App& app, Registry& reg) {
       LutOptions lo;
       lo.space = sample_space_from_string(o->space);
       lo.gravity_mps2 = gravity;
-      lo.latitude_rad = lat_deg * kDeg;
+      lo.latitude_rad = lat_deg * kDeg_rad;
       lo.gyro = o->lut_gyro;
       lo.estimate_deflection = !o->no_deflection;
       lo.guard_s = o->guard_s;
       lo.t = {o->t_step, kNaN, kNaN, o->t_smooth};
-      lo.r = {o->r_step * kDeg, kNaN, kNaN, o->r_smooth * kDeg};
-      lo.p = {o->p_step * kDeg, kNaN, kNaN, o->p_smooth * kDeg};
+      lo.r = {o->r_step * kDeg_rad, kNaN, kNaN, o->r_smooth * kDeg_rad};
+      lo.p = {o->p_step * kDeg_rad, kNaN, kNaN, o->p_smooth * kDeg_rad};
       lo.s = {o->s_step * kG0_mps2, kNaN, kNaN, o->s_smooth * kG0_mps2};
       if (o->t_range.size() == 2) std::tie(lo.t.min, lo.t.max) = std::make_pair(o->t_range[0], o->t_range[1]);
-      if (o->r_range.size() == 2) std::tie(lo.r.min, lo.r.max) = std::make_pair(o->r_range[0] * kDeg, o->r_range[1] * kDeg);
-      if (o->p_range.size() == 2) std::tie(lo.p.min, lo.p.max) = std::make_pair(o->p_range[0] * kDeg, o->p_range[1] * kDeg);
+      if (o->r_range.size() == 2) std::tie(lo.r.min, lo.r.max) = std::make_pair(o->r_range[0] * kDeg_rad, o->r_range[1] * kDeg_rad);
+      if (o->p_range.size() == 2) std::tie(lo.p.min, lo.p.max) = std::make_pair(o->p_range[0] * kDeg_rad, o->p_range[1] * kDeg_rad);
       std::vector<PoseAverage> poses;
       for (std::size_t i = 0; i < in.imu.size(); ++i) {
         if (in.poses[i].empty())

@@ -14,7 +14,7 @@
 #include <filesystem>
 #include <iostream>
 
-#include "engine/campaign_closure.hpp"
+#include "engine/campaign/campaign_closure.hpp"
 #include "server/commands.hpp"
 #include "server/progress.hpp"
 

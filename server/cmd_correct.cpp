@@ -11,8 +11,8 @@
 #include <deque>
 #include <iostream>
 
-#include "engine/calibration.hpp"
-#include "engine/series_io.hpp"
+#include "engine/calibration/calibration.hpp"
+#include "engine/formats/series_io.hpp"
 #include "server/commands.hpp"
 #include "server/progress.hpp"
 

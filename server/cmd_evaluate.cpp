@@ -3,8 +3,8 @@
 #include <iomanip>
 #include <iostream>
 
-#include "engine/json_reader.hpp"
-#include "engine/product_evaluation.hpp"
+#include "engine/formats/json_reader.hpp"
+#include "engine/analysis/product_evaluation.hpp"
 #include "server/commands.hpp"
 
 namespace strapgrav::cli {

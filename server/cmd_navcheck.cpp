@@ -5,10 +5,10 @@
 #include <iomanip>
 #include <iostream>
 
-#include "engine/gravity_field.hpp"
-#include "engine/json_reader.hpp"
-#include "engine/nav_check.hpp"
-#include "engine/series_io.hpp"
+#include "engine/simulation/gravity_field.hpp"
+#include "engine/formats/json_reader.hpp"
+#include "engine/analysis/nav_check.hpp"
+#include "engine/formats/series_io.hpp"
 #include "server/commands.hpp"
 
 namespace strapgrav::cli {

@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "engine/observability.hpp"
-#include "engine/json_reader.hpp"
+#include "engine/analysis/observability.hpp"
+#include "engine/formats/json_reader.hpp"
 #include "server/commands.hpp"
 
 namespace strapgrav::cli {

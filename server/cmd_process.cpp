@@ -4,8 +4,8 @@
 #include <iostream>
 #include <optional>
 
-#include "engine/calibration.hpp"
-#include "engine/process.hpp"
+#include "engine/calibration/calibration.hpp"
+#include "engine/processing/process.hpp"
 #include "server/commands.hpp"
 #include "server/progress.hpp"
 

@@ -2,7 +2,7 @@
 #include <chrono>
 #include <iostream>
 
-#include "engine/simulator.hpp"
+#include "engine/simulation/simulator.hpp"
 #include "server/commands.hpp"
 #include "server/progress.hpp"
 

@@ -3,7 +3,7 @@
 #include <chrono>
 #include <iostream>
 
-#include "engine/lab_simulator.hpp"
+#include "engine/simulation/lab_simulator.hpp"
 #include "server/commands.hpp"
 #include "server/progress.hpp"
 

@@ -10,9 +10,9 @@
 #include <string>
 #include <vector>
 
-#include "engine/bias_change_study.hpp"
-#include "engine/json_reader.hpp"
-#include "engine/processing_config.hpp"
+#include "engine/analysis/bias_change_study.hpp"
+#include "engine/formats/json_reader.hpp"
+#include "engine/processing/processing_config.hpp"
 #include "server/commands.hpp"
 #include "server/progress.hpp"
 

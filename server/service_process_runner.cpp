@@ -19,7 +19,7 @@
 
 #include "db/catalog.hpp"
 #include "db/uploads.hpp"
-#include "engine/earth.hpp"
+#include "engine/earth/earth.hpp"
 
 namespace strapgrav::server {
 

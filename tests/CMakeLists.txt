@@ -2,9 +2,10 @@ find_package(GTest REQUIRED)
 find_package(benchmark REQUIRED)
 include(GoogleTest)
 
-# Unit tests: one executable per tests/unit/test_<concept>.cpp, each
-# discovered test by test (so a file under work never blocks the others).
-file(GLOB UNIT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/test_*.cpp)
+# Unit tests: one executable per tests/unit/<subsystem>/test_<concept>.cpp
+# (the folders mirror engine/), each discovered test by test (so a file under
+# work never blocks the others).
+file(GLOB_RECURSE UNIT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/test_*.cpp)
 foreach(src ${UNIT_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
@@ -24,6 +25,8 @@ if(BENCH_SOURCES)
   target_link_libraries(engine_bench PRIVATE strapgrav_engine benchmark::benchmark)
   target_compile_options(engine_bench PRIVATE ${STRAPGRAV_WARNINGS})
 endif()
+
+add_subdirectory(layering)
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/integration/CMakeLists.txt)
   add_subdirectory(integration)

@@ -17,15 +17,15 @@
 #include <random>
 #include <vector>
 
-#include "engine/calibration.hpp"
-#include "engine/earth.hpp"
-#include "engine/lab_simulator.hpp"
+#include "engine/calibration/calibration.hpp"
+#include "engine/core/units.hpp"
+#include "engine/earth/earth.hpp"
+#include "engine/simulation/lab_simulator.hpp"
 
 using namespace strapgrav;
 
 namespace {
 
-constexpr double kDeg = M_PI / 180.0;
 constexpr double kSessionHours = 64.0;
 
 /// The 64-hour TRP session of tests/data/lab_lut_64h.json.
@@ -93,7 +93,7 @@ LutOptions trp_options() {
   LutOptions o;
   const LabScenario s = lut_session(10.0);
   o.gravity_mps2 = s.gravity_mps2();
-  o.latitude_rad = s.site.lat_deg * kDeg;
+  o.latitude_rad = s.site.lat_deg * kDeg_rad;
   return o;
 }
 

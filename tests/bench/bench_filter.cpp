@@ -12,11 +12,11 @@
 #include <cmath>
 #include <vector>
 
-#include "engine/earth.hpp"
-#include "engine/error_state_model.hpp"
-#include "engine/kalman_filter.hpp"
-#include "engine/mechanization.hpp"
-#include "engine/rts_smoother.hpp"
+#include "engine/earth/earth.hpp"
+#include "engine/nav/error_state_model.hpp"
+#include "engine/estimation/kalman_filter.hpp"
+#include "engine/nav/mechanization.hpp"
+#include "engine/estimation/rts_smoother.hpp"
 
 using namespace strapgrav;
 using Eigen::Vector3d;

@@ -6,8 +6,8 @@
 #include <cmath>
 #include <vector>
 
-#include "engine/earth.hpp"
-#include "engine/mechanization.hpp"
+#include "engine/earth/earth.hpp"
+#include "engine/nav/mechanization.hpp"
 
 using namespace strapgrav;
 

@@ -3,7 +3,7 @@
 // tests) must run in under 10 s; and one cell, for scale.
 #include <benchmark/benchmark.h>
 
-#include "engine/observability.hpp"
+#include "engine/analysis/observability.hpp"
 
 using namespace strapgrav;
 

@@ -8,7 +8,7 @@
 #include "api/service.hpp"
 #include "db/connection.hpp"
 #include "db/pool.hpp"
-#include "engine/json_reader.hpp"
+#include "engine/formats/json_reader.hpp"
 #include "server/http_server.hpp"
 #include "server/service_database.hpp"
 #include "server/service_log.hpp"

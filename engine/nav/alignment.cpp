@@ -1,0 +1,443 @@
+#include "engine/core/units.hpp"
+#include "engine/nav/alignment.hpp"
+
+#include <Eigen/SVD>
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "engine/earth/earth.hpp"
+
+namespace strapgrav {
+
+namespace {
+
+using Eigen::Matrix3d;
+using Eigen::Quaterniond;
+using Eigen::Vector3d;
+
+/// Smallest rotation information (in units of the squared vector norm) for
+/// which the Wahba covariance is formed.
+constexpr double kMinWahbaInformation = 1e-12;
+/// Lever-arm iterations of the in-motion alignment.
+constexpr int kLeverArmIterations = 2;
+
+std::string at(double t) { return " at t = " + std::to_string(t) + " s"; }
+
+/// Interval start of sample k (the first one: one sample interval before it).
+double interval_start(std::span<const ImuSample> s, std::size_t k) {
+  if (k > 0) return s[k - 1].time_s;
+  return s[0].time_s - (s[1].time_s - s[0].time_s);
+}
+
+void check_sample(const ImuSample& s, double t_prev) {
+  if (!std::isfinite(s.time_s) || !s.dv_mps.allFinite() || !s.dtheta_rad.allFinite())
+    throw std::invalid_argument("alignment: non-finite IMU sample" + at(s.time_s));
+  if (!(s.time_s > t_prev))
+    throw std::invalid_argument("alignment: IMU time not increasing" + at(s.time_s));
+}
+
+}  // namespace
+
+StaticAlignment align_static(std::span<const ImuSample> samples, double lat_rad, double h_m,
+                             const SensorNoise& noise, const StaticAlignmentOptions& options) {
+  if (samples.size() < 2)
+    throw std::invalid_argument("align_static: needs at least 2 IMU samples, got " +
+                                std::to_string(samples.size()));
+  if (!std::isfinite(lat_rad) || !std::isfinite(h_m))
+    throw std::invalid_argument("align_static: non-finite latitude or height");
+  Vector3d sum_dv = Vector3d::Zero();
+  Vector3d sum_dth = Vector3d::Zero();
+  const double t0 = interval_start(samples, 0);
+  double t_prev = t0;
+  for (const ImuSample& s : samples) {
+    check_sample(s, t_prev);
+    sum_dv += s.dv_mps;
+    sum_dth += s.dtheta_rad;
+    t_prev = s.time_s;
+  }
+  const double duration = t_prev - t0;
+  StaticAlignment a;
+  a.t0_s = t0;
+  a.t1_s = t_prev;
+  const Vector3d f = sum_dv / duration;
+  const Vector3d w = sum_dth / duration;
+  a.mean_specific_force_b = f;
+  a.mean_angular_rate_b = w;
+
+  const double gamma = earth::normal_gravity_ned(lat_rad, h_m).norm();
+  if (std::abs(f.norm() - gamma) > options.max_gravity_deviation_mps2)
+    throw std::invalid_argument("align_static: mean specific force " + std::to_string(f.norm()) +
+                                " m/s² differs from gravity " + std::to_string(gamma) +
+                                " m/s² over [" + std::to_string(t0) + ", " +
+                                std::to_string(t_prev) + "] s: not static (or not m/s)");
+  if (w.norm() > options.max_mean_rate_radps)
+    throw std::invalid_argument("align_static: mean angular rate " + std::to_string(w.norm()) +
+                                " rad/s over [" + std::to_string(t0) + ", " +
+                                std::to_string(t_prev) + "] s: the vehicle turned");
+
+  // Levelling (Groves eq. 5.101).
+  a.roll_rad = std::atan2(-f.y(), -f.z());
+  a.pitch_rad = std::atan2(f.x(), std::hypot(f.y(), f.z()));
+  // Gyrocompassing in the levelled frame (Groves eq. 5.104).
+  const Vector3d w_h = Eigen::AngleAxisd(a.pitch_rad, Vector3d::UnitY()) *
+                       (Eigen::AngleAxisd(a.roll_rad, Vector3d::UnitX()) * w);
+  a.yaw_rad = std::atan2(-w_h.y(), w_h.x());
+  a.q_nb = earth::euler_to_quaternion(a.roll_rad, a.pitch_rad, a.yaw_rad);
+
+  const double ba = noise.accel_bias.sigma;
+  const double bg = noise.gyro_bias.sigma;
+  const double vrw = noise.vrw_mps_per_sqrts;
+  const double arw = noise.arw_rad_per_sqrts;
+  const double sigma_tilt = std::sqrt(ba * ba + vrw * vrw / duration) / gamma;
+  const double horizontal_rate = earth::kOmegaIe_radps * std::abs(std::cos(lat_rad));
+  const double gyro_part = std::sqrt(bg * bg + arw * arw / duration) / horizontal_rate;
+  const double tilt_part = std::abs(std::tan(lat_rad)) * sigma_tilt;
+  const double sigma_yaw = std::hypot(gyro_part, tilt_part);
+  a.sigma_rpy_rad = Vector3d(sigma_tilt, sigma_tilt, sigma_yaw);
+  a.sigma_ned_rad = a.sigma_rpy_rad;
+  return a;
+}
+
+MotionAlignment align_in_motion(const GnssFix& fix, const MotionAlignmentOptions& options) {
+  if (!fix.has_velocity())
+    throw std::invalid_argument("align_in_motion: GNSS fix" + at(fix.time_s) + " has no velocity");
+  const Vector3d& v = fix.vel_ned_mps;
+  const double vh = std::hypot(v.x(), v.y());
+  if (vh < options.min_track_speed_mps)
+    throw std::invalid_argument("align_in_motion: ground speed " + std::to_string(vh) +
+                                " m/s" + at(fix.time_s) + " is below " +
+                                std::to_string(options.min_track_speed_mps) +
+                                " m/s: no track heading");
+  MotionAlignment m;
+  m.time_s = fix.time_s;
+  m.roll_rad = 0.0;
+  m.pitch_rad = std::atan2(-v.z(), vh);
+  m.yaw_rad = std::atan2(v.y(), v.x());
+  m.q_nb = earth::euler_to_quaternion(m.roll_rad, m.pitch_rad, m.yaw_rad);
+  m.sigma_ned_rad = Vector3d(options.track_tilt_sigma_rad, options.track_tilt_sigma_rad,
+                             options.track_heading_sigma_rad);
+  m.heading = HeadingSource::kGnssTrack;
+  m.epochs = 1;
+  return m;
+}
+
+MotionAlignment align_in_motion(std::span<const ImuSample> imu, std::span<const GnssFix> gnss,
+                                const MotionAlignmentOptions& options) {
+  if (imu.size() < 2) throw std::invalid_argument("align_in_motion: needs IMU samples");
+  const double imu_start = interval_start(imu, 0);
+  const double imu_end = imu.back().time_s;
+  // GNSS epochs with velocity inside the IMU span.
+  std::vector<const GnssFix*> fixes;
+  for (const GnssFix& f : gnss) {
+    if (!f.has_velocity() || f.time_s < imu_start || f.time_s > imu_end) continue;
+    if (!std::isfinite(f.lat_rad) || !std::isfinite(f.h_m))
+      throw std::invalid_argument("align_in_motion: non-finite GNSS fix" + at(f.time_s));
+    if (!fixes.empty() && !(f.time_s > fixes.back()->time_s))
+      throw std::invalid_argument("align_in_motion: GNSS time not increasing" + at(f.time_s));
+    fixes.push_back(&f);
+  }
+  const std::size_t m = fixes.size();
+  if (m < 3)
+    throw std::invalid_argument("align_in_motion: needs at least 3 GNSS epochs with velocity "
+                                "inside the IMU span, got " + std::to_string(m));
+
+  // --- IMU: α_j and C_b^{b0}(t_j), splitting the samples at the epochs. -----
+  std::vector<Vector3d> alpha(m, Vector3d::Zero());
+  std::vector<Quaterniond> q_b0b(m, Quaterniond::Identity());
+  std::vector<Vector3d> rate(m, Vector3d::Zero());
+  {
+    Quaterniond q = Quaterniond::Identity();
+    Vector3d a = Vector3d::Zero();
+    std::size_t j = 1;
+    const double t0 = fixes[0]->time_s;
+    double t_prev = imu_start;
+    bool have_rate0 = false;
+    for (std::size_t k = 0; k < imu.size() && j < m; ++k) {
+      const ImuSample& s = imu[k];
+      check_sample(s, t_prev);
+      const double ts = t_prev;
+      t_prev = s.time_s;
+      if (s.time_s < t0) continue;
+      if (!have_rate0) {  // the sample that contains t0
+        rate[0] = s.dtheta_rad / (s.time_s - ts);
+        have_rate0 = true;
+      }
+      const double span = s.time_s - ts;
+      double cur = std::max(ts, t0);
+      auto integrate = [&](double to) {
+        const double frac = (to - cur) / span;
+        const Vector3d dv = frac * s.dv_mps;
+        const Vector3d dth = frac * s.dtheta_rad;
+        a += q * (dv + 0.5 * dth.cross(dv));
+        q = (q * earth::rotation_vector_to_quaternion(dth)).normalized();
+        cur = to;
+      };
+      while (j < m && fixes[j]->time_s <= s.time_s) {
+        integrate(fixes[j]->time_s);
+        alpha[j] = a;
+        q_b0b[j] = q;
+        rate[j] = s.dtheta_rad / span;
+        ++j;
+      }
+      if (cur < s.time_s) integrate(s.time_s);
+    }
+  }
+
+  // --- GNSS: C_n^{n0}(t_j) from the frame rate ω_in^n. -----------------------
+  std::vector<Quaterniond> q_n0n(m, Quaterniond::Identity());
+  std::vector<Vector3d> w_ie(m), w_in(m), g_n(m);
+  for (std::size_t j = 0; j < m; ++j) {
+    const GnssFix& f = *fixes[j];
+    w_ie[j] = earth::earth_rate_ned(f.lat_rad);
+    w_in[j] = w_ie[j] + earth::transport_rate_ned(f.lat_rad, f.h_m, f.vel_ned_mps);
+    g_n[j] = earth::normal_gravity_ned(f.lat_rad, f.h_m);
+    if (j > 0) {
+      const double dt = f.time_s - fixes[j - 1]->time_s;
+      q_n0n[j] = (q_n0n[j - 1] *
+                  earth::rotation_vector_to_quaternion(0.5 * (w_in[j - 1] + w_in[j]) * dt))
+                     .normalized();
+    }
+  }
+
+  // --- Wahba, with the lever arm removed from the GNSS velocities. ----------
+  std::vector<Vector3d> v(m);
+  for (std::size_t j = 0; j < m; ++j) v[j] = fixes[j]->vel_ned_mps;
+  const bool lever = !options.lever_arm_b_m.isZero();
+  Matrix3d c = Matrix3d::Identity();  // C_{b0}^{n0}
+  std::vector<Vector3d> beta(m, Vector3d::Zero());
+  for (int iter = 0; iter < (lever ? kLeverArmIterations + 1 : 1); ++iter) {
+    if (iter > 0) {
+      for (std::size_t j = 0; j < m; ++j) {
+        const Matrix3d c_bn = q_n0n[j].conjugate() * c * q_b0b[j];
+        const Vector3d l_n = c_bn * options.lever_arm_b_m;
+        v[j] = fixes[j]->vel_ned_mps - c_bn * rate[j].cross(options.lever_arm_b_m) +
+               w_ie[j].cross(l_n);
+      }
+    }
+    Vector3d integral = Vector3d::Zero();
+    Vector3d h_prev = q_n0n[0] * (w_ie[0].cross(v[0]) - g_n[0]);
+    Matrix3d b = Matrix3d::Zero();
+    for (std::size_t j = 1; j < m; ++j) {
+      const double dt = fixes[j]->time_s - fixes[j - 1]->time_s;
+      const Vector3d h = q_n0n[j] * (w_ie[j].cross(v[j]) - g_n[j]);
+      integral += 0.5 * (h_prev + h) * dt;
+      h_prev = h;
+      beta[j] = q_n0n[j] * v[j] - v[0] + integral;
+      b += beta[j] * alpha[j].transpose();
+    }
+    const Eigen::JacobiSVD<Matrix3d> svd(b, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    Matrix3d d = Matrix3d::Identity();
+    d(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0.0 ? -1.0 : 1.0;
+    c = svd.matrixU() * d * svd.matrixV().transpose();
+  }
+
+  // --- Residuals and the attitude covariance (linearized Wahba LS). ---------
+  // θ = −J⁻¹ Σ [u_j×]ᵀ r_j with J = Σ [u_j×]ᵀ[u_j×]: white residuals give
+  // σ_r² J⁻¹; the error of v(t0), common to every β_j (variance ≈ σ_r²/2,
+  // half of a difference of two epochs), adds σ_r²/2 · J⁻¹ SᵀS J⁻¹ with
+  // S = Σ [u_j×].
+  double ss = 0.0;
+  Matrix3d info = Matrix3d::Zero();
+  Matrix3d s_sum = Matrix3d::Zero();
+  double ah2 = 0.0;
+  for (std::size_t j = 1; j < m; ++j) {
+    const Vector3d u = c * alpha[j];
+    ss += (beta[j] - u).squaredNorm();
+    info += u.squaredNorm() * Matrix3d::Identity() - u * u.transpose();
+    s_sum += earth::skew(u);
+    const double dt = fixes[j]->time_s - fixes[j - 1]->time_s;
+    const Vector3d dbeta = (beta[j] - beta[j - 1]) / dt + g_n[j];  // ≈ kinematic acceleration
+    ah2 += dbeta.head<2>().squaredNorm();
+  }
+  const double vectors = static_cast<double>(m - 1);
+  const double sigma_r2 = ss / std::max(1.0, 3.0 * vectors - 3.0);
+  const double ah = std::sqrt(ah2 / vectors);
+  MotionAlignment out;
+  out.time_s = fixes.back()->time_s;
+  out.epochs = static_cast<int>(m);
+  out.rms_residual_mps = std::sqrt(ss / vectors);
+  const Matrix3d c_bn_end = q_n0n.back().conjugate() * c * q_b0b.back();
+  const Vector3d rpy = earth::quaternion_to_euler(Quaterniond(c_bn_end));
+  const double gamma = g_n.back().norm();
+  const double tilt_floor = options.noise.accel_bias.sigma / gamma;
+  Vector3d sigma = Vector3d::Constant(std::numeric_limits<double>::infinity());
+  if (info.determinant() > kMinWahbaInformation * std::pow(info.trace(), 3)) {
+    const Matrix3d j_inv = info.inverse();
+    const Matrix3d cov0 =
+        sigma_r2 * (j_inv + 0.5 * j_inv * s_sum.transpose() * s_sum * j_inv);  // n0 frame
+    const Matrix3d r = q_n0n.back().conjugate().toRotationMatrix();  // n0 → n
+    sigma = (r * cov0 * r.transpose()).diagonal().cwiseMax(0.0).cwiseSqrt();
+  }
+  sigma.x() = std::hypot(sigma.x(), tilt_floor);
+  sigma.y() = std::hypot(sigma.y(), tilt_floor);
+  sigma.z() = std::hypot(sigma.z(), options.noise.accel_bias.sigma / std::max(ah, 1e-3));
+  out.roll_rad = rpy.x();
+  out.pitch_rad = rpy.y();
+  if (std::isfinite(sigma.z()) && sigma.z() <= options.max_wahba_heading_sigma_rad) {
+    out.yaw_rad = rpy.z();
+    out.heading = HeadingSource::kWahba;
+    out.sigma_ned_rad = sigma;
+  } else {
+    // Heading not observable in the window: keep the tilt, take the track.
+    const MotionAlignment track = align_in_motion(*fixes.back(), options);
+    out.yaw_rad = track.yaw_rad;
+    out.heading = HeadingSource::kGnssTrack;
+    out.sigma_ned_rad = Vector3d(std::isfinite(sigma.x()) ? sigma.x() : options.track_tilt_sigma_rad,
+                                 std::isfinite(sigma.y()) ? sigma.y() : options.track_tilt_sigma_rad,
+                                 options.track_heading_sigma_rad);
+  }
+  out.q_nb = earth::euler_to_quaternion(out.roll_rad, out.pitch_rad, out.yaw_rad);
+  return out;
+}
+
+StaticDetector::StaticDetector(const StaticDetectionConfig& config) : config_(config) {
+  auto pos = [](double x) { return std::isfinite(x) && x > 0.0; };
+  if (!pos(config.window_s) || !pos(config.max_accel_std_mps2) || !pos(config.max_gyro_std_radps) ||
+      !pos(config.max_gravity_deviation_mps2) || !pos(config.max_mean_rate_radps) ||
+      !(config.min_duration_s >= 0.0) || !pos(config.max_gap_s) ||
+      !pos(config.max_gnss_speed_mps) || !pos(config.max_gnss_gap_s))
+    throw std::invalid_argument("StaticDetectionConfig: every threshold must be finite and > 0");
+}
+
+void StaticDetector::add(const ImuSample& s) {
+  if (!std::isfinite(s.time_s) || !s.dv_mps.allFinite() || !s.dtheta_rad.allFinite())
+    throw std::invalid_argument("static detection: non-finite IMU sample" + at(s.time_s));
+  if (std::isnan(last_time_)) {  // the first sample only starts the clock
+    last_time_ = window_start_ = s.time_s;
+    return;
+  }
+  const double dt = s.time_s - last_time_;
+  if (!(dt > 0.0))
+    throw std::invalid_argument("static detection: IMU time not increasing" + at(s.time_s));
+  if (dt > config_.max_gap_s) {  // a gap ends the window and the period
+    close_window();
+    close_period();
+    last_time_ = window_start_ = s.time_s;
+    return;
+  }
+  const Vector3d f = s.dv_mps / dt;
+  const Vector3d w = s.dtheta_rad / dt;
+  if (n_ == 0) {
+    shift_f_ = f;
+    shift_w_ = w;
+  }
+  const Vector3d df = f - shift_f_;
+  const Vector3d dw = w - shift_w_;
+  sum_f_ += df;
+  sum_f2_ += df.cwiseAbs2();
+  sum_w_ += dw;
+  sum_w2_ += dw.cwiseAbs2();
+  sum_dv_ += s.dv_mps;
+  sum_dth_ += s.dtheta_rad;
+  sum_dt_ += dt;
+  ++n_;
+  last_time_ = s.time_s;
+  if (s.time_s - window_start_ >= config_.window_s) {
+    close_window();
+    window_start_ = s.time_s;
+  }
+}
+
+void StaticDetector::close_window() {
+  const int n = n_;
+  bool is_static = false;
+  if (n >= 2) {
+    const double nn = static_cast<double>(n);
+    const Vector3d var_f = (sum_f2_ - sum_f_.cwiseAbs2() / nn) / (nn - 1.0);
+    const Vector3d var_w = (sum_w2_ - sum_w_.cwiseAbs2() / nn) / (nn - 1.0);
+    const Vector3d f_mean = sum_dv_ / sum_dt_;
+    const Vector3d w_mean = sum_dth_ / sum_dt_;
+    is_static = var_f.cwiseMax(0.0).cwiseSqrt().maxCoeff() <= config_.max_accel_std_mps2 &&
+                var_w.cwiseMax(0.0).cwiseSqrt().maxCoeff() <= config_.max_gyro_std_radps &&
+                std::abs(f_mean.norm() - kG0_mps2) <= config_.max_gravity_deviation_mps2 &&
+                w_mean.norm() <= config_.max_mean_rate_radps;
+  }
+  if (n >= 2) {
+    if (is_static) {
+      if (!in_period_) {
+        in_period_ = true;
+        period_start_ = window_start_;
+      }
+      period_end_ = last_time_;
+    } else {
+      close_period();
+    }
+  }
+  n_ = 0;
+  sum_f_.setZero();
+  sum_f2_.setZero();
+  sum_w_.setZero();
+  sum_w2_.setZero();
+  sum_dv_.setZero();
+  sum_dth_.setZero();
+  sum_dt_ = 0.0;
+}
+
+void StaticDetector::close_period() {
+  if (in_period_ && period_end_ - period_start_ >= config_.min_duration_s)
+    periods_.push_back({period_start_, period_end_});
+  in_period_ = false;
+}
+
+std::vector<TimeInterval> StaticDetector::finish() {
+  if (n_ > 0 && sum_dt_ >= 0.5 * config_.window_s) close_window();
+  close_period();
+  std::vector<TimeInterval> out;
+  out.swap(periods_);
+  return out;
+}
+
+std::vector<TimeInterval> find_static_periods(std::span<const ImuSample> imu,
+                                              const StaticDetectionConfig& config) {
+  StaticDetector d(config);
+  for (const ImuSample& s : imu) d.add(s);
+  return d.finish();
+}
+
+std::vector<TimeInterval> find_static_periods(std::span<const ImuSample> imu,
+                                              std::span<const GnssFix> gnss,
+                                              const StaticDetectionConfig& config) {
+  const std::vector<TimeInterval> from_imu = find_static_periods(imu, config);
+  // Runs of slow GNSS fixes.
+  std::vector<TimeInterval> runs;
+  bool open = false;
+  TimeInterval run{};
+  double last = kNaN;
+  for (const GnssFix& f : gnss) {
+    if (!std::isnan(last) && !(f.time_s > last))
+      throw std::invalid_argument("static detection: GNSS time not increasing" + at(f.time_s));
+    const bool slow = f.has_velocity() && f.vel_ned_mps.norm() <= config.max_gnss_speed_mps;
+    if (open && (!slow || f.time_s - last > config.max_gnss_gap_s)) {
+      runs.push_back(run);
+      open = false;
+    }
+    if (slow) {
+      if (!open) {
+        run.t0_s = f.time_s;
+        open = true;
+      }
+      run.t1_s = f.time_s;
+    }
+    last = f.time_s;
+  }
+  if (open) runs.push_back(run);
+  // Intersection of the two sorted interval lists.
+  std::vector<TimeInterval> out;
+  std::size_t i = 0;
+  std::size_t j = 0;
+  while (i < from_imu.size() && j < runs.size()) {
+    const double a = std::max(from_imu[i].t0_s, runs[j].t0_s);
+    const double b = std::min(from_imu[i].t1_s, runs[j].t1_s);
+    if (b - a >= config.min_duration_s) out.push_back({a, b});
+    if (from_imu[i].t1_s < runs[j].t1_s) {
+      ++i;
+    } else {
+      ++j;
+    }
+  }
+  return out;
+}
+
+}  // namespace strapgrav

@@ -1,0 +1,98 @@
+#include "engine/processing/flight_data.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <iomanip>
+#include <sstream>
+
+#include "engine/earth/earth.hpp"
+#include "engine/formats/json_reader.hpp"
+#include "engine/formats/series_io.hpp"
+
+namespace strapgrav {
+
+std::vector<GnssFix> with_track_velocity(const std::vector<GnssFix>& gnss) {
+  std::vector<GnssFix> out = gnss;
+  const std::size_t n = gnss.size();
+  for (std::size_t k = 0; k < n; ++k) {
+    if (gnss[k].has_velocity()) continue;
+    // The baseline: back and forward to ~half-span, never across a gap.
+    std::size_t a = k, b = k;
+    while (a > 0 && gnss[a].time_s - gnss[a - 1].time_s <= kTrackVelocityMaxGap_s &&
+           gnss[k].time_s - gnss[a - 1].time_s <= kTrackVelocityHalfSpan_s)
+      --a;
+    while (b + 1 < n && gnss[b + 1].time_s - gnss[b].time_s <= kTrackVelocityMaxGap_s &&
+           gnss[b + 1].time_s - gnss[k].time_s <= kTrackVelocityHalfSpan_s)
+      ++b;
+    if (a == b) continue;
+    const GnssFix& p = gnss[a];
+    const GnssFix& q = gnss[b];
+    const double dt = q.time_s - p.time_s;
+    const earth::Radii r = earth::radii(gnss[k].lat_rad);
+    const double h = gnss[k].h_m;
+    out[k].vel_ned_mps = Eigen::Vector3d((r.meridian_m + h) * (q.lat_rad - p.lat_rad) / dt,
+                                         (r.prime_vertical_m + h) * std::cos(gnss[k].lat_rad) * (q.lon_rad - p.lon_rad) / dt,
+                                         -(q.h_m - p.h_m) / dt);
+  }
+  return out;
+}
+
+FlightData load_flight_data(const std::string& imu_path, const std::string& gnss_path,
+                            const FlightDataLimits& limits) {
+  FlightData d;
+  std::vector<long> lines;
+  {
+    ImuCsvReader r(imu_path);
+    d.has_temperature = r.has_temperature();
+    ImuSample s;
+    while (r.next(s)) {
+      d.imu.push_back(s);
+      lines.push_back(r.line());
+    }
+  }
+  if (d.imu.size() < 100) throw InputError(imu_path + ": too few IMU samples (" + std::to_string(d.imu.size()) + ")");
+  // Nominal interval: the median of a sample of intervals.
+  std::vector<double> dts;
+  const std::size_t stride = std::max<std::size_t>(1, d.imu.size() / 10000);
+  for (std::size_t i = 1; i < d.imu.size(); i += stride) dts.push_back(d.imu[i].time_s - d.imu[i - 1].time_s);
+  std::nth_element(dts.begin(), dts.begin() + static_cast<long>(dts.size() / 2), dts.end());
+  d.imu_dt_s = dts[dts.size() / 2];
+  const double rate = 1.0 / d.imu_dt_s;
+  if (rate < 20.0 || rate > 2000.0) {
+    std::ostringstream os;
+    os << imu_path << ": IMU rate " << rate << " Hz is outside 20 … 2000 Hz (time_s must be seconds)";
+    throw InputError(os.str());
+  }
+  for (std::size_t i = 1; i < d.imu.size(); ++i) {
+    const double dt = d.imu[i].time_s - d.imu[i - 1].time_s;
+    if (dt > limits.max_gap_factor * d.imu_dt_s) {
+      std::ostringstream os;
+      os << imu_path << ":" << lines[i] << ": gap of " << dt << " s in the IMU data (nominal "
+         << d.imu_dt_s << " s) after t = " << std::setprecision(15) << d.imu[i - 1].time_s;
+      throw InputError(os.str());
+    }
+  }
+  {
+    GnssCsvReader r(gnss_path);
+    GnssFix f;
+    const double t0 = d.imu.front().time_s, t1 = d.imu.back().time_s;
+    while (r.next(f)) {
+      if (f.time_s < t0 || f.time_s > t1) {
+        ++d.gnss_outside;
+        continue;
+      }
+      d.gnss.push_back(f);
+    }
+  }
+  const double overlap = d.gnss.empty() ? 0.0 : d.gnss.back().time_s - d.gnss.front().time_s;
+  if (overlap < limits.min_overlap_s) {
+    std::ostringstream os;
+    os << gnss_path << ": the GNSS fixes overlap the IMU span (" << std::setprecision(15)
+       << d.imu.front().time_s << " … " << d.imu.back().time_s << ") by only " << overlap
+       << " s; the two files must cover the same flight in the same time system (GPS seconds)";
+    throw InputError(os.str());
+  }
+  return d;
+}
+
+}  // namespace strapgrav

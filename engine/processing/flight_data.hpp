@@ -1,0 +1,62 @@
+/**
+ * @file flight_data.hpp
+ * @brief One flight's IMU and GNSS recordings loaded and checked for what
+ *        the processing relies on: strictly increasing time (the readers),
+ *        a regular IMU rate without gaps beyond a tolerance, finite values,
+ *        and IMU and GNSS spans that overlap. Every refusal names the file
+ *        and line.
+ */
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "engine/core/types.hpp"
+
+namespace strapgrav {
+
+/// Limits of the input checks.
+struct FlightDataLimits {
+  /// Largest IMU interval accepted, as a multiple of the nominal one; a
+  /// larger gap is refused (the mechanization would integrate across it).
+  double max_gap_factor = 2.5;
+  /// Shortest overlap of the IMU and GNSS spans, s.
+  double min_overlap_s = 60.0;
+};
+
+/// The loaded recordings.
+struct FlightData {
+  std::vector<ImuSample> imu;    ///< IMU samples, time order
+  std::vector<GnssFix> gnss;     ///< GNSS fixes, time order (within the IMU span)
+  double imu_dt_s = 0.0;         ///< nominal IMU interval (median)
+  bool has_temperature = false;  ///< imu.csv has temp_c
+  long gnss_outside = 0;         ///< fixes outside the IMU span, dropped
+};
+
+/**
+ * @brief Loads imu.csv and gnss.csv and checks them.
+ * @throws InputError naming the file and line
+ */
+/// Longest interval between consecutive fixes that with_track_velocity() differences across, s.
+inline constexpr double kTrackVelocityMaxGap_s = 10.0;
+/// Half the baseline of with_track_velocity()'s differences, s: PPK noise
+/// of 2 cm over a 10-s baseline is 0.3 cm/s, well below the 5-cm/s parked
+/// threshold (over 2 s it is 1.4 cm/s per axis and splits the parks).
+inline constexpr double kTrackVelocityHalfSpan_s = 5.0;
+
+/**
+ * @brief The fixes, with a velocity from the positions where a fix has none
+ *        (position-only PPK solutions): central differences between the
+ *        fixes about kTrackVelocityHalfSpan_s before and after,
+ *        v_N = (M + h)·Δφ/Δt, v_E = (N + h)·cos φ·Δλ/Δt, v_D = −Δh/Δt
+ *        (shorter at the ends and at gaps longer than kTrackVelocityMaxGap_s;
+ *        none for an isolated fix). For finding the parked periods and
+ *        aligning in motion only: the filter never takes these as velocity
+ *        measurements, they are the positions again.
+ */
+[[nodiscard]] std::vector<GnssFix> with_track_velocity(const std::vector<GnssFix>& gnss);
+
+[[nodiscard]] FlightData load_flight_data(const std::string& imu_path, const std::string& gnss_path,
+                                          const FlightDataLimits& limits = {});
+
+}  // namespace strapgrav

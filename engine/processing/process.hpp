@@ -1,0 +1,79 @@
+/**
+ * @file process.hpp
+ * @brief `strapgrav process`: one flight's IMU and GNSS recordings to the
+ *        gravity product, lines and errors of closure.
+ *
+ * Stages: load and check the files (flight_data.hpp); correct the IMU with a
+ * calibration when given; find the parked periods from the GNSS speed; align
+ * on the first static period (levelling and gyrocompassing) or, without one,
+ * in motion from the GNSS track; run the closed-loop 24-state EKF with GNSS
+ * position/velocity updates and zero-velocity updates on the parked periods
+ * (kalman_filter.hpp); RTS-smooth the whole flight; build the products
+ * (gravity_product.hpp).
+ */
+#pragma once
+
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "engine/processing/flight_data.hpp"
+#include "engine/processing/gravity_product.hpp"
+#include "engine/estimation/kalman_filter.hpp"
+#include "engine/processing/processing_config.hpp"
+
+namespace strapgrav {
+
+/// Optional per-sample IMU correction (a calibration), applied before
+/// mechanization; gets the sample and the current roll and pitch (rad).
+using ImuCorrection = std::function<void(ImuSample&, double roll_rad, double pitch_rad)>;
+
+/// Progress callback: stage name and fraction of the whole run.
+using ProcessProgress = std::function<void(const std::string& stage, double fraction)>;
+
+/// Everything a processing run produced.
+struct ProcessResult {
+  GravityProducts products;                    ///< gravity.csv, lines.json, closure.json
+  std::vector<StaticInterval> statics;          ///< parked periods found
+  FilterStatistics statistics;                  ///< filter counters
+  std::vector<RejectedMeasurement> rejected;    ///< gated-out measurements
+  std::string alignment;                        ///< how the initial attitude was found
+  bool reference_used = false;                  ///< a reference fixed the pre-flight gravity
+  std::vector<SmoothedEpoch> epochs;            ///< the smoothed epochs the products were built from
+  double imu_rate_hz = 0;                       ///< nominal IMU rate
+  std::size_t imu_samples = 0;                  ///< samples processed
+  std::size_t gnss_fixes = 0;                   ///< fixes used
+  double start_s = 0, end_s = 0;                ///< processed span, GPS s
+  /// CPU-independent wall time of each stage, s (where the time goes).
+  struct StageTimes {
+    double alignment_s = 0;  ///< static periods, alignment, filter set-up
+    double filter_s = 0;     ///< forward pass: mechanization, covariance, updates
+    double smoother_s = 0;   ///< backward pass with the product's σ
+    double products_s = 0;   ///< low-pass, lines, closure
+  } times;
+};
+
+/// Maps the processing config onto the filter's configuration.
+[[nodiscard]] GravityFilterConfig gravity_filter_config(const ProcessingConfig& c, double imu_dt_s);
+
+/**
+ * @brief Processes one flight.
+ * @throws InputError on data the processing cannot use (with context)
+ */
+[[nodiscard]] ProcessResult process_flight(const FlightData& data, const ProcessingConfig& config,
+                                           const ImuCorrection& correction = {},
+                                           const ProcessProgress& progress = {});
+
+/// Writes gravity.csv, closure.json, lines.json and report.json into dir;
+/// report_extra: keys added to report.json (e.g. the calibration applied).
+void write_process_outputs(const ProcessResult& r, const ProcessingConfig& config,
+                           const std::string& dir, const nlohmann::json& report_extra = nlohmann::json::object());
+
+/// The run's report (what report.json holds).
+[[nodiscard]] nlohmann::json process_report(const ProcessResult& r, const ProcessingConfig& config);
+
+/// A human summary of the run (stdout of `strapgrav process`).
+[[nodiscard]] std::string process_summary(const ProcessResult& r, const ProcessingConfig& config);
+
+}  // namespace strapgrav

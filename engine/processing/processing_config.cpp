@@ -1,0 +1,216 @@
+#include "engine/processing/processing_config.hpp"
+#include "engine/core/units.hpp"
+
+#include <GeographicLib/NormalGravity.hpp>
+#include <cmath>
+
+#include "engine/earth/earth.hpp"
+#include "engine/sensors/imu_error_model.hpp"
+#include "engine/formats/json_reader.hpp"
+
+namespace strapgrav {
+
+namespace {
+
+std::vector<double> positive3(JsonObject& o, const std::string& key, std::vector<double> def) {
+  auto v = o.numbers_or(key, std::move(def));
+  for (double x : v)
+    if (!(x > 0.0)) o.fail(key, "values must be > 0");
+  return v;
+}
+
+/// Random-walk density equivalent over the flight to a Gauss–Markov bias of
+/// steady-state σ and correlation time τ: q = σ·√(2/τ) (Gelb 1974, tab. 3.8-1).
+double gm_as_random_walk(double sigma, double tau_s) {
+  return tau_s > 0.0 ? sigma * std::sqrt(2.0 / tau_s) : 0.0;
+}
+
+}  // namespace
+
+FilterImuModel filter_imu_model(const std::string& profile) {
+  const ImuErrorSpec s = imu_profile(profile);
+  FilterImuModel m;
+  m.profile = profile;
+  const double gm_a = s.accel.bias_instability.maxCoeff() * kGaussMarkovSigmaPerBiasInstability;
+  const double gm_g = s.gyro.bias_instability.maxCoeff() * kGaussMarkovSigmaPerBiasInstability;
+  // Floors keep the filter well-conditioned for the "ideal" profile (error-free
+  // data): 0.1 µg/√Hz, 1e-5 °/√h, 1 µg and 1e-4 °/h a-priori biases,
+  // 0.01 µg/√h and 1e-6 °/h/√h bias random walks.
+  const bool ideal = s.ideal || profile == "ideal";
+  m.vrw_mps_per_rts = std::max(s.accel.white_noise.maxCoeff(), 0.1 * kMicroG_mps2);
+  m.arw_rad_per_rts = std::max(s.gyro.white_noise.maxCoeff(), 1e-5 * kDegPerRootHour_radprts);
+  m.accel_bias_sigma_mps2 = ideal ? 1.0 * kMicroG_mps2
+                                  : std::max(30.0 * kMicroG_mps2, 3.0 * s.accel.bias.cwiseAbs().maxCoeff());
+  m.accel_bias_rw_mps2_per_rts =
+      std::max(gm_as_random_walk(gm_a, s.accel.bias_corr_time_s) + s.accel.random_walk.maxCoeff(),
+               0.01 * kMicroG_mps2 / 60.0);
+  m.gyro_bias_sigma_radps = ideal ? 1e-4 * kDegPerHour_radps
+                                  : std::max(0.01 * kDegPerHour_radps, 3.0 * s.gyro.bias.cwiseAbs().maxCoeff());
+  m.gyro_bias_rw_radps_per_rts =
+      std::max(gm_as_random_walk(gm_g, s.gyro.bias_corr_time_s) + s.gyro.random_walk.maxCoeff(),
+               1e-6 * kDegPerHourPerRootHour_radpsprts);
+  return m;
+}
+
+ProcessingConfig default_processing_config() {
+  ProcessingConfig c;
+  c.imu = filter_imu_model(c.imu.profile);
+  return c;
+}
+
+ProcessingConfig processing_config_from_json(const nlohmann::json& j) {
+  JsonObject o(j, "config");
+  ProcessingConfig c = default_processing_config();
+  c.lever_arm_m = o.numbers_or("lever_arm_m", c.lever_arm_m);
+  for (double x : c.lever_arm_m)
+    if (std::abs(x) > 50.0) o.fail("lever_arm_m", "components must be within ±50 m");
+  if (o.has("imu")) {
+    JsonObject im = o.object("imu");
+    const std::string profile = im.string_or("profile", c.imu.profile, imu_profile_names());
+    c.imu = filter_imu_model(profile);
+    auto& m = c.imu;
+    m.vrw_mps_per_rts = im.number_or("vrw_ug_per_rthz", m.vrw_mps_per_rts / kMicroG_mps2, 1e-6, 1e5) * kMicroG_mps2;
+    m.arw_rad_per_rts = im.number_or("arw_deg_per_rth", m.arw_rad_per_rts / kDegPerRootHour_radprts, 1e-7, 100.0) * kDegPerRootHour_radprts;
+    m.accel_bias_sigma_mps2 = im.number_or("accel_bias_ug", m.accel_bias_sigma_mps2 / kMicroG_mps2, 1e-3, 1e6) * kMicroG_mps2;
+    m.accel_bias_rw_mps2_per_rts = im.number_or("accel_bias_rw_ug_per_rth", m.accel_bias_rw_mps2_per_rts / kMicroG_mps2 * 60.0, 0.0, 1e5) * kMicroG_mps2 / 60.0;
+    m.gyro_bias_sigma_radps = im.number_or("gyro_bias_deg_per_h", m.gyro_bias_sigma_radps / kDegPerHour_radps, 1e-6, 1e4) * kDegPerHour_radps;
+    m.gyro_bias_rw_radps_per_rts = im.number_or("gyro_bias_rw_deg_per_h_rth", m.gyro_bias_rw_radps_per_rts / kDegPerHourPerRootHour_radpsprts, 0.0, 1e4) * kDegPerHourPerRootHour_radpsprts;
+    im.finish();
+  }
+  if (o.has("filter")) {
+    JsonObject f = o.object("filter");
+    c.filter_length_s = f.number_or("length_s", c.filter_length_s, 1.0, 3600.0);
+    c.raw = f.boolean_or("raw", c.raw);
+    f.finish();
+  }
+  if (o.has("reference")) {
+    for (JsonObject r : o.objects("reference")) {
+      ReferenceGravity g{};
+      g.lat_deg = r.number("lat_deg", -90.0, 90.0);
+      g.lon_deg = r.number("lon_deg", -360.0, 360.0);
+      g.h_m = r.number("h_m", -1000.0, 10000.0);
+      const bool has_dg = r.has("dg_mgal"), has_g = r.has("g_mgal");
+      if (has_dg == has_g) r.fail("dg_mgal", "give exactly one of dg_mgal and g_mgal");
+      if (has_dg) {
+        g.dg_mgal = r.number("dg_mgal", -2000.0, 2000.0);
+      } else {
+        // Absolute gravity: disturbance = g − γ at the point (magnitudes; the
+        // deflection changes the magnitude only at second order).
+        const double g_mgal = r.number("g_mgal", 9.7e5, 9.9e5);
+        const double gamma = -earth::normal_gravity_ned(g.lat_deg * M_PI / 180.0, g.h_m).z();
+        g.dg_mgal = g_mgal - gamma / kMgal_mps2;
+      }
+      if (r.has("dgn_mgal")) g.dgn_mgal = r.number("dgn_mgal", -2000.0, 2000.0);
+      if (r.has("dge_mgal")) g.dge_mgal = r.number("dge_mgal", -2000.0, 2000.0);
+      r.finish();
+      c.reference.push_back(g);
+    }
+  }
+  c.reference_sigma_mgal = o.number_or("reference_sigma_mgal", c.reference_sigma_mgal, 1e-4, 1000.0);
+  if (o.has("gravity")) {
+    JsonObject g = o.object("gravity");
+    c.gravity_sigma_mgal = positive3(g, "sigma_mgal", c.gravity_sigma_mgal);
+    c.gravity_correlation_km = positive3(g, "correlation_km", c.gravity_correlation_km);
+    c.gravity_near_ground_band_m = g.number_or("near_ground_band_m", c.gravity_near_ground_band_m, 0.0, 1e4);
+    c.gravity_near_ground_correlation_km =
+        g.number_or("near_ground_correlation_km", c.gravity_near_ground_correlation_km, 1e-3, 1e3);
+    g.finish();
+  }
+  if (o.has("gnss")) {
+    JsonObject g = o.object("gnss");
+    c.gnss_sigma_pos_m = positive3(g, "sigma_pos_m", c.gnss_sigma_pos_m);
+    c.gnss_sigma_vel_mps = positive3(g, "sigma_vel_mps", c.gnss_sigma_vel_mps);
+    c.use_gnss_velocity = g.boolean_or("use_velocity", c.use_gnss_velocity);
+    c.gate_chi2 = g.number_or("gate_chi2", c.gate_chi2, 1.0, 1e9);
+    g.finish();
+  }
+  c.covariance_rate_hz = o.number_or("covariance_rate_hz", c.covariance_rate_hz, 0.5, 1000.0);
+  c.store_interval_s = o.number_or("store_interval_s", c.store_interval_s, 0.0, 60.0);
+  if (o.has("static")) {
+    JsonObject s = o.object("static");
+    c.static_max_speed_mps = s.number_or("max_speed_mps", c.static_max_speed_mps, 1e-4, 1.0);
+    c.static_min_duration_s = s.number_or("min_duration_s", c.static_min_duration_s, 5.0, 86400.0);
+    c.zupt_sigma_mps = s.number_or("zupt_sigma_mps", c.zupt_sigma_mps, 1e-6, 1.0);
+    s.finish();
+  }
+  if (o.has("lines")) {
+    JsonObject l = o.object("lines");
+    auto& d = c.lines;
+    d.min_speed_mps = l.number_or("min_speed_mps", d.min_speed_mps, 1.0, 500.0);
+    d.max_track_rate_deg_s = l.number_or("max_track_rate_deg_s", d.max_track_rate_deg_s, 1e-3, 10.0);
+    d.max_vertical_speed_mps = l.number_or("max_vertical_speed_mps", d.max_vertical_speed_mps, 0.01, 50.0);
+    d.window_s = l.number_or("window_s", d.window_s, 1.0, 600.0);
+    d.min_duration_s = l.number_or("min_duration_s", d.min_duration_s, 1.0, 86400.0);
+    d.trim_s = l.number_or("trim_s", d.trim_s, 0.0, 3600.0);
+    d.max_track_dev_deg = l.number_or("max_track_dev_deg", d.max_track_dev_deg, 0.1, 90.0);
+    l.finish();
+  }
+  c.drift_correction = o.boolean_or("drift_correction", c.drift_correction);
+  c.tie_to_reference = o.boolean_or("tie_to_reference", c.tie_to_reference);
+  c.hold_vertical_bias = o.boolean_or("hold_vertical_bias", c.hold_vertical_bias);
+  if (o.has("output")) {
+    JsonObject out = o.object("output");
+    c.output_rate_hz = out.number_or("rate_hz", c.output_rate_hz, 0.01, 100.0);
+    out.finish();
+  }
+  o.finish();
+  return c;
+}
+
+ProcessingConfig read_processing_config(const std::string& path) {
+  const nlohmann::json j = read_json_file(path);
+  try {
+    return processing_config_from_json(j);
+  } catch (const InputError& e) {
+    throw InputError(path + ": " + e.what());
+  }
+}
+
+nlohmann::json to_json(const ProcessingConfig& c) {
+  nlohmann::json refs = nlohmann::json::array();
+  for (const auto& r : c.reference)
+  {
+    nlohmann::json x{{"lat_deg", r.lat_deg}, {"lon_deg", r.lon_deg}, {"h_m", r.h_m}, {"dg_mgal", r.dg_mgal}};
+    if (std::isfinite(r.dgn_mgal)) x["dgn_mgal"] = r.dgn_mgal;
+    if (std::isfinite(r.dge_mgal)) x["dge_mgal"] = r.dge_mgal;
+    refs.push_back(x);
+  }
+  const auto& m = c.imu;
+  const auto& l = c.lines;
+  return {{"lever_arm_m", c.lever_arm_m},
+          {"imu",
+           {{"profile", m.profile},
+            {"vrw_ug_per_rthz", m.vrw_mps_per_rts / kMicroG_mps2},
+            {"arw_deg_per_rth", m.arw_rad_per_rts / kDegPerRootHour_radprts},
+            {"accel_bias_ug", m.accel_bias_sigma_mps2 / kMicroG_mps2},
+            {"accel_bias_rw_ug_per_rth", m.accel_bias_rw_mps2_per_rts / kMicroG_mps2 * 60.0},
+            {"gyro_bias_deg_per_h", m.gyro_bias_sigma_radps / kDegPerHour_radps},
+            {"gyro_bias_rw_deg_per_h_rth", m.gyro_bias_rw_radps_per_rts / kDegPerHourPerRootHour_radpsprts}}},
+          {"filter", {{"length_s", c.filter_length_s}, {"raw", c.raw}}},
+          {"reference", refs},
+          {"reference_sigma_mgal", c.reference_sigma_mgal},
+          {"gravity",
+           {{"sigma_mgal", c.gravity_sigma_mgal},
+            {"correlation_km", c.gravity_correlation_km},
+            {"near_ground_band_m", c.gravity_near_ground_band_m},
+            {"near_ground_correlation_km", c.gravity_near_ground_correlation_km}}},
+          {"gnss",
+           {{"sigma_pos_m", c.gnss_sigma_pos_m}, {"sigma_vel_mps", c.gnss_sigma_vel_mps},
+            {"use_velocity", c.use_gnss_velocity}, {"gate_chi2", c.gate_chi2}}},
+          {"covariance_rate_hz", c.covariance_rate_hz},
+          {"store_interval_s", c.store_interval_s},
+          {"static",
+           {{"max_speed_mps", c.static_max_speed_mps}, {"min_duration_s", c.static_min_duration_s},
+            {"zupt_sigma_mps", c.zupt_sigma_mps}}},
+          {"lines",
+           {{"min_speed_mps", l.min_speed_mps}, {"max_track_rate_deg_s", l.max_track_rate_deg_s},
+            {"max_vertical_speed_mps", l.max_vertical_speed_mps}, {"window_s", l.window_s},
+            {"min_duration_s", l.min_duration_s}, {"trim_s", l.trim_s},
+            {"max_track_dev_deg", l.max_track_dev_deg}}},
+          {"drift_correction", c.drift_correction},
+          {"tie_to_reference", c.tie_to_reference},
+          {"hold_vertical_bias", c.hold_vertical_bias},
+          {"output", {{"rate_hz", c.output_rate_hz}}}};
+}
+
+}  // namespace strapgrav

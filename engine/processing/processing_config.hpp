@@ -1,0 +1,116 @@
+/**
+ * @file processing_config.hpp
+ * @brief The processing configuration of `strapgrav process` (JSON, strict:
+ *        unknown keys are errors). DESIGN.md fixes lever_arm_m, imu, filter
+ *        and reference; everything else has defaults for a fixed-wing survey
+ *        with a navigation-grade IMU and PPK GNSS.
+ *
+ * | key | unit | default | meaning |
+ * |---|---|---|---|
+ * | lever_arm_m | m, body FRD | [0,0,0] | IMU reference point → GNSS antenna |
+ * | imu.profile | name | navigation-grade | sensor noise profile (engine/imu_error_model.hpp) |
+ * | imu.vrw_ug_per_rthz | µg/√Hz | profile | accelerometer white noise |
+ * | imu.arw_deg_per_rth | °/√h | profile | gyro white noise |
+ * | imu.accel_bias_ug | µg | 30 | a-priori 1-σ of the accelerometer biases (random constants) |
+ * | imu.accel_bias_rw_ug_per_rth | µg/√h | profile | accelerometer bias random walk |
+ * | imu.gyro_bias_deg_per_h | °/h | 0.01 | a-priori 1-σ of the gyro biases |
+ * | imu.gyro_bias_rw_deg_per_h_rth | °/h/√h | profile | gyro bias random walk |
+ * | filter.length_s | s | 120 | product low-pass: period passed at half amplitude |
+ * | filter.raw | bool | false | write the unfiltered smoother output instead |
+ * | reference[] | {lat_deg, lon_deg, h_m, dg_mgal or g_mgal[, dgn_mgal, dge_mgal]} | [] | parking-position gravity (optional horizontal components from the deflection of the vertical) |
+ * | reference_sigma_mgal | mGal | 0.1 | 1-σ of the reference values in the filter |
+ * | gravity.sigma_mgal | mGal [N,E,D] | [30,30,30] | a-priori 1-σ of δg (the RMS of a typical field at flight level) |
+ * | gravity.correlation_km | km [N,E,D] | [5,5,5] | correlation distance of the 3rd-order GM process |
+ * | gravity.near_ground_band_m | m | 1000 | below this height above the parking positions the process is the rougher near-ground one (0: off; error_state_model.hpp GravityProcessModel) |
+ * | gravity.near_ground_correlation_km | km | 1 | its correlation distance, along the 3-D path |
+ * | gnss.sigma_pos_m | m [N,E,D] | [0.02,0.02,0.04] | used where the file has no σ |
+ * | gnss.sigma_vel_mps | m/s [N,E,D] | [0.01,0.01,0.02] | used where the file has no σ |
+ * | gnss.use_velocity | bool | true | also update with the GNSS velocity |
+ * | gnss.gate_chi2 | χ²(3) | 21.108 | innovation gate (p = 0.9999), applied to every 3-D update |
+ * | covariance_rate_hz | Hz | 10 | covariance propagation rate (mechanization stays at the IMU rate) |
+ * | store_interval_s | number | 1 | smoother epoch at least this often, s (and at every measurement epoch); 0 stores every covariance epoch |
+ * | static.max_speed_mps | m/s | 0.05 | GNSS speed below which the aircraft is parked |
+ * | static.min_duration_s | s | 60 | shortest static period used (ZUPT, closure) |
+ * | static.zupt_sigma_mps | m/s | 0.001 | zero-velocity update σ |
+ * | lines.* | | | see engine/line_detection.hpp |
+ * | drift_correction | bool | false | remove the closure drift linearly from the product |
+ * | tie_to_reference | bool | true | shift δg_D so the pre-flight static estimate equals its reference |
+ * | hold_vertical_bias | bool | true | hold the vertical accelerometer bias at its pre-flight static value in the product (gravity_product.hpp hold_vertical_bias); false keeps the filter's prior-driven split |
+ * | output.rate_hz | Hz | 1 | rate of gravity.csv |
+ */
+#pragma once
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "engine/processing/line_detection.hpp"
+
+namespace strapgrav {
+
+/// A parking position with its known gravity disturbance.
+struct ReferenceGravity {
+  double lat_deg;  ///< position
+  double lon_deg;  ///< position
+  double h_m;      ///< ellipsoidal height
+  double dg_mgal;  ///< gravity disturbance (down), mGal
+  double dgn_mgal = std::nan("");  ///< optional north component (deflection of the vertical), mGal
+  double dge_mgal = std::nan("");  ///< optional east component, mGal
+};
+
+/// Sensor noise as the filter models it (SI).
+struct FilterImuModel {
+  std::string profile = "navigation-grade";  ///< the profile the values came from
+  double vrw_mps_per_rts = 0.0;              ///< accelerometer white noise, m/s/√s
+  double arw_rad_per_rts = 0.0;              ///< gyro white noise, rad/√s
+  double accel_bias_sigma_mps2 = 0.0;        ///< a-priori σ of accelerometer biases
+  double accel_bias_rw_mps2_per_rts = 0.0;   ///< accelerometer bias random walk
+  double gyro_bias_sigma_radps = 0.0;        ///< a-priori σ of gyro biases
+  double gyro_bias_rw_radps_per_rts = 0.0;   ///< gyro bias random walk
+};
+
+/// Everything `process` is configured by.
+struct ProcessingConfig {
+  std::vector<double> lever_arm_m{0.0, 0.0, 0.0};  ///< IMU → antenna, body FRD
+  FilterImuModel imu;                               ///< sensor noise
+  double filter_length_s = 120.0;                   ///< product low-pass length
+  bool raw = false;                                 ///< unfiltered product
+  std::vector<ReferenceGravity> reference;          ///< parking-position gravity
+  double reference_sigma_mgal = 0.1;                ///< σ of the references
+  std::vector<double> gravity_sigma_mgal{30.0, 30.0, 30.0};   ///< a-priori σ of δg
+  std::vector<double> gravity_correlation_km{5.0, 5.0, 5.0};  ///< GM3 correlation distance
+  double gravity_near_ground_band_m = 1000.0;        ///< near-ground process band (0: off)
+  double gravity_near_ground_correlation_km = 1.0;  ///< near-ground correlation distance
+  std::vector<double> gnss_sigma_pos_m{0.02, 0.02, 0.04};     ///< default position σ
+  std::vector<double> gnss_sigma_vel_mps{0.01, 0.01, 0.02};   ///< default velocity σ
+  bool use_gnss_velocity = true;                    ///< velocity updates
+  double gate_chi2 = 21.108;                        ///< innovation gate, χ² with 3 dof
+  double covariance_rate_hz = 10.0;                 ///< covariance propagation rate
+  double store_interval_s = 1.0;                    ///< smoother storage interval, s (0: every covariance epoch)
+  double static_max_speed_mps = 0.05;               ///< parked threshold
+  double static_min_duration_s = 60.0;              ///< shortest static period
+  double zupt_sigma_mps = 0.001;                    ///< ZUPT σ
+  LineDetectionConfig lines;                        ///< line detection
+  bool drift_correction = false;                    ///< linear drift removal
+  bool tie_to_reference = true;                     ///< level tie to the pre-flight reference
+  bool hold_vertical_bias = true;                   ///< vertical bias held at its pre-flight value
+  double output_rate_hz = 1.0;                      ///< gravity.csv rate
+};
+
+/// Parses a config (strict); InputError names the field ("config.filter.length_s: …").
+[[nodiscard]] ProcessingConfig processing_config_from_json(const nlohmann::json& j);
+
+/// Reads a config file (comments allowed); errors name the file.
+[[nodiscard]] ProcessingConfig read_processing_config(const std::string& path);
+
+/// The defaults (no config file).
+[[nodiscard]] ProcessingConfig default_processing_config();
+
+/// The filter's sensor model of a named IMU profile.
+[[nodiscard]] FilterImuModel filter_imu_model(const std::string& profile);
+
+/// The config as JSON (echoed in the report).
+[[nodiscard]] nlohmann::json to_json(const ProcessingConfig& c);
+
+}  // namespace strapgrav
