@@ -17,12 +17,12 @@ trap 'rm -rf "$work"' EXIT
 cd "$work"
 
 sum() { (cd "$1" && for f in "${@:2}"; do [ -f "$f" ] && sha256sum "$f"; done) | sed "s#  #  $1/#"; }
-# report.json without the fields that name this run (paths, times).
-report_sum() {
+# A JSON document without the fields that name this run (paths, times).
+json_sum() {
   python3 -c 'import json,sys,hashlib
 d=json.load(open(sys.argv[1]))
 def strip(o):
-    if isinstance(o,dict): return {k:strip(v) for k,v in o.items() if k not in ("elapsed_s","file","files","inputs","path","version","started","finished")}
+    if isinstance(o,dict): return {k:strip(v) for k,v in o.items() if k not in ("elapsed_s","file","files","inputs","path","version","started","finished","created_utc","times_s")}
     if isinstance(o,list): return [strip(v) for v in o]
     return o
 print(hashlib.sha256(json.dumps(strip(d),sort_keys=True).encode()).hexdigest()+"  "+sys.argv[2])' "$1" "$2"
@@ -31,7 +31,7 @@ print(hashlib.sha256(json.dumps(strip(d),sort_keys=True).encode()).hexdigest()+"
 "$exe" simulate-lab --scenario "$data/lab_bsc_26.json" --out lab --quiet
 sum lab imu.csv poses.csv lab.json
 "$exe" calibrate --method bsc --input lab --out bsc.json >/dev/null
-sha256sum bsc.json
+json_sum bsc.json "bsc.json(stripped)"
 
 flights=(short_survey)
 [ "${STRAPGRAV_QUICK:-0}" = 1 ] || flights+=(survey_6h)
@@ -45,6 +45,6 @@ for f in "${flights[@]}"; do
     "$exe" process --imu "$f/imu.csv" --gnss "$f/gnss.csv" --config "$f/config.json" \
       "${args[@]}" --out "$out" --quiet
     sum "$out" gravity.csv closure.json lines.json
-    report_sum "$out/report.json" "$out/report.json(stripped)"
+    json_sum "$out/report.json" "$out/report.json(stripped)"
   done
 done
