@@ -16,6 +16,7 @@ PACKAGES=(
   postgresql               # embedded / test database server (initdb, postgres)
   libgtest-dev libgmock-dev googletest
   libbenchmark-dev
+  gmt                      # GMT x2sys: the reference crossover implementation the tests compare with
 )
 
 missing=()
