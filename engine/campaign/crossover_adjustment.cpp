@@ -164,9 +164,9 @@ int row_of(const Observation& o, const Layout& lay, int idx[4], double c[4]) {
   return m;
 }
 
-/// Solves one round: parameters and the datum-constrained inverse of N.
+/// Solves one round: the parameters and, when asked, the datum-constrained inverse of N.
 void solve(const std::vector<Observation>& obs, const std::vector<bool>& rejected, const Layout& lay,
-           double drift_prior_mgal_per_h, Eigen::VectorXd& x, Eigen::MatrixXd& n_inv) {
+           double drift_prior_mgal_per_h, Eigen::VectorXd& x, Eigen::MatrixXd* n_inv) {
   Eigen::MatrixXd n = Eigen::MatrixXd::Zero(lay.size, lay.size);
   Eigen::VectorXd rhs = Eigen::VectorXd::Zero(lay.size);
   int idx[4];
@@ -192,11 +192,12 @@ void solve(const std::vector<Observation>& obs, const std::vector<bool>& rejecte
   }
   const Eigen::LDLT<Eigen::MatrixXd> ldlt(n);
   x = ldlt.solve(rhs);
-  n_inv = ldlt.solve(Eigen::MatrixXd::Identity(lay.size, lay.size));
+  if (!n_inv) return;
+  *n_inv = ldlt.solve(Eigen::MatrixXd::Identity(lay.size, lay.size));
   for (const std::vector<int>& g : lay.mean_groups) {
     const double cc = 1.0 / static_cast<double>(g.size());
     for (int a : g)
-      for (int b : g) n_inv(a, b) -= cc / s;
+      for (int b : g) (*n_inv)(a, b) -= cc / s;
   }
 }
 
@@ -209,31 +210,38 @@ double residual_of(const Observation& o, const Layout& lay, const Eigen::VectorX
   return o.y - pred;
 }
 
-/// Rejects the kept observation with the largest normalised residual when
-/// it exceeds k robust σ; true when one was. One per round: an outlier
-/// drags its lines' corrections, so the other crossovers of those lines
-/// look bad until it is gone (rejecting all beyond k at once would throw
-/// them out with it).
-bool reject_worst(const std::vector<Observation>& obs, const Layout& lay, const Eigen::VectorXd& x, double k,
-                  std::vector<bool>& rejected) {
+/// Rejects, among the kept observations beyond k robust σ, those that are
+/// the worst of both their units; true when any was. An outlier drags its
+/// units' corrections, so the other crossovers of those units look bad
+/// until it is gone: one rejection per unit and round keeps them, while
+/// outliers of unrelated units go in the same round.
+bool reject_outliers(const std::vector<Observation>& obs, const Layout& lay, const Eigen::VectorXd& x,
+                     std::size_t n_units, double k, std::vector<bool>& rejected) {
   if (k <= 0.0) return false;
-  std::vector<double> r;
-  std::size_t worst = obs.size();
-  double worst_r = -1.0;
+  std::vector<double> r(obs.size(), 0.0), kept;
   for (std::size_t i = 0; i < obs.size(); ++i) {
     if (rejected[i]) continue;
-    r.push_back(std::abs(residual_of(obs[i], lay, x)) * std::sqrt(obs[i].w));
-    if (r.back() > worst_r) {
-      worst_r = r.back();
-      worst = i;
-    }
+    r[i] = std::abs(residual_of(obs[i], lay, x)) * std::sqrt(obs[i].w);
+    kept.push_back(r[i]);
   }
-  if (r.size() < 3) return false;
-  std::nth_element(r.begin(), r.begin() + static_cast<std::ptrdiff_t>(r.size() / 2), r.end());
-  const double spread = kMadToSigma * r[r.size() / 2];
-  if (!(spread > 0.0) || worst_r <= k * spread) return false;
-  rejected[worst] = true;
-  return true;
+  if (kept.size() < 3) return false;
+  std::nth_element(kept.begin(), kept.begin() + static_cast<std::ptrdiff_t>(kept.size() / 2), kept.end());
+  const double limit = k * kMadToSigma * kept[kept.size() / 2];
+  if (!(limit > 0.0)) return false;
+  // The worst candidate of each unit.
+  std::vector<std::size_t> worst(n_units, obs.size());
+  for (std::size_t i = 0; i < obs.size(); ++i) {
+    if (rejected[i] || r[i] <= limit) continue;
+    for (std::size_t u : {obs[i].ua, obs[i].ub})
+      if (worst[u] == obs.size() || r[i] > r[worst[u]]) worst[u] = i;
+  }
+  bool any = false;
+  for (std::size_t i = 0; i < obs.size(); ++i) {
+    if (rejected[i] || r[i] <= limit || worst[obs[i].ua] != i || worst[obs[i].ub] != i) continue;
+    rejected[i] = true;
+    any = true;
+  }
+  return any;
 }
 
 /// Stores the solution in the units, the adjusted differences and the statistics.
@@ -295,11 +303,12 @@ AdjustmentResult adjust_crossovers(const std::vector<SurveyLine>& lines, const s
   // rounds run out: then the last solution stands with its kept set).
   for (r.iterations = 1;; ++r.iterations) {
     lay = layout_of(obs, r.rejected, r, datum);
-    solve(obs, r.rejected, lay, options.drift_prior_mgal_per_h, x, n_inv);
+    solve(obs, r.rejected, lay, options.drift_prior_mgal_per_h, x, nullptr);
     if (r.iterations >= options.max_iterations ||
-        !reject_worst(obs, lay, x, options.reject_k, r.rejected))
+        !reject_outliers(obs, lay, x, r.units.size(), options.reject_k, r.rejected))
       break;
   }
+  solve(obs, r.rejected, lay, options.drift_prior_mgal_per_h, x, &n_inv);
   finish(crossovers, obs, lay, x, n_inv, r);
   return r;
 }

@@ -26,10 +26,12 @@
  * of at whatever the rounding gives; the data override it where they
  * determine a drift.
  *
- * Robust rejection: after each solution the crossover with the largest
- * normalised residual is rejected when that exceeds `reject_k` times the
- * robust spread (1.4826 × median absolute normalised residual), and the
- * system solved again, until none exceeds it.
+ * Robust rejection: after each solution the crossovers whose normalised
+ * residual exceeds `reject_k` times the robust spread (1.4826 × median
+ * absolute normalised residual) and is the largest of both its units are
+ * rejected, and the system solved again, until none exceeds it (one per
+ * unit and round: an outlier drags its units' corrections, and with them
+ * their other crossovers' residuals, until it is gone).
  *
  * σ of each correction: the diagonal of the datum-constrained inverse of the
  * normal matrix, scaled by the a-posteriori variance factor vᵀWv/(m − u).
@@ -66,7 +68,7 @@ struct AdjustmentOptions {
   double reject_k = 3.0;           ///< rejection threshold in robust σ (0: no rejection)
   double min_drift_span_s = 600.0; ///< shortest span of crossovers for a drift
   double drift_prior_mgal_per_h = 1.0;  ///< prior 1-σ of each drift (0: none)
-  int max_iterations = 100;        ///< solutions at most (one rejection each)
+  int max_iterations = 50;         ///< rejection rounds at most
 };
 
 /// The correction of one unit.
