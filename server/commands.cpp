@@ -26,6 +26,7 @@ void register_commands(CLI::App& app) {
   add_evaluate(app, reg);
   add_demo(app, reg);
   add_campaign(app, reg);
+  add_crossovers(app, reg);
 }
 
 int run_selected(CLI::App& /*app*/) {

@@ -50,6 +50,8 @@ void add_evaluate(CLI::App& app, Registry& reg);
 void add_demo(CLI::App& app, Registry& reg);
 /// `campaign` (server/cmd_campaign.cpp): the campaign closure table.
 void add_campaign(CLI::App& app, Registry& reg);
+/// `crossovers` (server/cmd_crossovers.cpp): crossovers and adjustment of a campaign.
+void add_crossovers(CLI::App& app, Registry& reg);
 
 
 }  // namespace strapgrav::cli

@@ -1,0 +1,120 @@
+// `strapgrav crossovers`: the crossovers of a campaign's products and their
+// least-squares adjustment (DESIGN.md "Crossovers and campaign adjustment").
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+
+#include "engine/campaign/crossover_files.hpp"
+#include "engine/core/error.hpp"
+#include "server/commands.hpp"
+
+namespace strapgrav::cli {
+
+namespace {
+
+struct CrossoverOpts {
+  std::vector<std::string> products;
+  std::string out, model = "bias", datum = "mean", per = "line";
+  double reject_k = 3.0, max_gap_s = 0.0, min_separation_s = 0.0, drift_prior = 1.0;
+  bool unweighted = false, json = false;
+};
+
+/// The flight name of a product directory: its base name.
+std::string flight_of(const std::string& dir) {
+  std::filesystem::path p(dir);
+  if (p.filename().empty()) p = p.parent_path();
+  return p.filename().string();
+}
+
+/// Largest time step inside a line: 3 median steps of the product (1 Hz: 3 s).
+double default_max_gap_s(const std::vector<ProductRow>& rows) {
+  std::vector<double> dt;
+  for (std::size_t i = 1; i < rows.size(); ++i) dt.push_back(rows[i].time_s - rows[i - 1].time_s);
+  if (dt.empty()) return 3.0;
+  std::nth_element(dt.begin(), dt.begin() + static_cast<std::ptrdiff_t>(dt.size() / 2), dt.end());
+  return 3.0 * dt[dt.size() / 2];
+}
+
+int run_crossovers(const CrossoverOpts& o) {
+  std::vector<std::string> flights;
+  std::vector<std::vector<ProductRow>> products;
+  std::vector<SurveyLine> lines;
+  for (const std::string& dir : o.products) {
+    const std::string flight = flight_of(dir);
+    if (std::find(flights.begin(), flights.end(), flight) != flights.end())
+      throw InputError("--products: two product directories are both named '" + flight +
+                       "' (the flight is the directory's base name)");
+    products.push_back(read_gravity_csv((std::filesystem::path(dir) / "gravity.csv").string()));
+    flights.push_back(flight);
+    const double gap = o.max_gap_s > 0.0 ? o.max_gap_s : default_max_gap_s(products.back());
+    for (SurveyLine& l : split_into_lines(flight, products.back(), gap)) lines.push_back(std::move(l));
+  }
+  CrossoverOptions xo;
+  xo.min_time_separation_s = o.min_separation_s;
+  const std::vector<Crossover> xs = find_crossovers(lines, xo);
+  AdjustmentOptions ao;
+  ao.model = adjustment_model_from_string(o.model, "--model");
+  ao.unit = o.per == "flight" ? AdjustmentUnit::kFlight : AdjustmentUnit::kLine;
+  ao.datum = o.datum == "mean" ? std::string() : o.datum;
+  ao.weighted = !o.unweighted;
+  ao.reject_k = o.reject_k;
+  ao.drift_prior_mgal_per_h = o.drift_prior;
+  const AdjustmentResult r = adjust_crossovers(lines, xs, ao);
+
+  std::filesystem::create_directories(o.out);
+  const std::filesystem::path out(o.out);
+  write_crossovers_csv(lines, xs, r, (out / "crossovers.csv").string());
+  const nlohmann::json adj = adjustment_json(r);
+  std::ofstream((out / "adjustment.json").string()) << adj.dump(2) << "\n";
+  for (std::size_t f = 0; f < flights.size(); ++f) {
+    std::filesystem::create_directories(out / flights[f]);
+    write_gravity_csv(adjusted_product(flights[f], products[f], r), (out / flights[f] / "gravity.csv").string());
+  }
+  if (o.json) {
+    std::cout << adj.dump(2) << "\n";
+    return 0;
+  }
+  std::cout << std::fixed << std::setprecision(3) << lines.size() << " line pieces of " << flights.size()
+            << " flights, " << xs.size() << " crossovers (" << r.used << " used, " << xs.size() - r.used
+            << " rejected)\n"
+            << "crossover RMS before " << r.rms_before_mgal << " mGal (single line " << r.rms_before_mgal / std::sqrt(2.0)
+            << "), after " << o.model << " adjustment " << r.rms_after_mgal << " mGal (single line "
+            << r.rms_after_mgal / std::sqrt(2.0) << ")\n"
+            << "wrote " << (out / "crossovers.csv").string() << ", " << (out / "adjustment.json").string()
+            << " and the adjusted products " << (out / "FLIGHT" / "gravity.csv").string() << "\n";
+  return 0;
+}
+
+}  // namespace
+
+void add_crossovers(CLI::App& app, Registry& reg) {
+  auto o = std::make_shared<CrossoverOpts>();
+  CLI::App* c = app.add_subcommand("crossovers", "Crossovers of a campaign's products and their adjustment");
+  c->add_option("--products", o->products, "product directories (each with gravity.csv; the flight is the name)")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+  c->add_option("--out", o->out, "directory for crossovers.csv, adjustment.json and FLIGHT/gravity.csv")->required();
+  c->add_option("--model", o->model, "correction per unit: bias | bias-drift")
+      ->check(CLI::IsMember({"bias", "bias-drift"}))
+      ->capture_default_str();
+  c->add_option("--datum", o->datum, "mean (mean correction zero) or FLIGHT/LINE (FLIGHT with --per flight) held at zero")
+      ->capture_default_str();
+  c->add_option("--per", o->per, "unit of the corrections: line | flight")
+      ->check(CLI::IsMember({"line", "flight"}))
+      ->capture_default_str();
+  c->add_option("--reject-k", o->reject_k, "reject crossovers beyond this many robust sigma (0: none)")
+      ->capture_default_str();
+  c->add_option("--drift-prior-mgal-per-h", o->drift_prior, "prior 1-sigma of each drift (bias-drift; 0: none)")
+      ->capture_default_str();
+  c->add_option("--max-gap-s", o->max_gap_s, "a larger time step splits a line (default: 3 median steps)");
+  c->add_option("--min-time-separation-s", o->min_separation_s,
+                "skip crossovers of two passes closer in time than this")
+      ->capture_default_str();
+  c->add_flag("--unweighted", o->unweighted, "equal weights (default: 1/(sigma_a^2 + sigma_b^2) from sdgd_mgal)");
+  c->add_flag("--json", o->json, "print adjustment.json");
+  reg.push_back({c, [o]() { return run_crossovers(*o); }});
+}
+
+}  // namespace strapgrav::cli
