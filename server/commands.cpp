@@ -27,6 +27,7 @@ void register_commands(CLI::App& app) {
   add_demo(app, reg);
   add_campaign(app, reg);
   add_crossovers(app, reg);
+  add_convert(app, reg);
 }
 
 int run_selected(CLI::App& /*app*/) {

@@ -52,6 +52,8 @@ void add_demo(CLI::App& app, Registry& reg);
 void add_campaign(CLI::App& app, Registry& reg);
 /// `crossovers` (server/cmd_crossovers.cpp): crossovers and adjustment of a campaign.
 void add_crossovers(CLI::App& app, Registry& reg);
+/// `convert` (server/cmd_convert.cpp): IMU files between csv, sgb and imr.
+void add_convert(CLI::App& app, Registry& reg);
 
 
 }  // namespace strapgrav::cli
