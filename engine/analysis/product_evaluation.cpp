@@ -8,7 +8,7 @@
 namespace strapgrav {
 
 ProductAccuracy evaluate_product(const std::vector<ProductRow>& rows, const std::vector<TruthRecord>& truth,
-                                 double length_s, const std::vector<StaticInterval>& statics) {
+                                 double length_s, const std::vector<TimeInterval>& statics) {
   ProductAccuracy a;
   std::vector<double> t_out;
   std::vector<std::size_t> idx;
@@ -24,7 +24,7 @@ ProductAccuracy evaluate_product(const std::vector<ProductRow>& rows, const std:
     std::vector<double> x(truth.size());
     for (std::size_t i = 0; i < truth.size(); ++i) {
       bool parked = false;
-      for (const auto& s : statics) parked = parked || (t[i] >= s.t_start_s && t[i] <= s.t_end_s);
+      for (const auto& s : statics) parked = parked || s.contains(t[i]);
       x[i] = parked ? std::nan("") : truth[i].dg_ned_mgal[k];
     }
     std::vector<double> ref;
@@ -64,10 +64,10 @@ ProductAccuracy evaluate_product(const std::vector<ProductRow>& rows, const std:
   return a;
 }
 
-std::vector<StaticInterval> truth_static_periods(const std::vector<TruthRecord>& truth) {
+std::vector<TimeInterval> truth_static_periods(const std::vector<TruthRecord>& truth) {
   constexpr double kStillSpeed_mps = 1e-3;
   constexpr double kMinDuration_s = 30.0;
-  std::vector<StaticInterval> statics;
+  std::vector<TimeInterval> statics;
   for (std::size_t i = 0; i < truth.size();) {
     std::size_t j = i;
     while (j + 1 < truth.size() && truth[j + 1].nav.vel_ned_mps.norm() < kStillSpeed_mps) ++j;

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/core/time_interval.hpp"
 #include "engine/processing/gravity_product.hpp"
 #include "engine/formats/series_io.hpp"
 
@@ -28,7 +29,7 @@ struct ProductAccuracy {
  * @brief The parked periods of a simulation's truth: runs longer than 30 s
  *        where the speed stays below 1 mm/s (what the product cuts out too).
  */
-[[nodiscard]] std::vector<StaticInterval> truth_static_periods(const std::vector<TruthRecord>& truth);
+[[nodiscard]] std::vector<TimeInterval> truth_static_periods(const std::vector<TruthRecord>& truth);
 
 /**
  * @brief Compares product rows on lines (non-empty `line`) with the truth.
@@ -40,6 +41,6 @@ struct ProductAccuracy {
  */
 [[nodiscard]] ProductAccuracy evaluate_product(const std::vector<ProductRow>& rows,
                                                const std::vector<TruthRecord>& truth, double length_s,
-                                               const std::vector<StaticInterval>& statics = {});
+                                               const std::vector<TimeInterval>& statics = {});
 
 }  // namespace strapgrav

@@ -24,9 +24,9 @@ double distance_m(double lat0, double lon0, double lat1, double lon1) {
 }
 }  // namespace
 
-std::vector<StaticInterval> detect_static_periods(const std::vector<GnssFix>& gnss,
+std::vector<TimeInterval> detect_static_periods(const std::vector<GnssFix>& gnss,
                                                   double max_speed_mps, double min_duration_s) {
-  std::vector<StaticInterval> out;
+  std::vector<TimeInterval> out;
   std::size_t i = 0;
   const std::size_t n = gnss.size();
   while (i < n) {
@@ -61,15 +61,15 @@ const ReferenceGravity* reference_for(const std::vector<ReferenceGravity>& refs,
 
 namespace {
 
-StaticEstimate static_estimate(const std::vector<SmoothedEpoch>& e, const StaticInterval& s,
+StaticEstimate static_estimate(const std::vector<SmoothedEpoch>& e, const TimeInterval& s,
                                const std::vector<ReferenceGravity>& refs, std::string& note) {
   StaticEstimate est;
-  est.t0_s = s.t_start_s;
-  est.t1_s = s.t_end_s;
+  est.t0_s = s.t0_s;
+  est.t1_s = s.t1_s;
   double sum = 0, lat = 0, lon = 0;
   long n = 0;
   for (const auto& x : e) {
-    if (x.nav.time_s < s.t_start_s || x.nav.time_s > s.t_end_s) continue;
+    if (x.nav.time_s < s.t0_s || x.nav.time_s > s.t1_s) continue;
     sum += x.dg_mps2.z();
     lat += x.nav.lat_rad;
     lon += x.nav.lon_rad;
@@ -97,7 +97,7 @@ StaticEstimate static_estimate(const std::vector<SmoothedEpoch>& e, const Static
 }  // namespace
 
 std::vector<SmoothedEpoch> hold_vertical_bias(const std::vector<SmoothedEpoch>& epochs,
-                                              const std::vector<StaticInterval>& statics) {
+                                              const std::vector<TimeInterval>& statics) {
   // The mechanization senses f̃ − b̂ and adds γ + δĝ, so the vertical
   // acceleration depends on δĝ_D − (C_b^n b̂)_D only: moving b̂ by Δ and
   // δĝ_D by (C_b^n Δ)_D leaves every measurement unchanged. In flight no
@@ -116,7 +116,7 @@ std::vector<SmoothedEpoch> hold_vertical_bias(const std::vector<SmoothedEpoch>& 
     double sum = 0.0;
     long n = 0;
     for (const SmoothedEpoch& x : epochs)
-      if (x.nav.time_s >= statics.front().t_start_s && x.nav.time_s <= statics.front().t_end_s) {
+      if (statics.front().contains(x.nav.time_s)) {
         sum += vertical_bias(x);
         ++n;
       }
@@ -128,7 +128,7 @@ std::vector<SmoothedEpoch> hold_vertical_bias(const std::vector<SmoothedEpoch>& 
 }
 
 GravityProducts build_products(const std::vector<SmoothedEpoch>& epochs,
-                               const std::vector<StaticInterval>& statics,
+                               const std::vector<TimeInterval>& statics,
                                const ProcessingConfig& c,
                                const std::vector<LowpassSigmaSample>& lowpassed_sigma) {
   GravityProducts out;
@@ -157,7 +157,7 @@ GravityProducts build_products(const std::vector<SmoothedEpoch>& epochs,
   };
   auto parked = [&](double t) {
     for (const auto& st : statics)
-      if (t >= st.t_start_s && t <= st.t_end_s) return true;
+      if (st.contains(t)) return true;
     return false;
   };
 
@@ -242,8 +242,8 @@ GravityProducts build_products(const std::vector<SmoothedEpoch>& epochs,
   if (c.hold_vertical_bias && !c.raw) {
     const double qb = c.imu.accel_bias_rw_mps2_per_rts * c.imu.accel_bias_rw_mps2_per_rts;
     const double t0 = statics.empty() ? e.front().nav.time_s
-                                      : 0.5 * (statics.front().t_start_s + statics.front().t_end_s);
-    const double t1 = statics.size() < 2 ? t0 : 0.5 * (statics.back().t_start_s + statics.back().t_end_s);
+                                      : statics.front().mid_s();
+    const double t1 = statics.size() < 2 ? t0 : statics.back().mid_s();
     const bool bridge = c.drift_correction && cl.valid && t1 > t0;
     for (std::size_t o = 0; o < t_out.size(); ++o) {
       const double t = std::clamp(t_out[o], t0, std::max(t0, t1));

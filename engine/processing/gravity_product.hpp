@@ -13,6 +13,7 @@
 #include "engine/processing/line_detection.hpp"
 #include "engine/estimation/lowpass_variance.hpp"
 #include "engine/processing/processing_config.hpp"
+#include "engine/core/time_interval.hpp"
 #include "engine/core/types.hpp"
 
 namespace strapgrav {
@@ -24,12 +25,6 @@ struct SmoothedEpoch {
   Eigen::Vector3d sdg_mps2 = Eigen::Vector3d::Zero();    ///< its 1-σ
   Eigen::Vector3d accel_bias_mps2 = Eigen::Vector3d::Zero();  ///< smoothed b_a
   double temp_c = kNaN;                                 ///< sensor temperature (NaN if unknown)
-};
-
-/// A static (parked) period.
-struct StaticInterval {
-  double t_start_s;  ///< GPS s
-  double t_end_s;    ///< GPS s
 };
 
 /// One row of gravity.csv.
@@ -89,7 +84,7 @@ struct GravityProducts {
  * @brief Detects parked periods from the GNSS speed (below max_speed_mps for
  *        at least min_duration_s).
  */
-[[nodiscard]] std::vector<StaticInterval> detect_static_periods(const std::vector<GnssFix>& gnss,
+[[nodiscard]] std::vector<TimeInterval> detect_static_periods(const std::vector<GnssFix>& gnss,
                                                                 double max_speed_mps,
                                                                 double min_duration_s);
 
@@ -107,7 +102,7 @@ struct GravityProducts {
  *        is undone (see ProcessingConfig::hold_vertical_bias).
  */
 [[nodiscard]] std::vector<SmoothedEpoch> hold_vertical_bias(const std::vector<SmoothedEpoch>& epochs,
-                                                            const std::vector<StaticInterval>& statics);
+                                                            const std::vector<TimeInterval>& statics);
 
 /**
  * @brief Builds the products: low-passes δg (zero-phase Gaussian of the
@@ -127,7 +122,7 @@ struct GravityProducts {
  *        low-pass of σ (full correlation within the kernel)
  */
 [[nodiscard]] GravityProducts build_products(const std::vector<SmoothedEpoch>& epochs,
-                                             const std::vector<StaticInterval>& statics,
+                                             const std::vector<TimeInterval>& statics,
                                              const ProcessingConfig& config,
                                              const std::vector<LowpassSigmaSample>& lowpassed_sigma = {});
 

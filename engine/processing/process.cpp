@@ -93,18 +93,18 @@ ProcessResult process_flight(const FlightData& data, const ProcessingConfig& con
   // from it may reach into the first and last seconds of taxiing: the
   // zero-velocity updates keep that far from its ends.
   if (std::any_of(gnss.begin(), gnss.end(), [](const GnssFix& f) { return !f.has_velocity(); }))
-    for (StaticInterval& st : res.statics) {
-      st.t_start_s += kTrackVelocityHalfSpan_s;
-      st.t_end_s -= kTrackVelocityHalfSpan_s;
+    for (TimeInterval& st : res.statics) {
+      st.t0_s += kTrackVelocityHalfSpan_s;
+      st.t1_s -= kTrackVelocityHalfSpan_s;
     }
 
   // Initial state and attitude.
   GravityFilterConfig fc = gravity_filter_config(config, data.imu_dt_s);
   // The ground for the near-ground gravity process: the lowest parking position.
   if (config.gravity_near_ground_band_m > 0.0)
-    for (const StaticInterval& st : res.statics)
+    for (const TimeInterval& st : res.statics)
       for (const GnssFix& f : gnss)
-        if (f.time_s >= st.t_start_s) {
+        if (f.time_s >= st.t0_s) {
           fc.model.gravity.ground_h_m = std::isnan(fc.model.gravity.ground_h_m)
                                             ? f.h_m
                                             : std::min(fc.model.gravity.ground_h_m, f.h_m);
@@ -114,13 +114,13 @@ ProcessResult process_flight(const FlightData& data, const ProcessingConfig& con
   NavState init;
   std::size_t first = 0;
   const GnssFix& f0 = gnss.front();
-  if (!res.statics.empty() && res.statics.front().t_start_s <= imu.front().time_s + 60.0 &&
-      res.statics.front().t_end_s - imu.front().time_s >= 60.0) {
-    const StaticInterval& st = res.statics.front();
+  if (!res.statics.empty() && res.statics.front().t0_s <= imu.front().time_s + 60.0 &&
+      res.statics.front().t1_s - imu.front().time_s >= 60.0) {
+    const TimeInterval& st = res.statics.front();
     std::vector<ImuSample> still;
     for (const ImuSample& s : imu) {
-      if (s.time_s > st.t_end_s) break;
-      if (s.time_s >= st.t_start_s) {
+      if (s.time_s > st.t1_s) break;
+      if (s.time_s >= st.t0_s) {
         ImuSample c = s;
         if (correction) correction(c, 0.0, 0.0);
         still.push_back(c);
@@ -137,7 +137,7 @@ ProcessResult process_flight(const FlightData& data, const ProcessingConfig& con
     init.vel_ned_mps.setZero();
     std::ostringstream os;
     os << "static (levelling and gyrocompassing over " << std::fixed << std::setprecision(0)
-       << st.t_end_s - st.t_start_s << " s)";
+       << st.duration_s() << " s)";
     res.alignment = os.str();
   } else {
     // In motion: heading from the GNSS track at the first fast enough fix.
@@ -178,23 +178,23 @@ ProcessResult process_flight(const FlightData& data, const ProcessingConfig& con
   init.time_s = t_start;
 
   GravityFilter filter(fc, init);
-  for (const StaticInterval& st : res.statics)
-    if (st.t_end_s > t_start) filter.add_static_interval({std::max(st.t_start_s, t_start), st.t_end_s});
+  for (const TimeInterval& st : res.statics)
+    if (st.t1_s > t_start) filter.add_static_interval({std::max(st.t0_s, t_start), st.t1_s});
 
   // The reference gravity of the first parked period fixes the split of
   // δg and the accelerometer biases (and the tilt) on the ground; the last
   // one is left free, so that the post-flight estimate measures the closure.
   if (!res.statics.empty()) {
-    const StaticInterval& st = res.statics.front();
+    const TimeInterval& st = res.statics.front();
     const GnssFix* fs = &gnss.front();
     for (const GnssFix& f : gnss)
-      if (f.time_s >= st.t_start_s) {
+      if (f.time_s >= st.t0_s) {
         fs = &f;
         break;
       }
     if (const ReferenceGravity* ref = reference_for(config.reference, fs->lat_rad / kDeg_rad, fs->lon_rad / kDeg_rad)) {
       const Eigen::Vector3d dg(ref->dgn_mgal * kMgal_mps2, ref->dge_mgal * kMgal_mps2, ref->dg_mgal * kMgal_mps2);
-      filter.add_gravity_reference({std::max(st.t_start_s, t_start), st.t_end_s}, dg,
+      filter.add_gravity_reference({std::max(st.t0_s, t_start), st.t1_s}, dg,
                                    Eigen::Vector3d::Constant(config.reference_sigma_mgal * kMgal_mps2));
       res.reference_used = true;
     }
@@ -234,7 +234,7 @@ ProcessResult process_flight(const FlightData& data, const ProcessingConfig& con
   // σ of the low-passed product from the smoothed cross-covariances
   // (lowpass_variance.hpp), anchored every L/12 (10 s at the default 120 s).
   std::vector<std::pair<double, double>> parked;
-  for (const StaticInterval& st : res.statics) parked.emplace_back(st.t_start_s, st.t_end_s);
+  for (const TimeInterval& st : res.statics) parked.emplace_back(st.t0_s, st.t1_s);
   LowpassVariance lowpass_variance(res.start_s, res.end_s, config.filter_length_s, config.filter_length_s / 12.0,
                                    parked, config.hold_vertical_bias);
   SmootherObserver observer;
@@ -271,7 +271,7 @@ nlohmann::json process_report(const ProcessResult& r, const ProcessingConfig& co
     rejected.push_back({{"time_s", x.time_s}, {"kind", static_cast<int>(x.kind)}, {"chi2", x.chi2},
                         {"innovation", {x.innovation.x(), x.innovation.y(), x.innovation.z()}}});
   nlohmann::json statics = nlohmann::json::array();
-  for (const auto& s : r.statics) statics.push_back({{"t_start_s", s.t_start_s}, {"t_end_s", s.t_end_s}});
+  for (const auto& s : r.statics) statics.push_back({{"t_start_s", s.t0_s}, {"t_end_s", s.t1_s}});
   return {{"config", to_json(config)},
           {"alignment", r.alignment},
           {"imu_rate_hz", r.imu_rate_hz},

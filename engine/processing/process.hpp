@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/core/time_interval.hpp"
 #include "engine/processing/flight_data.hpp"
 #include "engine/processing/gravity_product.hpp"
 #include "engine/estimation/kalman_filter.hpp"
@@ -35,7 +36,7 @@ using ProcessProgress = std::function<void(const std::string& stage, double frac
 /// Everything a processing run produced.
 struct ProcessResult {
   GravityProducts products;                    ///< gravity.csv, lines.json, closure.json
-  std::vector<StaticInterval> statics;          ///< parked periods found
+  std::vector<TimeInterval> statics;          ///< parked periods found
   FilterStatistics statistics;                  ///< filter counters
   std::vector<RejectedMeasurement> rejected;    ///< gated-out measurements
   std::string alignment;                        ///< how the initial attitude was found

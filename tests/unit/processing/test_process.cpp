@@ -7,6 +7,7 @@
 #include <fstream>
 
 #include "engine/calibration/calibration.hpp"
+#include "engine/core/time_interval.hpp"
 #include "engine/core/units.hpp"
 #include "engine/calibration/calibration_bsc.hpp"
 #include "engine/earth/earth.hpp"
@@ -140,7 +141,7 @@ TEST(Process, NearGroundProcessFollowsARoughTakeOff) {
 // bias and δg_D gives the same product.
 TEST(Process, HeldVerticalBiasUndoesThePriorDrivenSplit) {
   std::vector<SmoothedEpoch> a, b;
-  const std::vector<StaticInterval> statics{{0.0, 100.0}};
+  const std::vector<TimeInterval> statics{{0.0, 100.0}};
   const Eigen::Quaterniond q(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()) *
                              Eigen::AngleAxisd(0.02, Eigen::Vector3d::UnitY()));
   for (int i = 0; i <= 400; ++i) {
@@ -173,7 +174,7 @@ TEST(Process, HeldVerticalBiasUndoesThePriorDrivenSplit) {
 // bias to the post-flight period too.
 TEST(Process, HeldVerticalBiasSigmaGrowsWithTheBiasRandomWalk) {
   const double t0 = 300.0, t1 = 3.0 * 3600.0 - 300.0;  // mid-times of the parks
-  const std::vector<StaticInterval> statics{{0.0, 600.0}, {t1 - 300.0, t1 + 300.0}};
+  const std::vector<TimeInterval> statics{{0.0, 600.0}, {t1 - 300.0, t1 + 300.0}};
   std::vector<SmoothedEpoch> e;
   for (int i = 0; i <= 3 * 3600; ++i) {
     SmoothedEpoch x;
@@ -208,7 +209,7 @@ TEST(Process, HeldVerticalBiasSigmaGrowsWithTheBiasRandomWalk) {
 // Without a reference gravity the error of closure at one parking position
 // is still measured: the unknown reference cancels between the two periods.
 TEST(Process, ClosureWithoutReferenceAtOneParkingPosition) {
-  const std::vector<StaticInterval> statics{{0.0, 600.0}, {6600.0, 7200.0}};
+  const std::vector<TimeInterval> statics{{0.0, 600.0}, {6600.0, 7200.0}};
   auto flight = [](double post_lat_deg) {
     std::vector<SmoothedEpoch> e;
     for (int i = 0; i <= 7200; ++i) {
@@ -383,8 +384,8 @@ TEST(Process, PositionOnlyGnssIsProcessedFromTheTrack) {
   ASSERT_EQ(r.statics.size(), with_v.statics.size());
   for (std::size_t k = 0; k < r.statics.size(); ++k) {
     // Within the track velocity's half-span (and the trim by it).
-    EXPECT_NEAR(r.statics[k].t_start_s, with_v.statics[k].t_start_s, 2.0 * kTrackVelocityHalfSpan_s);
-    EXPECT_NEAR(r.statics[k].t_end_s, with_v.statics[k].t_end_s, 2.0 * kTrackVelocityHalfSpan_s);
+    EXPECT_NEAR(r.statics[k].t0_s, with_v.statics[k].t0_s, 2.0 * kTrackVelocityHalfSpan_s);
+    EXPECT_NEAR(r.statics[k].t1_s, with_v.statics[k].t1_s, 2.0 * kTrackVelocityHalfSpan_s);
   }
   EXPECT_EQ(r.alignment.rfind("static (levelling and gyrocompassing", 0), 0u) << r.alignment;
   const ProductAccuracy a = evaluate_product(r.products.rows, rec.truth, cfg.filter_length_s, r.statics);
