@@ -30,7 +30,7 @@
 #include "db/pool.hpp"
 #include "engine/calibration/calibration.hpp"
 #include "engine/calibration/calibration_thermal.hpp"
-#include "engine/processing/gravity_product.hpp"
+#include "engine/formats/gravity_csv.hpp"
 #include "engine/simulation/lab_simulator.hpp"
 #include "engine/processing/processing_config.hpp"
 #include "engine/analysis/product_evaluation.hpp"

@@ -3,6 +3,7 @@
 #include <iomanip>
 #include <iostream>
 
+#include "engine/formats/gravity_csv.hpp"
 #include "engine/formats/json_reader.hpp"
 #include "engine/analysis/product_evaluation.hpp"
 #include "server/commands.hpp"

@@ -6,6 +6,7 @@
 
 #include "engine/calibration/calibration.hpp"
 #include "engine/processing/process.hpp"
+#include "engine/processing/process_outputs.hpp"
 #include "server/commands.hpp"
 #include "server/progress.hpp"
 

@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "engine/core/time_interval.hpp"
-#include "engine/processing/gravity_product.hpp"
+#include "engine/formats/gravity_csv.hpp"
 #include "engine/formats/series_io.hpp"
 
 namespace strapgrav {

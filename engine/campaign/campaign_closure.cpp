@@ -6,6 +6,9 @@
 #include <cstdio>
 #include <sstream>
 
+#include "engine/core/error.hpp"
+#include "engine/processing/process.hpp"
+
 namespace strapgrav {
 
 namespace {

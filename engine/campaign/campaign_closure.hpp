@@ -26,6 +26,7 @@
  */
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -33,8 +34,7 @@
 
 #include "engine/calibration/calibration.hpp"
 #include "engine/processing/flight_data.hpp"
-#include "engine/processing/gravity_product.hpp"
-#include "engine/processing/process.hpp"
+#include "engine/processing/closure.hpp"
 #include "engine/processing/processing_config.hpp"
 
 namespace strapgrav {

@@ -6,72 +6,17 @@
  */
 #pragma once
 
-#include <nlohmann/json.hpp>
-#include <string>
 #include <vector>
 
-#include "engine/processing/line_detection.hpp"
-#include "engine/estimation/lowpass_variance.hpp"
-#include "engine/processing/processing_config.hpp"
 #include "engine/core/time_interval.hpp"
-#include "engine/core/types.hpp"
+#include "engine/estimation/lowpass_variance.hpp"
+#include "engine/formats/gravity_csv.hpp"
+#include "engine/processing/closure.hpp"
+#include "engine/processing/line_summary.hpp"
+#include "engine/processing/processing_config.hpp"
+#include "engine/processing/smoothed_epoch.hpp"
 
 namespace strapgrav {
-
-/// One smoothed epoch, as the product is built from it.
-struct SmoothedEpoch {
-  NavState nav;                                         ///< smoothed navigation state
-  Eigen::Vector3d dg_mps2 = Eigen::Vector3d::Zero();     ///< smoothed δg N, E, D
-  Eigen::Vector3d sdg_mps2 = Eigen::Vector3d::Zero();    ///< its 1-σ
-  Eigen::Vector3d accel_bias_mps2 = Eigen::Vector3d::Zero();  ///< smoothed b_a
-  double temp_c = kNaN;                                 ///< sensor temperature (NaN if unknown)
-};
-
-/// One row of gravity.csv.
-struct ProductRow {
-  double time_s;             ///< GPS s
-  double lat_deg, lon_deg;   ///< position
-  double h_m;                ///< ellipsoidal height
-  std::string line;          ///< line id, empty off the lines
-  Eigen::Vector3d dg_mgal;   ///< δg N, E, D (filtered unless raw)
-  Eigen::Vector3d sdg_mgal;  ///< 1-σ
-};
-
-/// Summary of one line (lines.json).
-struct LineSummary {
-  std::string id;                      ///< "L1", …
-  double t_start_s, t_end_s;           ///< GPS s
-  double lat0_deg, lon0_deg, lat1_deg, lon1_deg;  ///< start and end
-  double heading_deg;                  ///< mean track
-  double length_km;                    ///< along-track length
-  double mean_h_m;                     ///< mean height
-  Eigen::Vector3d mean_mgal, rms_mgal; ///< mean and RMS of the product
-  Eigen::Vector3d mean_sigma_mgal;     ///< mean σ
-};
-
-/// The static estimate at one parking period.
-struct StaticEstimate {
-  double t0_s = 0, t1_s = 0;   ///< the period
-  double estimate_mgal = 0;    ///< mean smoothed δg_down over the period
-  double reference_mgal = 0;   ///< reference δg_down for the position
-  double dgd_mgal = 0;         ///< estimate − reference
-  double lat_deg = kNaN, lon_deg = kNaN;  ///< mean position over the period
-};
-
-/// Errors of closure (closure.json).
-struct Closure {
-  bool valid = false;          ///< both periods and references available
-  StaticEstimate pre, post;    ///< the two parking periods
-  double closure_mgal = 0;     ///< post − pre
-  double duration_h = 0;       ///< between the mid-times of the two periods
-  double drift_mgal_per_h = 0; ///< closure / duration
-  /// No reference gravity, but both periods at one parking position (within
-  /// 1 km): the closure is the change of the estimate itself (the unknown
-  /// reference cancels) and pre/post dgd_mgal stay NaN.
-  bool relative = false;
-  double sensor_temp_min_c = kNaN, sensor_temp_max_c = kNaN;  ///< over the flight
-  std::string note;            ///< why not valid
-};
 
 /// The products of one flight.
 struct GravityProducts {
@@ -79,19 +24,6 @@ struct GravityProducts {
   std::vector<LineSummary> lines;     ///< lines.json
   Closure closure;                    ///< closure.json
 };
-
-/**
- * @brief Detects parked periods from the GNSS speed (below max_speed_mps for
- *        at least min_duration_s).
- */
-[[nodiscard]] std::vector<TimeInterval> detect_static_periods(const std::vector<GnssFix>& gnss,
-                                                                double max_speed_mps,
-                                                                double min_duration_s);
-
-/// The reference that applies to a position: the nearest within 1 km, or
-/// nullptr when none does.
-[[nodiscard]] const ReferenceGravity* reference_for(const std::vector<ReferenceGravity>& refs,
-                                                    double lat_deg, double lon_deg);
 
 /**
  * @brief The smoothed epochs with the vertical accelerometer bias held at
@@ -125,14 +57,5 @@ struct GravityProducts {
                                              const std::vector<TimeInterval>& statics,
                                              const ProcessingConfig& config,
                                              const std::vector<LowpassSigmaSample>& lowpassed_sigma = {});
-
-/// Writes gravity.csv.
-void write_gravity_csv(const std::vector<ProductRow>& rows, const std::string& path);
-/// Reads gravity.csv (as written by write_gravity_csv). @throws InputError with file:line
-[[nodiscard]] std::vector<ProductRow> read_gravity_csv(const std::string& path);
-/// closure.json content.
-[[nodiscard]] nlohmann::json to_json(const Closure& c);
-/// lines.json content.
-[[nodiscard]] nlohmann::json to_json(const std::vector<LineSummary>& lines);
 
 }  // namespace strapgrav

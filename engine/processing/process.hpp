@@ -9,12 +9,11 @@
  * in motion from the GNSS track; run the closed-loop 24-state EKF with GNSS
  * position/velocity updates and zero-velocity updates on the parked periods
  * (kalman_filter.hpp); RTS-smooth the whole flight; build the products
- * (gravity_product.hpp).
+ * (gravity_product.hpp). The files of a run: process_outputs.hpp.
  */
 #pragma once
 
 #include <functional>
-#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -65,16 +64,5 @@ struct ProcessResult {
 [[nodiscard]] ProcessResult process_flight(const FlightData& data, const ProcessingConfig& config,
                                            const ImuCorrection& correction = {},
                                            const ProcessProgress& progress = {});
-
-/// Writes gravity.csv, closure.json, lines.json and report.json into dir;
-/// report_extra: keys added to report.json (e.g. the calibration applied).
-void write_process_outputs(const ProcessResult& r, const ProcessingConfig& config,
-                           const std::string& dir, const nlohmann::json& report_extra = nlohmann::json::object());
-
-/// The run's report (what report.json holds).
-[[nodiscard]] nlohmann::json process_report(const ProcessResult& r, const ProcessingConfig& config);
-
-/// A human summary of the run (stdout of `strapgrav process`).
-[[nodiscard]] std::string process_summary(const ProcessResult& r, const ProcessingConfig& config);
 
 }  // namespace strapgrav

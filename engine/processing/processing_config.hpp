@@ -40,24 +40,14 @@
  */
 #pragma once
 
-#include <cmath>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
 #include "engine/processing/line_detection.hpp"
+#include "engine/processing/reference_gravity.hpp"
 
 namespace strapgrav {
-
-/// A parking position with its known gravity disturbance.
-struct ReferenceGravity {
-  double lat_deg;  ///< position
-  double lon_deg;  ///< position
-  double h_m;      ///< ellipsoidal height
-  double dg_mgal;  ///< gravity disturbance (down), mGal
-  double dgn_mgal = std::nan("");  ///< optional north component (deflection of the vertical), mGal
-  double dge_mgal = std::nan("");  ///< optional east component, mGal
-};
 
 /// Sensor noise as the filter models it (SI).
 struct FilterImuModel {

@@ -1,0 +1,94 @@
+#include "engine/processing/process_outputs.hpp"
+
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <sstream>
+#include <system_error>
+
+#include "engine/core/error.hpp"
+#include "engine/formats/gravity_csv.hpp"
+#include "engine/processing/closure.hpp"
+#include "engine/processing/line_summary.hpp"
+
+namespace strapgrav {
+
+nlohmann::json process_report(const ProcessResult& r, const ProcessingConfig& config) {
+  const auto& st = r.statistics;
+  nlohmann::json rejected = nlohmann::json::array();
+  for (const auto& x : r.rejected)
+    rejected.push_back({{"time_s", x.time_s}, {"kind", static_cast<int>(x.kind)}, {"chi2", x.chi2},
+                        {"innovation", {x.innovation.x(), x.innovation.y(), x.innovation.z()}}});
+  nlohmann::json statics = nlohmann::json::array();
+  for (const auto& s : r.statics) statics.push_back({{"t_start_s", s.t0_s}, {"t_end_s", s.t1_s}});
+  return {{"config", to_json(config)},
+          {"alignment", r.alignment},
+          {"imu_rate_hz", r.imu_rate_hz},
+          {"imu_samples", r.imu_samples},
+          {"gnss_fixes", r.gnss_fixes},
+          {"start_s", r.start_s},
+          {"end_s", r.end_s},
+          {"static_periods", statics},
+          {"filter",
+           {{"covariance_epochs", st.covariance_epochs}, {"position_updates", st.position_updates},
+            {"velocity_updates", st.velocity_updates}, {"zupt_updates", st.zupt_updates},
+            {"split_samples", st.split_samples}, {"rejected", st.rejected},
+            {"stored_epochs", st.stored_epochs}, {"spilled_epochs", st.spilled_epochs}}},
+          {"gate_recoveries", st.gate_recoveries},
+          {"times_s",
+           {{"alignment", r.times.alignment_s}, {"filter", r.times.filter_s},
+            {"smoother", r.times.smoother_s}, {"products", r.times.products_s}}},
+          {"rejected_measurements", rejected},
+          {"closure", to_json(r.products.closure)},
+          {"lines", to_json(r.products.lines)["lines"]}};
+}
+
+void write_process_outputs(const ProcessResult& r, const ProcessingConfig& config, const std::string& dir,
+                           const nlohmann::json& report_extra) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw InputError(dir + ": cannot create directory: " + ec.message());
+  write_gravity_csv(r.products.rows, dir + "/gravity.csv");
+  auto write_json = [&](const std::string& name, const nlohmann::json& j) {
+    std::ofstream out(dir + "/" + name);
+    out << j.dump(2) << "\n";
+    if (!out) throw InputError(dir + "/" + name + ": write failed");
+  };
+  write_json("closure.json", to_json(r.products.closure));
+  write_json("lines.json", to_json(r.products.lines));
+  nlohmann::json report = process_report(r, config);
+  for (const auto& [key, value] : report_extra.items()) report[key] = value;
+  write_json("report.json", report);
+}
+
+std::string process_summary(const ProcessResult& r, const ProcessingConfig& config) {
+  std::ostringstream os;
+  os << std::fixed;
+  const auto& st = r.statistics;
+  os << "processed " << std::setprecision(2) << (r.end_s - r.start_s) / 3600.0 << " h: " << r.imu_samples
+     << " IMU samples at " << std::setprecision(0) << r.imu_rate_hz << " Hz, " << r.gnss_fixes
+     << " GNSS fixes\n";
+  os << "alignment: " << r.alignment << "\n";
+  os << "updates: " << st.position_updates << " position, " << st.velocity_updates << " velocity, "
+     << st.zupt_updates << " zero-velocity; " << st.rejected << " rejected by the gate\n";
+  os << "time: filter " << std::setprecision(1) << r.times.filter_s << " s, smoother " << r.times.smoother_s
+     << " s, products " << r.times.products_s << " s\n";
+  os << "static periods: " << r.statics.size() << "; lines: " << r.products.lines.size()
+     << "; filter length " << std::setprecision(0) << config.filter_length_s << " s\n";
+  for (const auto& l : r.products.lines)
+    os << "  " << std::left << std::setw(4) << l.id << std::right << std::setprecision(1) << std::setw(7)
+       << l.length_km << " km  heading " << std::setw(5) << l.heading_deg << "  h " << std::setw(6)
+       << l.mean_h_m << " m  dgd mean " << std::setprecision(2) << std::setw(8) << l.mean_mgal.z()
+       << " rms " << std::setw(7) << l.rms_mgal.z() << "  sigma " << std::setw(5) << l.mean_sigma_mgal.z()
+       << " mGal\n";
+  const Closure& c = r.products.closure;
+  if (c.valid)
+    os << "closure: " << std::setprecision(2) << c.closure_mgal << " mGal over " << c.duration_h
+       << " h, drift " << std::setprecision(3) << c.drift_mgal_per_h << " mGal/h"
+       << (c.relative ? " (" + c.note + ")" : std::string()) << "\n";
+  else
+    os << "closure: not available (" << c.note << ")\n";
+  return os.str();
+}
+
+}  // namespace strapgrav

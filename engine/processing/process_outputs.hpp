@@ -1,0 +1,28 @@
+/**
+ * @file process_outputs.hpp
+ * @brief What a processing run leaves behind: the output directory
+ *        (gravity.csv, closure.json, lines.json, report.json), the report
+ *        and the human summary of `strapgrav process`.
+ */
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "engine/processing/process.hpp"
+#include "engine/processing/processing_config.hpp"
+
+namespace strapgrav {
+
+/// Writes gravity.csv, closure.json, lines.json and report.json into dir;
+/// report_extra: keys added to report.json (e.g. the calibration applied).
+void write_process_outputs(const ProcessResult& r, const ProcessingConfig& config,
+                           const std::string& dir, const nlohmann::json& report_extra = nlohmann::json::object());
+
+/// The run's report (what report.json holds).
+[[nodiscard]] nlohmann::json process_report(const ProcessResult& r, const ProcessingConfig& config);
+
+/// A human summary of the run (stdout of `strapgrav process`).
+[[nodiscard]] std::string process_summary(const ProcessResult& r, const ProcessingConfig& config);
+
+}  // namespace strapgrav
