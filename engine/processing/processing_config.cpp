@@ -25,6 +25,43 @@ double gm_as_random_walk(double sigma, double tau_s) {
   return tau_s > 0.0 ? sigma * std::sqrt(2.0 / tau_s) : 0.0;
 }
 
+/// The "imu" object: a profile's filter model with its values overridden.
+FilterImuModel filter_imu_from_json(JsonObject im, const std::string& default_profile) {
+  const std::string profile = im.string_or("profile", default_profile, imu_profile_names());
+  FilterImuModel m = filter_imu_model(profile);
+  m.vrw_mps_per_rts = im.number_or("vrw_ug_per_rthz", m.vrw_mps_per_rts / kMicroG_mps2, 1e-6, 1e5) * kMicroG_mps2;
+  m.arw_rad_per_rts = im.number_or("arw_deg_per_rth", m.arw_rad_per_rts / kDegPerRootHour_radprts, 1e-7, 100.0) * kDegPerRootHour_radprts;
+  m.accel_bias_sigma_mps2 = im.number_or("accel_bias_ug", m.accel_bias_sigma_mps2 / kMicroG_mps2, 1e-3, 1e6) * kMicroG_mps2;
+  m.accel_bias_rw_mps2_per_rts = im.number_or("accel_bias_rw_ug_per_rth", m.accel_bias_rw_mps2_per_rts / kMicroG_mps2 * 60.0, 0.0, 1e5) * kMicroG_mps2 / 60.0;
+  m.gyro_bias_sigma_radps = im.number_or("gyro_bias_deg_per_h", m.gyro_bias_sigma_radps / kDegPerHour_radps, 1e-6, 1e4) * kDegPerHour_radps;
+  m.gyro_bias_rw_radps_per_rts = im.number_or("gyro_bias_rw_deg_per_h_rth", m.gyro_bias_rw_radps_per_rts / kDegPerHourPerRootHour_radpsprts, 0.0, 1e4) * kDegPerHourPerRootHour_radpsprts;
+  im.finish();
+  return m;
+}
+
+/// One element of "reference": dg_mgal, or g_mgal converted to the disturbance.
+ReferenceGravity reference_from_json(JsonObject& r) {
+  ReferenceGravity g{};
+  g.lat_deg = r.number("lat_deg", -90.0, 90.0);
+  g.lon_deg = r.number("lon_deg", -360.0, 360.0);
+  g.h_m = r.number("h_m", -1000.0, 10000.0);
+  const bool has_dg = r.has("dg_mgal"), has_g = r.has("g_mgal");
+  if (has_dg == has_g) r.fail("dg_mgal", "give exactly one of dg_mgal and g_mgal");
+  if (has_dg) {
+    g.dg_mgal = r.number("dg_mgal", -2000.0, 2000.0);
+  } else {
+    // Absolute gravity: disturbance = g − γ at the point (magnitudes; the
+    // deflection changes the magnitude only at second order).
+    const double g_mgal = r.number("g_mgal", 9.7e5, 9.9e5);
+    const double gamma = -earth::normal_gravity_ned(g.lat_deg * M_PI / 180.0, g.h_m).z();
+    g.dg_mgal = g_mgal - gamma / kMgal_mps2;
+  }
+  if (r.has("dgn_mgal")) g.dgn_mgal = r.number("dgn_mgal", -2000.0, 2000.0);
+  if (r.has("dge_mgal")) g.dge_mgal = r.number("dge_mgal", -2000.0, 2000.0);
+  r.finish();
+  return g;
+}
+
 }  // namespace
 
 FilterImuModel filter_imu_model(const std::string& profile) {
@@ -64,48 +101,15 @@ ProcessingConfig processing_config_from_json(const nlohmann::json& j) {
   c.lever_arm_m = o.numbers_or("lever_arm_m", c.lever_arm_m);
   for (double x : c.lever_arm_m)
     if (std::abs(x) > 50.0) o.fail("lever_arm_m", "components must be within ±50 m");
-  if (o.has("imu")) {
-    JsonObject im = o.object("imu");
-    const std::string profile = im.string_or("profile", c.imu.profile, imu_profile_names());
-    c.imu = filter_imu_model(profile);
-    auto& m = c.imu;
-    m.vrw_mps_per_rts = im.number_or("vrw_ug_per_rthz", m.vrw_mps_per_rts / kMicroG_mps2, 1e-6, 1e5) * kMicroG_mps2;
-    m.arw_rad_per_rts = im.number_or("arw_deg_per_rth", m.arw_rad_per_rts / kDegPerRootHour_radprts, 1e-7, 100.0) * kDegPerRootHour_radprts;
-    m.accel_bias_sigma_mps2 = im.number_or("accel_bias_ug", m.accel_bias_sigma_mps2 / kMicroG_mps2, 1e-3, 1e6) * kMicroG_mps2;
-    m.accel_bias_rw_mps2_per_rts = im.number_or("accel_bias_rw_ug_per_rth", m.accel_bias_rw_mps2_per_rts / kMicroG_mps2 * 60.0, 0.0, 1e5) * kMicroG_mps2 / 60.0;
-    m.gyro_bias_sigma_radps = im.number_or("gyro_bias_deg_per_h", m.gyro_bias_sigma_radps / kDegPerHour_radps, 1e-6, 1e4) * kDegPerHour_radps;
-    m.gyro_bias_rw_radps_per_rts = im.number_or("gyro_bias_rw_deg_per_h_rth", m.gyro_bias_rw_radps_per_rts / kDegPerHourPerRootHour_radpsprts, 0.0, 1e4) * kDegPerHourPerRootHour_radpsprts;
-    im.finish();
-  }
+  if (o.has("imu")) c.imu = filter_imu_from_json(o.object("imu"), c.imu.profile);
   if (o.has("filter")) {
     JsonObject f = o.object("filter");
     c.filter_length_s = f.number_or("length_s", c.filter_length_s, 1.0, 3600.0);
     c.raw = f.boolean_or("raw", c.raw);
     f.finish();
   }
-  if (o.has("reference")) {
-    for (JsonObject r : o.objects("reference")) {
-      ReferenceGravity g{};
-      g.lat_deg = r.number("lat_deg", -90.0, 90.0);
-      g.lon_deg = r.number("lon_deg", -360.0, 360.0);
-      g.h_m = r.number("h_m", -1000.0, 10000.0);
-      const bool has_dg = r.has("dg_mgal"), has_g = r.has("g_mgal");
-      if (has_dg == has_g) r.fail("dg_mgal", "give exactly one of dg_mgal and g_mgal");
-      if (has_dg) {
-        g.dg_mgal = r.number("dg_mgal", -2000.0, 2000.0);
-      } else {
-        // Absolute gravity: disturbance = g − γ at the point (magnitudes; the
-        // deflection changes the magnitude only at second order).
-        const double g_mgal = r.number("g_mgal", 9.7e5, 9.9e5);
-        const double gamma = -earth::normal_gravity_ned(g.lat_deg * M_PI / 180.0, g.h_m).z();
-        g.dg_mgal = g_mgal - gamma / kMgal_mps2;
-      }
-      if (r.has("dgn_mgal")) g.dgn_mgal = r.number("dgn_mgal", -2000.0, 2000.0);
-      if (r.has("dge_mgal")) g.dge_mgal = r.number("dge_mgal", -2000.0, 2000.0);
-      r.finish();
-      c.reference.push_back(g);
-    }
-  }
+  if (o.has("reference"))
+    for (JsonObject r : o.objects("reference")) c.reference.push_back(reference_from_json(r));
   c.reference_sigma_mgal = o.number_or("reference_sigma_mgal", c.reference_sigma_mgal, 1e-4, 1000.0);
   if (o.has("gravity")) {
     JsonObject g = o.object("gravity");
