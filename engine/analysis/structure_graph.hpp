@@ -48,6 +48,8 @@
 #include <string>
 #include <vector>
 
+#include "engine/analysis/detail/edge_pattern.hpp"
+
 namespace strapgrav {
 
 /**
@@ -120,18 +122,7 @@ class StructureGraph {
 
  private:
   /// Pattern of one block: nonzero and time-varying flags, row-major.
-  struct Pattern {
-    int rows = 0;
-    int cols = 0;
-    std::vector<char> nonzero;
-    std::vector<char> varying;
-    [[nodiscard]] bool nz(int i, int j) const {
-      return nonzero[static_cast<std::size_t>(i * cols + j)] != 0;
-    }
-    [[nodiscard]] bool tv(int i, int j) const {
-      return varying[static_cast<std::size_t>(i * cols + j)] != 0;
-    }
-  };
+  using Pattern = detail::EdgePattern;
   static Pattern pattern(const std::vector<Eigen::MatrixXd>& m, Eigen::Index rows,
                          Eigen::Index cols);
 
