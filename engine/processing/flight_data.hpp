@@ -33,10 +33,6 @@ struct FlightData {
   long gnss_outside = 0;         ///< fixes outside the IMU span, dropped
 };
 
-/**
- * @brief Loads imu.csv and gnss.csv and checks them.
- * @throws InputError naming the file and line
- */
 /// Longest interval between consecutive fixes that with_track_velocity() differences across, s.
 inline constexpr double kTrackVelocityMaxGap_s = 10.0;
 /// Half the baseline of with_track_velocity()'s differences, s: PPK noise
@@ -56,6 +52,10 @@ inline constexpr double kTrackVelocityHalfSpan_s = 5.0;
  */
 [[nodiscard]] std::vector<GnssFix> with_track_velocity(const std::vector<GnssFix>& gnss);
 
+/**
+ * @brief Loads imu.csv and gnss.csv and checks them.
+ * @throws InputError naming the file and line
+ */
 [[nodiscard]] FlightData load_flight_data(const std::string& imu_path, const std::string& gnss_path,
                                           const FlightDataLimits& limits = {});
 
