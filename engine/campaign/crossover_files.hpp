@@ -12,7 +12,7 @@
 
 #include "engine/campaign/crossover_adjustment.hpp"
 #include "engine/campaign/crossovers.hpp"
-#include "engine/processing/gravity_product.hpp"
+#include "engine/formats/gravity_csv.hpp"
 
 namespace strapgrav {
 

@@ -31,7 +31,7 @@
 #include <string>
 #include <vector>
 
-#include "engine/processing/gravity_product.hpp"
+#include "engine/formats/gravity_csv.hpp"
 
 namespace strapgrav {
 
