@@ -123,6 +123,8 @@ CsvReader::CsvReader(std::istream& in, const std::string& name,
 
 void CsvReader::read_header() {
   if (!read_line()) throw InputError(path_ + ": empty file (expected a header line)");
+  // A UTF-8 byte-order mark (spreadsheet exports) is not part of the first name.
+  if (line_buf_.rfind("\xEF\xBB\xBF", 0) == 0) line_buf_.erase(0, 3);
   split();
   index_.assign(names_.size(), -1);
   for (std::size_t c = 0; c < fields_.size(); ++c) {
@@ -131,7 +133,19 @@ void CsvReader::read_header() {
       if (index_[i] < 0 && name == names_[i]) index_[i] = static_cast<int>(c);
   }
   for (std::size_t i = 0; i < nrequired_; ++i)
-    if (index_[i] < 0) fail("header: missing required column '" + names_[i] + "'");
+    if (index_[i] < 0) fail("header: missing required column '" + names_[i] + "' (" + header_found() + ")");
+}
+
+std::string CsvReader::header_found() const {
+  std::string found;
+  for (std::size_t c = 0; c < fields_.size() && c < 24; ++c)
+    found += (c ? ", " : "") + std::string(trim(fields_[c]).substr(0, 40));
+  std::string s = "found columns: " + found + (fields_.size() > 24 ? ", …" : "");
+  if (fields_.size() == 1 && line_buf_.find('\t') != std::string::npos)
+    s += "; the header is tab-separated, strapgrav reads comma-separated CSV";
+  else if (fields_.size() == 1 && line_buf_.find(';') != std::string::npos)
+    s += "; the header is ';'-separated, strapgrav reads comma-separated CSV with '.' decimals";
+  return s;
 }
 
 CsvReader::~CsvReader() {

@@ -115,6 +115,8 @@ class CsvReader {
   std::vector<std::string_view> fields_;
   long line_ = 0;
   bool read_line();
+  /// What the header holds, for the missing-column message.
+  [[nodiscard]] std::string header_found() const;
   void split();
   void read_header();
 };

@@ -3,6 +3,8 @@
 
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <sstream>
 #include <unistd.h>
 
 #include "engine/core/error.hpp"
@@ -72,4 +74,17 @@ TEST(SeriesFiles, MessagesSayWhatWasFound) {
   EXPECT_NE(m.find("tried imu.csv"), std::string::npos) << m;
   EXPECT_NE(m.find("binary, first bytes 01 02 03 04"), std::string::npos) << m;
   EXPECT_NE(error_of([&] { (void)read_imu_bytes("", "empty"); }).find("empty"), std::string::npos);
+}
+
+TEST(SeriesFiles, ByteOrderMarkIsAcceptedAndMissingColumnsSayWhatWasFound) {
+  const std::string imu = "time_s,dvx_mps,dvy_mps,dvz_mps,dthx_rad,dthy_rad,dthz_rad\n1,0,0,0,0,0,0\n2,0,0,0,0,0,0\n";
+  EXPECT_EQ(read_imu_bytes("\xEF\xBB\xBF" + imu, "bom.csv").size(), 2u);
+  const std::string tab = "time\tdvx\n1\t2\n";
+  std::istringstream in(tab);
+  const std::string m = error_of([&] { (void)read_imu_csv(in, "imu.txt"); });
+  EXPECT_NE(m.find("missing required column 'time_s' (found columns: time\tdvx; the header is tab-separated"),
+            std::string::npos)
+      << m;
+  std::istringstream in2("t,a,b\n1,2,3\n");
+  EXPECT_NE(error_of([&] { (void)read_imu_csv(in2, "imu.csv"); }).find("found columns: t, a, b"), std::string::npos);
 }

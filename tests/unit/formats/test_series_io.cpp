@@ -88,7 +88,7 @@ TEST(SeriesIoStream, ErrorsNameTheSourceLineAndColumn) {
 
   std::istringstream missing_column("time_s,lat_deg,h_m\n1,2,3\n");
   EXPECT_EQ(message_of([&] { (void)read_gnss_csv(missing_column, "g.csv"); }),
-            "g.csv:1: header: missing required column 'lon_deg'");
+            "g.csv:1: header: missing required column 'lon_deg' (found columns: time_s, lat_deg, h_m)");
 
   std::istringstream backwards(
       "time_s,lat_deg,lon_deg,h_m\n"
