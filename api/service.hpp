@@ -4,7 +4,7 @@
  *        handlers, authorization (bearer tokens, roles, organizations),
  *        request validation and the streamed, resumable uploads.
  *
- * The HTTP layer (server/http_*) calls, for each request:
+ * The HTTP layer (server/service/http_*) calls, for each request:
  * route() → authorize() → [body limits] → handle() or open_upload().
  * route() and authorize() run on the header alone, before any body is read.
  *

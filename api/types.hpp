@@ -4,7 +4,7 @@
  *        type that maps to `{"error":{"code":..,"message":..}}`, roles, and
  *        the upload sink that the HTTP layer streams request bodies into.
  *
- * Nothing here depends on Boost.Beast: server/http_* translates.
+ * Nothing here depends on Boost.Beast: server/service/http_* translates.
  */
 #pragma once
 

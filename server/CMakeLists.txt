@@ -1,15 +1,6 @@
-# The strapgrav executable: command line and (later) the service.
-file(GLOB SERVER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-add_executable(strapgrav ${SERVER_SOURCES})
-target_link_libraries(strapgrav PRIVATE strapgrav_engine CLI11::CLI11 Threads::Threads)
-if(TARGET strapgrav_api)
-  target_link_libraries(strapgrav PRIVATE strapgrav_api)
-endif()
-if(TARGET strapgrav_db)
-  target_link_libraries(strapgrav PRIVATE strapgrav_db)
-endif()
-target_compile_options(strapgrav PRIVATE ${STRAPGRAV_WARNINGS})
-# Service: Boost.Beast/Asio (header-only, SYSTEM via the imported target), libcrypto.
-find_package(Boost 1.81 REQUIRED)
-find_package(OpenSSL REQUIRED)
-target_link_libraries(strapgrav PRIVATE Boost::headers OpenSSL::Crypto)
+# server/: the service library (service/: HTTP listener, worker pool, job
+# runner, service database and log) and the `strapgrav` executable (cli/:
+# the command line, one subcommand per cmd_*.cpp) that links it. The
+# integration tests link the library too.
+add_subdirectory(service)
+add_subdirectory(cli)

@@ -6,11 +6,11 @@ find_package(Boost 1.81 REQUIRED)
 find_package(OpenSSL REQUIRED)
 
 function(strapgrav_integration_test name)
-  cmake_parse_arguments(T "" "TIMEOUT;LABELS" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(T "" "TIMEOUT;LABELS" "LIBS" ${ARGN})
   if(NOT EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${name}.cpp)
     return()
   endif()
-  add_executable(${name} ${name}.cpp ${T_SOURCES})
+  add_executable(${name} ${name}.cpp)
   target_link_libraries(${name} PRIVATE strapgrav_db GTest::gtest ${T_LIBS})
   target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR})
   target_include_directories(${name} SYSTEM PRIVATE ${Boost_INCLUDE_DIRS})
@@ -31,24 +31,20 @@ endfunction()
 strapgrav_integration_test(test_db)
 strapgrav_integration_test(test_job_queue)
 
-# Service code of server/ compiled into the tests that run it in-process
-# (the strapgrav executable globs server/*.cpp itself).
-set(SERVICE_SOURCES ${CMAKE_SOURCE_DIR}/server/http_server.cpp
-                    ${CMAKE_SOURCE_DIR}/server/service_database.cpp
-                    ${CMAKE_SOURCE_DIR}/server/service_log.cpp
-                    ${CMAKE_SOURCE_DIR}/server/service_worker.cpp)
-set(SERVICE_LIBS strapgrav_api Boost::headers OpenSSL::Crypto)
+# The service library of server/service/ (HTTP listener, worker pool,
+# process runner, service database and log), linked by the tests that run
+# the service in-process.
+set(SERVICE_LIBS strapgrav_service strapgrav_api Boost::headers OpenSSL::Crypto)
 
-add_executable(sg_test_worker sg_test_worker.cpp ${CMAKE_SOURCE_DIR}/server/service_log.cpp
-               ${CMAKE_SOURCE_DIR}/server/service_worker.cpp)
-target_link_libraries(sg_test_worker PRIVATE strapgrav_db nlohmann_json::nlohmann_json)
+add_executable(sg_test_worker sg_test_worker.cpp)
+target_link_libraries(sg_test_worker PRIVATE strapgrav_service strapgrav_db nlohmann_json::nlohmann_json)
 target_include_directories(sg_test_worker PRIVATE ${CMAKE_SOURCE_DIR})
 target_compile_options(sg_test_worker PRIVATE ${STRAPGRAV_WARNINGS})
 
 strapgrav_integration_test(test_openapi LIBS ${SERVICE_LIBS})
-strapgrav_integration_test(test_http SOURCES ${SERVICE_SOURCES} LIBS ${SERVICE_LIBS})
+strapgrav_integration_test(test_http LIBS ${SERVICE_LIBS})
 strapgrav_integration_test(test_workers LIBS ${SERVICE_LIBS})
-strapgrav_integration_test(test_http_bench SOURCES ${SERVICE_SOURCES} LIBS ${SERVICE_LIBS} LABELS long)
+strapgrav_integration_test(test_http_bench LIBS ${SERVICE_LIBS} LABELS long)
 strapgrav_integration_test(test_serve_cli LIBS ${SERVICE_LIBS})
 if(TARGET test_workers)
   add_dependencies(test_workers sg_test_worker)
@@ -57,9 +53,7 @@ endif()
 if(TARGET test_serve_cli)
   add_dependencies(test_serve_cli strapgrav)
 endif()
-strapgrav_integration_test(test_end_to_end SOURCES ${SERVICE_SOURCES}
-                           ${CMAKE_SOURCE_DIR}/server/service_process_runner.cpp
-                           LIBS ${SERVICE_LIBS} LABELS long TIMEOUT 900)
+strapgrav_integration_test(test_end_to_end LIBS ${SERVICE_LIBS} LABELS long TIMEOUT 900)
 if(TARGET test_end_to_end)
   add_dependencies(test_end_to_end strapgrav)
 endif()

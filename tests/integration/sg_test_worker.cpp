@@ -6,7 +6,7 @@
 #include <iostream>
 
 #include "db/pool.hpp"
-#include "server/service_worker.hpp"
+#include "server/service/worker_pool.hpp"
 #include "tests/integration/test_runner.hpp"
 
 int main(int argc, char** argv) {

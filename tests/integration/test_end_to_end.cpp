@@ -2,7 +2,7 @@
 // survey flight, create campaign and flight, upload its files, queue a job,
 // poll progress to completion, download the product — identical to
 // `strapgrav process` on the same files. The worker pool uses the product
-// runner (server/service_process_runner), which runs `strapgrav process`.
+// runner (server/service/process_runner), which runs `strapgrav process`.
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -16,10 +16,10 @@
 #include "api/crypto.hpp"
 #include "api/service.hpp"
 #include "db/pool.hpp"
-#include "server/http_server.hpp"
-#include "server/service_log.hpp"
-#include "server/service_process_runner.hpp"
-#include "server/service_worker.hpp"
+#include "server/service/http_server.hpp"
+#include "server/service/service_log.hpp"
+#include "server/service/process_runner.hpp"
+#include "server/service/worker_pool.hpp"
 #include "tests/integration/http_client.hpp"
 #include "tests/integration/pg_fixture.hpp"
 

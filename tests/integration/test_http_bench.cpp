@@ -18,9 +18,9 @@
 #include "db/embedded_postgres.hpp"
 #include "db/migrations.hpp"
 #include "db/pool.hpp"
-#include "server/http_server.hpp"
-#include "server/service_log.hpp"
-#include "server/service_worker.hpp"
+#include "server/service/http_server.hpp"
+#include "server/service/service_log.hpp"
+#include "server/service/worker_pool.hpp"
 #include "tests/integration/http_client.hpp"
 #include "tests/integration/test_runner.hpp"
 

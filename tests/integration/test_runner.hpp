@@ -20,7 +20,7 @@
 #include <thread>
 
 #include "db/uploads.hpp"
-#include "server/service_worker.hpp"
+#include "server/service/worker_pool.hpp"
 
 namespace strapgrav::testing {
 

@@ -1,10 +1,10 @@
 // strapgrav: the single executable. Subcommands are registered in
-// server/commands.cpp; this file only dispatches and maps errors to exit codes.
+// server/cli/commands.cpp; this file only dispatches and maps errors to exit codes.
 #include <CLI/CLI.hpp>
 #include <exception>
 #include <iostream>
 
-#include "server/commands.hpp"
+#include "server/cli/commands.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"strapgrav: strapdown airborne gravimetry processing"};

@@ -1,4 +1,4 @@
-#include "server/commands.hpp"
+#include "server/cli/commands.hpp"
 
 namespace strapgrav::cli {
 

@@ -13,8 +13,8 @@
 #include "engine/analysis/bias_change_study.hpp"
 #include "engine/formats/json_reader.hpp"
 #include "engine/processing/processing_config.hpp"
-#include "server/commands.hpp"
-#include "server/progress.hpp"
+#include "server/cli/commands.hpp"
+#include "server/cli/progress_bar.hpp"
 
 namespace strapgrav::cli {
 

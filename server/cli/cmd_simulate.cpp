@@ -3,8 +3,8 @@
 #include <iostream>
 
 #include "engine/simulation/simulator.hpp"
-#include "server/commands.hpp"
-#include "server/progress.hpp"
+#include "server/cli/commands.hpp"
+#include "server/cli/progress_bar.hpp"
 
 namespace strapgrav::cli {
 

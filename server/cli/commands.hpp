@@ -30,25 +30,25 @@ void register_commands(CLI::App& app);
 /// Runs the subcommand that was parsed.
 int run_selected(CLI::App& app);
 
-/// `serve`, `worker`, `token create` (server/cmd_serve.cpp, cmd_worker.cpp, cmd_token.cpp).
+/// `serve`, `worker`, `token create` (server/cli/cmd_serve.cpp, cmd_worker.cpp, cmd_token.cpp).
 void add_serve(CLI::App& app, Registry& reg);
 void add_worker(CLI::App& app, Registry& reg);
 void add_token(CLI::App& app, Registry& reg);
 
 void add_simulate(CLI::App& app, Registry& reg);
 void add_navcheck(CLI::App& app, Registry& reg);
-/// `simulate-lab`, `calibrate`, `correct` (server/cmd_simulate_lab.cpp, cmd_calibrate.cpp, cmd_correct.cpp).
+/// `simulate-lab`, `calibrate`, `correct` (server/cli/cmd_simulate_lab.cpp, cmd_calibrate.cpp, cmd_correct.cpp).
 void add_simulate_lab(CLI::App& app, Registry& reg);
 void add_calibrate(CLI::App& app, Registry& reg);
 void add_correct(CLI::App& app, Registry& reg);
-/// `observability` (server/cmd_observability.cpp).
+/// `observability` (server/cli/cmd_observability.cpp).
 void add_observability(CLI::App& app, Registry& reg);
-/// `study bias-changes` (server/cmd_study.cpp).
+/// `study bias-changes` (server/cli/cmd_study.cpp).
 void add_study(CLI::App& app, Registry& reg);
 void add_process(CLI::App& app, Registry& reg);
 void add_evaluate(CLI::App& app, Registry& reg);
 void add_demo(CLI::App& app, Registry& reg);
-/// `campaign` (server/cmd_campaign.cpp): the campaign closure table.
+/// `campaign` (server/cli/cmd_campaign.cpp): the campaign closure table.
 void add_campaign(CLI::App& app, Registry& reg);
 
 

@@ -1,4 +1,4 @@
-#include "server/service_log.hpp"
+#include "server/service/service_log.hpp"
 
 #include <unistd.h>
 

@@ -1,10 +1,10 @@
-#include "server/service_worker.hpp"
+#include "server/service/worker_pool.hpp"
 
 #include <unistd.h>
 
 #include <random>
 
-#include "server/service_log.hpp"
+#include "server/service/service_log.hpp"
 
 namespace strapgrav::server {
 

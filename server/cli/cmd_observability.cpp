@@ -10,7 +10,7 @@
 
 #include "engine/analysis/observability.hpp"
 #include "engine/formats/json_reader.hpp"
-#include "server/commands.hpp"
+#include "server/cli/commands.hpp"
 
 namespace strapgrav::cli {
 

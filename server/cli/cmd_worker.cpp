@@ -4,11 +4,11 @@
 #include <memory>
 
 #include "db/pool.hpp"
-#include "server/commands.hpp"
-#include "server/service_database.hpp"
-#include "server/service_log.hpp"
-#include "server/service_process_runner.hpp"
-#include "server/service_worker.hpp"
+#include "server/cli/commands.hpp"
+#include "server/service/service_database.hpp"
+#include "server/service/service_log.hpp"
+#include "server/service/process_runner.hpp"
+#include "server/service/worker_pool.hpp"
 
 namespace strapgrav::cli {
 

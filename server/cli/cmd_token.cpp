@@ -4,8 +4,8 @@
 
 #include "api/service.hpp"
 #include "db/connection.hpp"
-#include "server/commands.hpp"
-#include "server/service_database.hpp"
+#include "server/cli/commands.hpp"
+#include "server/service/service_database.hpp"
 
 namespace strapgrav::cli {
 

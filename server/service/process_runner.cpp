@@ -1,4 +1,4 @@
-#include "server/service_process_runner.hpp"
+#include "server/service/process_runner.hpp"
 
 #include <fcntl.h>
 #include <poll.h>
@@ -97,7 +97,7 @@ std::optional<std::string> read_text(const fs::path& p) {
   return s.str();
 }
 
-/// Parses the child's `progress FRACTION[ STAGE]` lines (see server/progress.hpp).
+/// Parses the child's `progress FRACTION[ STAGE]` lines (see server/cli/progress_bar.hpp).
 class ProgressLines {
  public:
   /// Feeds bytes read from the pipe; calls `f(stage, fraction)` per complete line.

@@ -19,8 +19,8 @@
 #include "engine/core/units.hpp"
 #include "engine/simulation/lab_simulator.hpp"
 #include "engine/formats/series_io.hpp"
-#include "server/commands.hpp"
-#include "server/progress.hpp"
+#include "server/cli/commands.hpp"
+#include "server/cli/progress_bar.hpp"
 
 namespace strapgrav::cli {
 

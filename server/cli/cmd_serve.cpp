@@ -9,12 +9,12 @@
 #include "db/pool.hpp"
 #include "engine/calibration/calibration.hpp"
 #include "engine/processing/processing_config.hpp"
-#include "server/commands.hpp"
-#include "server/http_server.hpp"
-#include "server/service_database.hpp"
-#include "server/service_log.hpp"
-#include "server/service_process_runner.hpp"
-#include "server/service_worker.hpp"
+#include "server/cli/commands.hpp"
+#include "server/service/http_server.hpp"
+#include "server/service/service_database.hpp"
+#include "server/service/service_log.hpp"
+#include "server/service/process_runner.hpp"
+#include "server/service/worker_pool.hpp"
 
 namespace strapgrav::cli {
 

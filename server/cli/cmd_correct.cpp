@@ -13,8 +13,8 @@
 
 #include "engine/calibration/calibration.hpp"
 #include "engine/formats/series_io.hpp"
-#include "server/commands.hpp"
-#include "server/progress.hpp"
+#include "server/cli/commands.hpp"
+#include "server/cli/progress_bar.hpp"
 
 namespace strapgrav::cli {
 

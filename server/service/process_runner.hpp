@@ -1,5 +1,5 @@
 /**
- * @file service_process_runner.hpp
+ * @file process_runner.hpp
  * @brief The job runner of `serve` and `worker`: runs `strapgrav process` on
  *        a job's stored inputs in a child process and returns its products.
  *
@@ -18,7 +18,7 @@
 
 #include <filesystem>
 
-#include "server/service_worker.hpp"
+#include "server/service/worker_pool.hpp"
 
 namespace strapgrav::server {
 

@@ -9,7 +9,7 @@
 #include "engine/formats/json_reader.hpp"
 #include "engine/analysis/nav_check.hpp"
 #include "engine/formats/series_io.hpp"
-#include "server/commands.hpp"
+#include "server/cli/commands.hpp"
 
 namespace strapgrav::cli {
 

@@ -1,5 +1,5 @@
 /**
- * @file progress.hpp
+ * @file progress_bar.hpp
  * @brief A progress bar on the terminal (stderr), silent when stderr is not a
  *        terminal or --quiet was given.
  *

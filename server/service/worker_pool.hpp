@@ -1,5 +1,5 @@
 /**
- * @file service_worker.hpp
+ * @file worker_pool.hpp
  * @brief The worker pool: threads that claim jobs from the PostgreSQL queue,
  *        run them with a JobRunner, keep their leases alive by heartbeat and
  *        commit results with the fenced completion.

@@ -4,8 +4,8 @@
 #include <iostream>
 
 #include "engine/simulation/lab_simulator.hpp"
-#include "server/commands.hpp"
-#include "server/progress.hpp"
+#include "server/cli/commands.hpp"
+#include "server/cli/progress_bar.hpp"
 
 namespace strapgrav::cli {
 

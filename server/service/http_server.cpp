@@ -1,4 +1,4 @@
-#include "server/http_server.hpp"
+#include "server/service/http_server.hpp"
 
 #include <boost/asio/dispatch.hpp>
 #include <boost/asio/io_context.hpp>
@@ -15,7 +15,7 @@
 #include <optional>
 #include <unordered_map>
 
-#include "server/service_log.hpp"
+#include "server/service/service_log.hpp"
 
 namespace strapgrav::server {
 

@@ -36,12 +36,12 @@
 #include "engine/analysis/product_evaluation.hpp"
 #include "engine/simulation/simulator.hpp"
 #include "engine/calibration/static_detection.hpp"
-#include "server/commands.hpp"
-#include "server/http_server.hpp"
-#include "server/service_database.hpp"
-#include "server/service_log.hpp"
-#include "server/service_process_runner.hpp"
-#include "server/service_worker.hpp"
+#include "server/cli/commands.hpp"
+#include "server/service/http_server.hpp"
+#include "server/service/service_database.hpp"
+#include "server/service/service_log.hpp"
+#include "server/service/process_runner.hpp"
+#include "server/service/worker_pool.hpp"
 
 namespace strapgrav::cli {
 

@@ -15,8 +15,8 @@
 #include <iostream>
 
 #include "engine/campaign/campaign_closure.hpp"
-#include "server/commands.hpp"
-#include "server/progress.hpp"
+#include "server/cli/commands.hpp"
+#include "server/cli/progress_bar.hpp"
 
 namespace strapgrav::cli {
 

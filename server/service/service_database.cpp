@@ -1,4 +1,4 @@
-#include "server/service_database.hpp"
+#include "server/service/service_database.hpp"
 
 #include <cstdlib>
 #include <regex>

@@ -5,7 +5,7 @@
 
 #include "engine/formats/json_reader.hpp"
 #include "engine/analysis/product_evaluation.hpp"
-#include "server/commands.hpp"
+#include "server/cli/commands.hpp"
 
 namespace strapgrav::cli {
 
