@@ -64,7 +64,7 @@ class HttpServer {
   /// Open connections now.
   [[nodiscard]] std::size_t connections() const noexcept;
 
-  struct State;  ///< shared by listener and sessions (defined in the .cpp)
+  struct State;  ///< shared by listener and sessions (detail/http_state.hpp)
 
  private:
   std::shared_ptr<State> state_;
