@@ -18,7 +18,7 @@
 
 #include <filesystem>
 
-#include "server/service/worker_pool.hpp"
+#include "server/service/job_runner.hpp"
 
 namespace strapgrav::server {
 

@@ -4,6 +4,7 @@
 
 #include <random>
 
+#include "server/service/detail/lease_keeper.hpp"
 #include "server/service/service_log.hpp"
 
 namespace strapgrav::server {
@@ -11,44 +12,23 @@ namespace strapgrav::server {
 namespace fs = std::filesystem;
 using namespace std::chrono;
 
-// ---------------------------------------------------------------- JobContext
-
-JobContext::JobContext(db::ClaimedJob job, db::Pool& pool, fs::path work_dir)
-    : job_(std::move(job)), pool_(pool), dir_(std::move(work_dir)) {}
-
-void JobContext::progress(const std::string& stage, double fraction) {
-  std::lock_guard lk(m_);
-  stage_ = stage;
-  fraction_ = fraction < 0 ? 0 : (fraction > 1 ? 1 : fraction);
-}
-
-std::pair<std::string, double> JobContext::snapshot() const {
-  std::lock_guard lk(m_);
-  return {stage_, fraction_};
-}
-
-void JobContext::check_stop() const {
-  switch (reason_.load()) {
-    case StopReason::None: return;
-    case StopReason::Cancelled: throw JobStopped("job cancelled");
-    case StopReason::LeaseLost: throw JobStopped("lease lost");
-    case StopReason::Shutdown: throw JobStopped("worker shutting down");
-  }
-}
-
-void JobContext::request_stop(StopReason r) noexcept {
-  StopReason none = StopReason::None;
-  reason_.compare_exchange_strong(none, r);
-}
-
-// ---------------------------------------------------------------- WorkerPool
-
 namespace {
 
 std::string default_name() {
   char host[256] = {0};
   ::gethostname(host, sizeof host - 1);
   return std::string(host) + ":" + std::to_string(::getpid());
+}
+
+/// The message of a runner's exception.
+std::string message_of(const std::exception_ptr& error) {
+  try {
+    std::rethrow_exception(error);
+  } catch (const std::exception& e) {
+    return e.what();
+  } catch (...) {
+    return "unknown error";
+  }
 }
 
 db::QueueOptions queue_options(const WorkerOptions& o) {
@@ -197,87 +177,50 @@ void WorkerPool::run_job(const db::ClaimedJob& job) {
   auto ctx = std::make_shared<JobContext>(job, pool_, dir);
 
   // Heartbeat thread: renews the lease, writes progress, reads the cancel flag.
-  std::mutex hm;
-  std::condition_variable hcv;
-  bool done = false;
-  bool poked = false;
+  detail::LeaseKeeper heart(queue_, fence, ctx, opt_.heartbeat_s, opt_.lease_s, tag);
   {
     std::lock_guard lk(m_);
     running_[fence.job_id] = ctx;
-    pokes_[fence.job_id] = [&] {
-      std::lock_guard hl(hm);
-      poked = true;
-      hcv.notify_all();
-    };
+    pokes_[fence.job_id] = [&heart] { heart.poke(); };
   }
-  std::thread heart([&] {
-    auto last_ok = steady_clock::now();
-    const auto period = milliseconds(static_cast<long>(opt_.heartbeat_s * 1000));
-    const auto lease = milliseconds(static_cast<long>(opt_.lease_s * 1000));
-    for (;;) {
-      {
-        std::unique_lock lk(hm);
-        hcv.wait_for(lk, period, [&] { return done || poked; });
-        if (done) return;
-        poked = false;
-      }
-      auto [stage, fraction] = ctx->snapshot();
-      try {
-        switch (queue_.heartbeat(fence, fraction, stage)) {
-          case db::Heartbeat::Ok: last_ok = steady_clock::now(); break;
-          case db::Heartbeat::CancelRequested:
-            last_ok = steady_clock::now();
-            ctx->request_stop(StopReason::Cancelled);
-            break;
-          case db::Heartbeat::LeaseLost: ctx->request_stop(StopReason::LeaseLost); return;
-        }
-      } catch (const std::exception& e) {
-        log_line("warn", tag + ": heartbeat failed: " + e.what());
-        // Without a renewal for a whole lease, another worker may own the job.
-        if (steady_clock::now() - last_ok > lease) {
-          ctx->request_stop(StopReason::LeaseLost);
-          return;
-        }
-      }
-    }
-  });
+  heart.start();
 
   log_line("info", tag + ": started by " + opt_.name);
-  db::JobResults results;
-  std::exception_ptr error;
-  bool permanent = false;
-  try {
-    results = runner_(*ctx);
-  } catch (const PermanentJobError&) {
-    permanent = true;
-    error = std::current_exception();
-  } catch (...) {
-    error = std::current_exception();
-  }
-  {
-    std::lock_guard lk(hm);
-    done = true;
-    hcv.notify_all();
-  }
-  heart.join();
+  const Attempt attempt = run_attempt(*ctx);
+  heart.stop();
   {
     std::lock_guard lk(m_);
     running_.erase(fence.job_id);
     pokes_.erase(fence.job_id);
   }
 
-  auto message = [&]() -> std::string {
-    try {
-      std::rethrow_exception(error);
-    } catch (const std::exception& e) {
-      return e.what();
-    } catch (...) {
-      return "unknown error";
-    }
-  };
+  finish_attempt(job, *ctx, attempt, tag);
+  fs::remove_all(dir, fec);
+  std::lock_guard lk(m_);
+  wake_.notify_all();
+}
 
+WorkerPool::Attempt WorkerPool::run_attempt(JobContext& ctx) const {
+  Attempt a;
   try {
-    const StopReason reason = ctx->stop_reason();
+    a.results = runner_(ctx);
+  } catch (const PermanentJobError&) {
+    a.permanent = true;
+    a.error = std::current_exception();
+  } catch (...) {
+    a.error = std::current_exception();
+  }
+  return a;
+}
+
+void WorkerPool::finish_attempt(const db::ClaimedJob& job, const JobContext& ctx, const Attempt& attempt,
+                                const std::string& tag) {
+  const db::Fence fence = job.fence;
+  const db::JobResults& results = attempt.results;
+  const std::exception_ptr& error = attempt.error;
+  const bool permanent = attempt.permanent;
+  try {
+    const StopReason reason = ctx.stop_reason();
     if (reason == StopReason::LeaseLost) {
       log_line("warn", tag + ": lease lost; results discarded");
     } else if (!error && reason != StopReason::Cancelled) {
@@ -298,7 +241,7 @@ void WorkerPool::run_job(const db::ClaimedJob& job) {
       queue_.release(fence);
       log_line("info", tag + ": handed back");
     } else {
-      std::string what = message();
+      std::string what = message_of(error);
       auto state = queue_.fail(fence, what, !permanent);
       log_line("warn", tag + ": failed (" + (state ? *state : "lease lost") + "): " + what);
     }
@@ -311,9 +254,6 @@ void WorkerPool::run_job(const db::ClaimedJob& job) {
       // The lease expires and the rescuer retries the job.
     }
   }
-  fs::remove_all(dir, fec);
-  std::lock_guard lk(m_);
-  wake_.notify_all();
 }
 
 }  // namespace strapgrav::server

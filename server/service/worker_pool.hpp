@@ -19,12 +19,13 @@
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
+#include <cstdint>
+#include <exception>
 #include <filesystem>
 #include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
-#include <stdexcept>
 #include <string>
 #include <thread>
 #include <vector>
@@ -32,65 +33,9 @@
 #include "db/job_queue.hpp"
 #include "db/pool.hpp"
 #include "db/results.hpp"
+#include "server/service/job_runner.hpp"
 
 namespace strapgrav::server {
-
-/// Why a running job was asked to stop.
-enum class StopReason {
-  None,       ///< keep going
-  Cancelled,  ///< a user cancelled the job
-  LeaseLost,  ///< the lease was lost (another worker may have the job): write nothing
-  Shutdown,   ///< the worker is stopping: the job is handed back
-};
-
-/// Thrown by a runner that stopped because JobContext::stop_requested() became true.
-class JobStopped : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
-
-/// Thrown by a runner for a failure that retrying cannot fix (bad input).
-class PermanentJobError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
-
-/// What a runner sees of its job.
-class JobContext {
- public:
-  /// @param job the claimed job; @param pool database; @param work_dir private scratch directory
-  JobContext(db::ClaimedJob job, db::Pool& pool, std::filesystem::path work_dir);
-  /// The claimed job (fencing token, flight, config, calibration).
-  [[nodiscard]] const db::ClaimedJob& job() const noexcept { return job_; }
-  /// Database connections (for reading inputs; never for writing results).
-  [[nodiscard]] db::Pool& pool() const noexcept { return pool_; }
-  /// A scratch directory of this attempt, removed when the attempt ends.
-  [[nodiscard]] const std::filesystem::path& work_dir() const noexcept { return dir_; }
-  /// Records progress; written to the database with the next heartbeat.
-  void progress(const std::string& stage, double fraction);
-  /// True once the job should stop (cancel, lease lost, shutdown).
-  [[nodiscard]] bool stop_requested() const noexcept { return reason_.load() != StopReason::None; }
-  /// Throws JobStopped when stop_requested().
-  void check_stop() const;
-  /// The reason to stop (None while running normally).
-  [[nodiscard]] StopReason stop_reason() const noexcept { return reason_.load(); }
-  /// Asks the runner to stop (the first reason wins).
-  void request_stop(StopReason r) noexcept;
-  /// Current stage and fraction (for the heartbeat).
-  std::pair<std::string, double> snapshot() const;
-
- private:
-  db::ClaimedJob job_;
-  db::Pool& pool_;
-  std::filesystem::path dir_;
-  std::atomic<StopReason> reason_{StopReason::None};
-  mutable std::mutex m_;
-  std::string stage_ = "starting";
-  double fraction_ = 0;
-};
-
-/// Runs one job; returns its results or throws (JobStopped, PermanentJobError, anything else: retryable).
-using JobRunner = std::function<db::JobResults(JobContext&)>;
 
 /// Timing and size of the pool.
 struct WorkerOptions {
@@ -140,9 +85,22 @@ class WorkerPool {
   bool started_ = false;
   bool stopped_ = false;
 
+  /// What one run of the runner gave: its results, or the exception it threw.
+  struct Attempt {
+    db::JobResults results;     ///< the products (when no error)
+    std::exception_ptr error;   ///< the runner's exception, if any
+    bool permanent = false;     ///< the exception was a PermanentJobError
+  };
+
   void work_loop(int slot);
   void listen_loop();
+  /// One claimed job: scratch directory, heartbeat, the runner, the outcome.
   void run_job(const db::ClaimedJob& job);
+  /// Runs the runner, catching what it throws.
+  Attempt run_attempt(JobContext& ctx) const;
+  /// Commits the outcome of an attempt: results, cancellation, hand-back or failure.
+  void finish_attempt(const db::ClaimedJob& job, const JobContext& ctx, const Attempt& attempt,
+                      const std::string& tag);
 };
 
 }  // namespace strapgrav::server

@@ -20,7 +20,7 @@
 #include <thread>
 
 #include "db/uploads.hpp"
-#include "server/service/worker_pool.hpp"
+#include "server/service/job_runner.hpp"
 
 namespace strapgrav::testing {
 
