@@ -107,7 +107,7 @@ json job_json(const db::JobStatus& s) {
   return {{"job_id", s.id},
           {"flight_id", s.flight_id ? json(*s.flight_id) : json(nullptr)},
           {"kind", s.kind},
-          {"state", s.state},
+          {"state", to_string(s.state)},
           {"progress", s.progress},
           {"stage", s.stage},
           {"error", opt(s.error)},
@@ -563,7 +563,7 @@ void Service::build_routes() {
                  db::Transaction tx(*c);
                  std::int64_t id = db::JobQueue::enqueue(*c, spec);
                  tx.commit();
-                 return json_response(202, json{{"job_id", id}, {"state", "queued"}}.dump());
+                 return json_response(202, json{{"job_id", id}, {"state", to_string(db::JobState::Queued)}}.dump());
                },
                {}});
   router_.add({"GET", "/v1/flights/{fid}/jobs", Access::Read, BodyKind::None,
@@ -601,7 +601,7 @@ void Service::build_routes() {
                  db::JobStatus s = job_for(q, r);
                  auto state = q.cancel(s.id);
                  forget_job(s.id);
-                 return json_response(202, json{{"job_id", s.id}, {"state", state ? *state : s.state},
+                 return json_response(202, json{{"job_id", s.id}, {"state", to_string(state ? *state : s.state)},
                                                 {"cancel_requested", true}}.dump());
                },
                {}});

@@ -41,13 +41,21 @@ constexpr const char* kStatusColumns =
     " to_char(started_at AT TIME ZONE 'UTC', 'YYYY-MM-DD\"T\"HH24:MI:SS.MS\"Z\"'),"
     " to_char(finished_at AT TIME ZONE 'UTC', 'YYYY-MM-DD\"T\"HH24:MI:SS.MS\"Z\"'), lease_owner";
 
+/// The job state in row `i`, column `col` (the `jobs.state` text).
+JobState state_at(const Result& r, int i, int col) {
+  const std::string name = r.text(i, col);
+  const std::optional<JobState> s = parse_job_state(name);
+  if (!s) throw DbError("jobs.state: unknown job state '" + name + "'");
+  return *s;
+}
+
 JobStatus read_status(const Result& r, int i) {
   JobStatus s;
   s.id = r.int64(i, 0);
   if (!r.is_null(i, 1)) s.flight_id = r.int64(i, 1);
   s.org = r.text(i, 2);
   s.kind = r.text(i, 3);
-  s.state = r.text(i, 4);
+  s.state = state_at(r, i, 4);
   s.progress = r.real(i, 5);
   s.stage = r.text(i, 6);
   s.error = r.optional_text(i, 7);
@@ -155,8 +163,7 @@ Completion JobQueue::complete(const Fence& f, const std::function<void(Connectio
   return Completion::Succeeded;
 }
 
-std::optional<std::string> JobQueue::fail(const Fence& f, const std::string& message,
-                                          bool retryable) {
+std::optional<JobState> JobQueue::fail(const Fence& f, const std::string& message, bool retryable) {
   auto c = pool_.acquire();
   Transaction tx(*c);
   Result r = c->exec(
@@ -171,8 +178,8 @@ std::optional<std::string> JobQueue::fail(const Fence& f, const std::string& mes
                    opt_),
       Params().int64(f.job_id).int64(f.attempt).boolean(retryable).text(message));
   if (r.rows() == 0) return std::nullopt;
-  std::string state = r.text(0, 0);
-  add_event(*c, f.job_id, f.attempt, state == "queued" ? "retry" : state, message);
+  const JobState state = state_at(r, 0, 0);
+  add_event(*c, f.job_id, f.attempt, state == JobState::Queued ? "retry" : to_string(state), message);
   tx.commit();
   return state;
 }
@@ -206,7 +213,7 @@ bool JobQueue::release(const Fence& f) {
   return true;
 }
 
-std::optional<std::string> JobQueue::cancel(std::int64_t job_id) {
+std::optional<JobState> JobQueue::cancel(std::int64_t job_id) {
   auto c = pool_.acquire();
   Transaction tx(*c);
   Result r = c->exec(
@@ -218,12 +225,12 @@ std::optional<std::string> JobQueue::cancel(std::int64_t job_id) {
       " WHERE id = $1 RETURNING state, attempt",
       Params().int64(job_id));
   if (r.rows() == 0) return std::nullopt;
-  std::string state = r.text(0, 0);
+  const JobState state = state_at(r, 0, 0);
   int attempt = static_cast<int>(r.int64(0, 1));
-  if (state == "cancelled" || state == "running")
-    add_event(*c, job_id, attempt, state == "running" ? "cancel" : "cancelled",
+  if (state == JobState::Cancelled || state == JobState::Running)
+    add_event(*c, job_id, attempt, state == JobState::Running ? "cancel" : "cancelled",
               "cancel requested");
-  if (state == "running")
+  if (state == JobState::Running)
     c->exec("SELECT pg_notify($1, 'cancel:' || $2)", Params().text(kJobChannel).int64(job_id));
   tx.commit();
   return state;
@@ -284,10 +291,10 @@ void JobQueue::log(const Fence& f, const std::string& kind, const std::string& m
   add_event(*c, f.job_id, f.attempt, kind, message);
 }
 
-long JobQueue::count(const std::string& state) {
+long JobQueue::count(JobState state) {
   auto c = pool_.acquire();
   return static_cast<long>(
-      c->exec("SELECT count(*) FROM jobs WHERE state = $1", Params().text(state)).int64(0, 0));
+      c->exec("SELECT count(*) FROM jobs WHERE state = $1", Params().text(to_string(state))).int64(0, 0));
 }
 
 // ---------------------------------------------------------------- JobWaiter

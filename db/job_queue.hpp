@@ -28,6 +28,7 @@
 #include <vector>
 
 #include "db/connection.hpp"
+#include "db/job_state.hpp"
 #include "db/pool.hpp"
 
 namespace strapgrav::db {
@@ -69,7 +70,7 @@ struct JobStatus {
   std::optional<std::int64_t> flight_id;  ///< flight, if any
   std::string org;                        ///< organization
   std::string kind;                       ///< job kind
-  std::string state;                      ///< queued|running|succeeded|failed|cancelled
+  JobState state = JobState::Queued;     ///< where the job is
   double progress = 0;                    ///< 0..1
   std::string stage;                      ///< current stage name
   std::optional<std::string> error;       ///< last error message
@@ -134,10 +135,10 @@ class JobQueue {
   Completion complete(const Fence& f, const std::function<void(Connection&)>& store);
   /**
    * @brief Records a failed attempt: re-queued with backoff when `retryable` and
-   *        attempts remain, else failed. Returns the new state, or std::nullopt
-   *        when the fence no longer holds.
+   *        attempts remain, else failed (cancelled when cancel was asked).
+   *        Returns the new state, or std::nullopt when the fence no longer holds.
    */
-  std::optional<std::string> fail(const Fence& f, const std::string& message, bool retryable);
+  std::optional<JobState> fail(const Fence& f, const std::string& message, bool retryable);
   /// Marks a running job cancelled (after the worker stopped); false if the fence fails.
   bool finish_cancelled(const Fence& f);
   /// Hands a running job back to the queue without counting a failure (shutdown).
@@ -147,7 +148,7 @@ class JobQueue {
    *        gets its cancel flag (and a NOTIFY). Returns the state after the
    *        call, or std::nullopt when there is no such job.
    */
-  std::optional<std::string> cancel(std::int64_t job_id);
+  std::optional<JobState> cancel(std::int64_t job_id);
   /// Returns expired leases to the queue (or failed/cancelled); returns how many.
   int rescue_expired();
   /// Current state of a job.
@@ -157,7 +158,7 @@ class JobQueue {
   /// Appends to a job's log (not fenced: logs of stale attempts stay visible as such).
   void log(const Fence& f, const std::string& kind, const std::string& message);
   /// Number of jobs in a state (for metrics and tests).
-  long count(const std::string& state);
+  long count(JobState state);
   /// The options in force.
   [[nodiscard]] const QueueOptions& options() const noexcept { return opt_; }
 

@@ -243,7 +243,7 @@ void WorkerPool::finish_attempt(const db::ClaimedJob& job, const JobContext& ctx
     } else {
       std::string what = message_of(error);
       auto state = queue_.fail(fence, what, !permanent);
-      log_line("warn", tag + ": failed (" + (state ? *state : "lease lost") + "): " + what);
+      log_line("warn", tag + ": failed (" + (state ? to_string(*state) : "lease lost") + "): " + what);
     }
   } catch (const std::exception& e) {
     // Storing failed (e.g. malformed product, database down): count a failure.

@@ -70,7 +70,7 @@ TEST_F(Queue, TwoWorkersRunTenJobsEachExactlyOnce) {
   EXPECT_EQ(scalar("SELECT count(*) FROM test_runs"), 10);
   EXPECT_EQ(scalar("SELECT count(DISTINCT job_id) FROM test_runs"), 10);
   EXPECT_EQ(scalar("SELECT count(DISTINCT worker) FROM test_runs"), 2);
-  EXPECT_EQ(q.count("succeeded"), 10);
+  EXPECT_EQ(q.count(db::JobState::Succeeded), 10);
 }
 
 TEST_F(Queue, ExpiredLeaseCannotHeartbeatOrComplete) {
@@ -98,7 +98,7 @@ TEST_F(Queue, ExpiredLeaseCannotHeartbeatOrComplete) {
   EXPECT_EQ(scalar("SELECT attempt FROM test_runs"), 2);
   auto s = q.status(id);
   ASSERT_TRUE(s);
-  EXPECT_EQ(s->state, "succeeded");
+  EXPECT_EQ(s->state, db::JobState::Succeeded);
   EXPECT_EQ(s->failures, 1);
 }
 
@@ -113,29 +113,29 @@ TEST_F(Queue, StoreFailureRollsBackTheStateChange) {
                             c.exec("SELECT 1/0");
                           }),
                db::DbError);
-  EXPECT_EQ(q.status(id)->state, "running");
+  EXPECT_EQ(q.status(id)->state, db::JobState::Running);
   EXPECT_EQ(scalar("SELECT count(*) FROM test_runs"), 0);
 }
 
 TEST_F(Queue, CancelQueuedAndRunning) {
   auto q = make(30);
   std::int64_t queued = q.enqueue(db::JobSpec{});
-  EXPECT_EQ(q.cancel(queued), "cancelled");
+  EXPECT_EQ(q.cancel(queued), db::JobState::Cancelled);
   EXPECT_FALSE(q.claim("w"));
   std::int64_t running = q.enqueue(db::JobSpec{});
   auto job = q.claim("w");
   ASSERT_TRUE(job);
   EXPECT_EQ(job->fence.job_id, running);
   db::JobWaiter waiter(PgEnvironment::conninfo());
-  EXPECT_EQ(q.cancel(running), "running");
+  EXPECT_EQ(q.cancel(running), db::JobState::Running);
   auto notes = waiter.wait(2000ms);
   ASSERT_FALSE(notes.empty());
   EXPECT_EQ(notes.front(), "cancel:" + std::to_string(running));
   EXPECT_EQ(q.heartbeat(job->fence, 0.3, "x"), db::Heartbeat::CancelRequested);
   EXPECT_EQ(q.complete(job->fence, store(job->fence, "w")), db::Completion::Cancelled);
   EXPECT_TRUE(q.finish_cancelled(job->fence));
-  EXPECT_EQ(q.status(running)->state, "cancelled");
-  EXPECT_EQ(q.cancel(running), "cancelled");
+  EXPECT_EQ(q.status(running)->state, db::JobState::Cancelled);
+  EXPECT_EQ(q.cancel(running), db::JobState::Cancelled);
   EXPECT_FALSE(q.cancel(987654));
   EXPECT_EQ(scalar("SELECT count(*) FROM test_runs"), 0);
 }
@@ -147,7 +147,7 @@ TEST_F(Queue, RetryWithCappedJitteredBackoffThenFailed) {
   std::int64_t id = q.enqueue(spec);
   auto j1 = q.claim("w");
   ASSERT_TRUE(j1);
-  EXPECT_EQ(q.fail(j1->fence, "boom 1", true), "queued");
+  EXPECT_EQ(q.fail(j1->fence, "boom 1", true), db::JobState::Queued);
   // First delay in [0.5, 1) × 0.4 s.
   double d1 = static_cast<double>(scalar(
       "SELECT (extract(epoch FROM run_after - now()) * 1000)::bigint FROM jobs WHERE id = " +
@@ -159,7 +159,7 @@ TEST_F(Queue, RetryWithCappedJitteredBackoffThenFailed) {
   auto j2 = q.claim("w");
   ASSERT_TRUE(j2);
   EXPECT_EQ(j2->fence.attempt, 2);
-  EXPECT_EQ(q.fail(j2->fence, "boom 2", true), "queued");
+  EXPECT_EQ(q.fail(j2->fence, "boom 2", true), db::JobState::Queued);
   // Second delay capped at 0.6 s (0.8 s uncapped).
   double d2 = static_cast<double>(scalar(
       "SELECT (extract(epoch FROM run_after - now()) * 1000)::bigint FROM jobs WHERE id = " +
@@ -168,16 +168,16 @@ TEST_F(Queue, RetryWithCappedJitteredBackoffThenFailed) {
   std::this_thread::sleep_for(650ms);
   auto j3 = q.claim("w");
   ASSERT_TRUE(j3);
-  EXPECT_EQ(q.fail(j3->fence, "boom 3", true), "failed");
+  EXPECT_EQ(q.fail(j3->fence, "boom 3", true), db::JobState::Failed);
   auto s = q.status(id);
-  EXPECT_EQ(s->state, "failed");
+  EXPECT_EQ(s->state, db::JobState::Failed);
   EXPECT_EQ(s->error, "boom 3");
   EXPECT_EQ(s->failures, 3);
   // A permanent failure does not retry.
   std::int64_t p = q.enqueue(spec);
   auto jp = q.claim("w");
   ASSERT_TRUE(jp);
-  EXPECT_EQ(q.fail(jp->fence, "bad input", false), "failed");
+  EXPECT_EQ(q.fail(jp->fence, "bad input", false), db::JobState::Failed);
   EXPECT_EQ(q.status(p)->failures, 1);
   EXPECT_GE(q.events(id).size(), 7u);
 }
@@ -193,14 +193,14 @@ TEST_F(Queue, RescuerRequeuesExpiredLeasesUpToMaxAttempts) {
   std::this_thread::sleep_for(300ms);
   EXPECT_EQ(q.rescue_expired(), 1);
   auto s = q.status(id);
-  EXPECT_EQ(s->state, "queued");
+  EXPECT_EQ(s->state, db::JobState::Queued);
   EXPECT_NE(s->error->find("dead-1"), std::string::npos);
   std::this_thread::sleep_for(100ms);
   auto j2 = q.claim("dead-2");
   ASSERT_TRUE(j2);
   std::this_thread::sleep_for(300ms);
   EXPECT_EQ(q.rescue_expired(), 1);
-  EXPECT_EQ(q.status(id)->state, "failed");
+  EXPECT_EQ(q.status(id)->state, db::JobState::Failed);
   // A cancelled job whose worker died ends cancelled, not re-queued.
   std::int64_t c = q.enqueue(db::JobSpec{});
   auto jc = q.claim("dead-3");
@@ -208,7 +208,7 @@ TEST_F(Queue, RescuerRequeuesExpiredLeasesUpToMaxAttempts) {
   q.cancel(c);
   std::this_thread::sleep_for(300ms);
   EXPECT_EQ(q.rescue_expired(), 1);
-  EXPECT_EQ(q.status(c)->state, "cancelled");
+  EXPECT_EQ(q.status(c)->state, db::JobState::Cancelled);
 }
 
 TEST_F(Queue, ReleaseHandsBackWithoutCountingAFailure) {
@@ -218,7 +218,7 @@ TEST_F(Queue, ReleaseHandsBackWithoutCountingAFailure) {
   ASSERT_TRUE(j);
   EXPECT_TRUE(q.release(j->fence));
   auto s = q.status(id);
-  EXPECT_EQ(s->state, "queued");
+  EXPECT_EQ(s->state, db::JobState::Queued);
   EXPECT_EQ(s->failures, 0);
   auto j2 = q.claim("other");
   ASSERT_TRUE(j2);
