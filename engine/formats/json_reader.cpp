@@ -16,7 +16,7 @@ std::string JsonObject::path_of(const std::string& key) const {
 }
 
 void JsonObject::fail(const std::string& key, const std::string& reason) const {
-  throw InputError(path_of(key) + ": " + reason);
+  throw InputError(path_of(key), reason);
 }
 
 bool JsonObject::has(const std::string& key) {
@@ -167,7 +167,7 @@ std::vector<JsonObject> JsonObject::objects(const std::string& key) {
 void JsonObject::finish() const {
   for (auto it = j_.begin(); it != j_.end(); ++it) {
     if (std::find(known_.begin(), known_.end(), it.key()) == known_.end())
-      throw InputError(path_of(it.key()) + ": unknown field");
+      throw InputError(path_of(it.key()), "unknown field");
   }
 }
 
