@@ -141,7 +141,16 @@ class Service {
   std::string job_status_body(const Request& r) const;
   /// Drops the cached status of a job.
   void forget_job(std::int64_t id) const;
+  /// Fills the route table: /healthz, then the routes of each resource.
   void build_routes();
+  // The routes of each resource, one file each (api/routes_*.cpp).
+  void add_token_routes();        ///< POST /v1/tokens
+  void add_campaign_routes();     ///< /v1/campaigns[/{cid}]
+  void add_flight_routes();       ///< /v1/campaigns/{cid}/flights, /v1/flights/{fid}
+  void add_upload_routes();       ///< /v1/flights/{fid}/imu|gnss
+  void add_calibration_routes();  ///< /v1/calibrations[/{kid}]
+  void add_job_routes();          ///< /v1/flights/{fid}/jobs, /v1/jobs/{jid}[/events|/cancel]
+  void add_result_routes();       ///< gravity, closure, lines of a flight; closures of a campaign
 };
 
 /// Creates a token and returns its secret (stored hashed); role must be viewer|crew|admin.
