@@ -182,21 +182,171 @@ void print_lut(const LookupTable& t) {
             << t.fit_rms_mps2.y() / kMicroG_mps2 << " " << t.fit_rms_mps2.z() / kMicroG_mps2 << "\n";
 }
 
+/// The command line of `calibrate`.
+struct CalibrateOptions {
+  std::string method, out, serial, model = "bssc", space = "TRP", gyro = "auto";
+  std::vector<std::string> inputs;
+  double gravity = kNaN, lat_deg = kNaN;
+  int degree = 2, zbias_degree = 3;
+  double block_s = 1.0, min_static_s = 10.0, guard_s = 1.0, pose_separation_deg = BscOptions{}.pose_separation_deg;
+  double t_step = 2.0, r_step = 5.0, p_step = 6.0, s_step = 0.05;
+  double t_smooth = 0.0, r_smooth = 5.0, p_smooth = 3.0, s_smooth = 0.05;
+  std::vector<double> t_range, r_range, p_range;
+  bool lut_gyro = false, no_deflection = false, quiet = false;
+};
+
+/// Reads every IMU file once into its static detector; `samples` counts the IMU samples read.
+std::vector<StaticIntervalDetector> detect_static(const Inputs& in, const CalibrateOptions& o, long& samples) {
+  StaticDetectionOptions so;
+  so.block_s = o.block_s;
+  so.min_duration_s = o.min_static_s;
+  std::vector<StaticIntervalDetector> dets;
+  double total = 0.0, done = 0.0;
+  for (const std::string& f : in.imu) total += estimate_lines(f);
+  samples = 0;
+  {
+    ProgressBar bar("calibrate: reading", o.quiet);
+    for (const std::string& f : in.imu) {
+      dets.emplace_back(so);
+      ImuCsvReader r(f);
+      ImuSample s;
+      long n = 0;
+      while (r.next(s)) {
+        dets.back().add(s);
+        if ((++n & 0xffff) == 0) bar.update(std::min(0.99, (done + static_cast<double>(n)) / total));
+      }
+      dets.back().finish();
+      done += static_cast<double>(n);
+      samples += n;
+    }
+    bar.update(1.0);
+  }
+  return dets;
+}
+
+/// The `bsc` and `bssc` methods: one BSC/BSSC fit of all static intervals.
+void calibrate_bsc(CalibrationDocument& doc, const CalibrateOptions& o, const std::vector<StaticAverage>& intervals,
+                   BscOptions bo) {
+  const auto gyro_decision = [&](bool observable) { return o.gyro == "yes" || (o.gyro == "auto" && observable); };
+  bo.asymmetric = o.method == "bssc";
+  BscResult r = fit_bsc(intervals, bo);
+  r.gyro_applied = gyro_decision(r.gyro_observable);
+  doc.temp_min_c = r.temp_min_c;
+  doc.temp_max_c = r.temp_max_c;
+  if (!o.quiet) print_bsc(r);
+  doc.bsc = r;
+}
+
+/// The `thermal` method: BSC/BSSC per temperature with polynomials, or the 1-D Z bias.
+void calibrate_thermal(CalibrationDocument& doc, const CalibrateOptions& o,
+                       const std::vector<StaticIntervalDetector>& dets, const std::vector<StaticAverage>& intervals,
+                       const BscOptions& bo) {
+  const auto gyro_decision = [&](bool observable) { return o.gyro == "yes" || (o.gyro == "auto" && observable); };
+  ThermalOptions to;
+  to.bsc = bo;
+  to.bsc.asymmetric = o.model == "bssc";
+  to.degree = o.degree;
+  to.zbias_degree = o.zbias_degree;
+  ThermalCalibration t;
+  if (o.model == "zbias") {
+    std::vector<StaticAverage> chunks;
+    for (const StaticIntervalDetector& d : dets)
+      for (const StaticAverage& s : d.intervals(kZbiasChunk_s)) chunks.push_back(s);
+    t = fit_thermal_zbias(chunks, to);
+  } else {
+    t = fit_thermal_bsc(intervals, to);
+    t.gyro_applied = gyro_decision(t.gyro_applied);  // the fit sets it where some |b_g| > 3σ
+  }
+  doc.temp_min_c = t.temp_min_c;
+  doc.temp_max_c = t.temp_max_c;
+  if (!o.quiet) print_thermal(t);
+  doc.thermal = t;
+}
+
+/// The `lut` method: look-up tables over the sample space from the pose holds.
+void calibrate_lut(CalibrationDocument& doc, const CalibrateOptions& o, const Inputs& in,
+                   const std::vector<StaticIntervalDetector>& dets, double gravity, double lat_deg) {
+  LutOptions lo;
+  lo.space = sample_space_from_string(o.space);
+  lo.gravity_mps2 = gravity;
+  lo.latitude_rad = lat_deg * kDeg_rad;
+  lo.gyro = o.lut_gyro;
+  lo.estimate_deflection = !o.no_deflection;
+  lo.guard_s = o.guard_s;
+  lo.t = {o.t_step, kNaN, kNaN, o.t_smooth};
+  lo.r = {o.r_step * kDeg_rad, kNaN, kNaN, o.r_smooth * kDeg_rad};
+  lo.p = {o.p_step * kDeg_rad, kNaN, kNaN, o.p_smooth * kDeg_rad};
+  lo.s = {o.s_step * kG0_mps2, kNaN, kNaN, o.s_smooth * kG0_mps2};
+  if (o.t_range.size() == 2) std::tie(lo.t.min, lo.t.max) = std::make_pair(o.t_range[0], o.t_range[1]);
+  if (o.r_range.size() == 2) std::tie(lo.r.min, lo.r.max) = std::make_pair(o.r_range[0] * kDeg_rad, o.r_range[1] * kDeg_rad);
+  if (o.p_range.size() == 2) std::tie(lo.p.min, lo.p.max) = std::make_pair(o.p_range[0] * kDeg_rad, o.p_range[1] * kDeg_rad);
+  std::vector<PoseAverage> poses;
+  for (std::size_t i = 0; i < in.imu.size(); ++i) {
+    if (in.poses[i].empty())
+      throw InputError("calibrate: --method lut needs the pose log (poses.csv) of " + in.imu[i]);
+    std::vector<PoseAverage> p = average_holds(dets[i], read_lab_poses_csv(in.poses[i]), lo.guard_s);
+    for (PoseAverage& x : p) x.hold.temp_index += static_cast<int>(i) * kSessionTempOffset;
+    poses.insert(poses.end(), p.begin(), p.end());
+  }
+  LookupTable t = build_lut(poses, lo);
+  doc.temp_min_c = t.temp_min_c;
+  doc.temp_max_c = t.temp_max_c;
+  if (!o.quiet) print_lut(t);
+  doc.lut = std::move(t);
+}
+
+/// Runs `calibrate`: classify the inputs, detect the static intervals, fit, write the document.
+int run_calibrate(const CalibrateOptions& o) {
+  const auto t_begin = std::chrono::steady_clock::now();
+  const Inputs in = classify(o.inputs);
+  const double gravity = std::isfinite(o.gravity) ? o.gravity : in.lab ? in.lab->gravity_mps2() : kNaN;
+  const double lat_deg = std::isfinite(o.lat_deg) ? o.lat_deg : in.lab ? in.lab->site.lat_deg : kNaN;
+  const std::string serial = !o.serial.empty() ? o.serial : in.lab ? in.lab->serial : "";
+  if (!std::isfinite(gravity))
+    throw InputError("calibrate: the local scalar gravity is unknown: give --gravity-mps2 or a lab.json input");
+  // Read every IMU file once into its static detector.
+  long samples = 0;
+  const std::vector<StaticIntervalDetector> dets = detect_static(in, o, samples);
+  CalibrationDocument doc;
+  doc.method = calibration_method_from_string(o.method);
+  doc.imu_serial = serial;
+  doc.created_utc = utc_now();
+  doc.software = "strapgrav calibrate";
+  nlohmann::json inputs = nlohmann::json::array();
+  for (const std::string& p : o.inputs) inputs.push_back(p);
+  doc.source = {{"inputs", inputs},
+                {"imu_samples", samples},
+                {"gravity_mps2", gravity},
+                {"lat_deg", std::isfinite(lat_deg) ? nlohmann::json(lat_deg) : nlohmann::json(nullptr)},
+                {"lab", in.lab ? nlohmann::json(in.lab->name) : nlohmann::json(nullptr)}};
+  std::vector<StaticAverage> intervals;
+  for (const StaticIntervalDetector& d : dets)
+    for (const StaticAverage& s : d.intervals()) intervals.push_back(s);
+  doc.source["static_intervals"] = intervals.size();
+  BscOptions bo;
+  bo.gravity_mps2 = gravity;
+  bo.latitude_rad = lat_deg * kDeg_rad;
+  bo.pose_separation_deg = o.pose_separation_deg;
+  if (o.method == "bsc" || o.method == "bssc")
+    calibrate_bsc(doc, o, intervals, bo);
+  else if (o.method == "thermal")
+    calibrate_thermal(doc, o, dets, intervals, bo);
+  else
+    calibrate_lut(doc, o, in, dets, gravity, lat_deg);
+  write_calibration(doc, o.out);
+  if (!o.quiet) {
+    const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_begin).count();
+    std::cout << "calibration " << o.method << " of IMU \"" << serial << "\" (" << samples << " samples, "
+              << intervals.size() << " static intervals) in " << std::setprecision(3) << el << " s -> " << o.out
+              << "\n";
+  }
+  return 0;
+}
+
 }  // namespace
 
 void add_calibrate(CLI::App& app, Registry& reg) {
-  struct Opts {
-    std::string method, out, serial, model = "bssc", space = "TRP", gyro = "auto";
-    std::vector<std::string> inputs;
-    double gravity = kNaN, lat_deg = kNaN;
-    int degree = 2, zbias_degree = 3;
-    double block_s = 1.0, min_static_s = 10.0, guard_s = 1.0, pose_separation_deg = BscOptions{}.pose_separation_deg;
-    double t_step = 2.0, r_step = 5.0, p_step = 6.0, s_step = 0.05;
-    double t_smooth = 0.0, r_smooth = 5.0, p_smooth = 3.0, s_smooth = 0.05;
-    std::vector<double> t_range, r_range, p_range;
-    bool lut_gyro = false, no_deflection = false, quiet = false;
-  };
-  auto o = std::make_shared<Opts>();
+  auto o = std::make_shared<CalibrateOptions>();
   CLI::App* c = app.add_subcommand("calibrate", "Calibrate an IMU from lab sessions: a versioned calibration document");
   c->add_option("--method", o->method, "bsc | bssc | thermal | lut")
       ->required()
@@ -235,126 +385,7 @@ void add_calibrate(CLI::App& app, Registry& reg) {
   c->add_option("--block-s", o->block_s, "static detection block length, s (default 1)");
   c->add_option("--min-static-s", o->min_static_s, "shortest static interval kept, s (default 10)");
   c->add_flag("--quiet", o->quiet, "no progress bar or summary");
-  reg.push_back({c, [o]() {
-    const auto t_begin = std::chrono::steady_clock::now();
-    const Inputs in = classify(o->inputs);
-    const double gravity = std::isfinite(o->gravity) ? o->gravity : in.lab ? in.lab->gravity_mps2() : kNaN;
-    const double lat_deg = std::isfinite(o->lat_deg) ? o->lat_deg : in.lab ? in.lab->site.lat_deg : kNaN;
-    const std::string serial = !o->serial.empty() ? o->serial : in.lab ? in.lab->serial : "";
-    if (!std::isfinite(gravity))
-      throw InputError("calibrate: the local scalar gravity is unknown: give --gravity-mps2 or a lab.json input");
-    // Read every IMU file once into its static detector.
-    StaticDetectionOptions so;
-    so.block_s = o->block_s;
-    so.min_duration_s = o->min_static_s;
-    std::vector<StaticIntervalDetector> dets;
-    double total = 0.0, done = 0.0;
-    for (const std::string& f : in.imu) total += estimate_lines(f);
-    long samples = 0;
-    {
-      ProgressBar bar("calibrate: reading", o->quiet);
-      for (const std::string& f : in.imu) {
-        dets.emplace_back(so);
-        ImuCsvReader r(f);
-        ImuSample s;
-        long n = 0;
-        while (r.next(s)) {
-          dets.back().add(s);
-          if ((++n & 0xffff) == 0) bar.update(std::min(0.99, (done + static_cast<double>(n)) / total));
-        }
-        dets.back().finish();
-        done += static_cast<double>(n);
-        samples += n;
-      }
-      bar.update(1.0);
-    }
-    CalibrationDocument doc;
-    doc.method = calibration_method_from_string(o->method);
-    doc.imu_serial = serial;
-    doc.created_utc = utc_now();
-    doc.software = "strapgrav calibrate";
-    nlohmann::json inputs = nlohmann::json::array();
-    for (const std::string& p : o->inputs) inputs.push_back(p);
-    doc.source = {{"inputs", inputs},
-                  {"imu_samples", samples},
-                  {"gravity_mps2", gravity},
-                  {"lat_deg", std::isfinite(lat_deg) ? nlohmann::json(lat_deg) : nlohmann::json(nullptr)},
-                  {"lab", in.lab ? nlohmann::json(in.lab->name) : nlohmann::json(nullptr)}};
-    std::vector<StaticAverage> intervals;
-    for (const StaticIntervalDetector& d : dets)
-      for (const StaticAverage& s : d.intervals()) intervals.push_back(s);
-    doc.source["static_intervals"] = intervals.size();
-    BscOptions bo;
-    bo.gravity_mps2 = gravity;
-    bo.latitude_rad = lat_deg * kDeg_rad;
-    bo.pose_separation_deg = o->pose_separation_deg;
-    const auto gyro_decision = [&](bool observable) { return o->gyro == "yes" || (o->gyro == "auto" && observable); };
-    if (o->method == "bsc" || o->method == "bssc") {
-      bo.asymmetric = o->method == "bssc";
-      BscResult r = fit_bsc(intervals, bo);
-      r.gyro_applied = gyro_decision(r.gyro_observable);
-      doc.temp_min_c = r.temp_min_c;
-      doc.temp_max_c = r.temp_max_c;
-      if (!o->quiet) print_bsc(r);
-      doc.bsc = r;
-    } else if (o->method == "thermal") {
-      ThermalOptions to;
-      to.bsc = bo;
-      to.bsc.asymmetric = o->model == "bssc";
-      to.degree = o->degree;
-      to.zbias_degree = o->zbias_degree;
-      ThermalCalibration t;
-      if (o->model == "zbias") {
-        std::vector<StaticAverage> chunks;
-        for (const StaticIntervalDetector& d : dets)
-          for (const StaticAverage& s : d.intervals(kZbiasChunk_s)) chunks.push_back(s);
-        t = fit_thermal_zbias(chunks, to);
-      } else {
-        t = fit_thermal_bsc(intervals, to);
-        t.gyro_applied = gyro_decision(t.gyro_applied);  // the fit sets it where some |b_g| > 3σ
-      }
-      doc.temp_min_c = t.temp_min_c;
-      doc.temp_max_c = t.temp_max_c;
-      if (!o->quiet) print_thermal(t);
-      doc.thermal = t;
-    } else {
-      LutOptions lo;
-      lo.space = sample_space_from_string(o->space);
-      lo.gravity_mps2 = gravity;
-      lo.latitude_rad = lat_deg * kDeg_rad;
-      lo.gyro = o->lut_gyro;
-      lo.estimate_deflection = !o->no_deflection;
-      lo.guard_s = o->guard_s;
-      lo.t = {o->t_step, kNaN, kNaN, o->t_smooth};
-      lo.r = {o->r_step * kDeg_rad, kNaN, kNaN, o->r_smooth * kDeg_rad};
-      lo.p = {o->p_step * kDeg_rad, kNaN, kNaN, o->p_smooth * kDeg_rad};
-      lo.s = {o->s_step * kG0_mps2, kNaN, kNaN, o->s_smooth * kG0_mps2};
-      if (o->t_range.size() == 2) std::tie(lo.t.min, lo.t.max) = std::make_pair(o->t_range[0], o->t_range[1]);
-      if (o->r_range.size() == 2) std::tie(lo.r.min, lo.r.max) = std::make_pair(o->r_range[0] * kDeg_rad, o->r_range[1] * kDeg_rad);
-      if (o->p_range.size() == 2) std::tie(lo.p.min, lo.p.max) = std::make_pair(o->p_range[0] * kDeg_rad, o->p_range[1] * kDeg_rad);
-      std::vector<PoseAverage> poses;
-      for (std::size_t i = 0; i < in.imu.size(); ++i) {
-        if (in.poses[i].empty())
-          throw InputError("calibrate: --method lut needs the pose log (poses.csv) of " + in.imu[i]);
-        std::vector<PoseAverage> p = average_holds(dets[i], read_lab_poses_csv(in.poses[i]), lo.guard_s);
-        for (PoseAverage& x : p) x.hold.temp_index += static_cast<int>(i) * kSessionTempOffset;
-        poses.insert(poses.end(), p.begin(), p.end());
-      }
-      LookupTable t = build_lut(poses, lo);
-      doc.temp_min_c = t.temp_min_c;
-      doc.temp_max_c = t.temp_max_c;
-      if (!o->quiet) print_lut(t);
-      doc.lut = std::move(t);
-    }
-    write_calibration(doc, o->out);
-    if (!o->quiet) {
-      const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_begin).count();
-      std::cout << "calibration " << o->method << " of IMU \"" << serial << "\" (" << samples << " samples, "
-                << intervals.size() << " static intervals) in " << std::setprecision(3) << el << " s -> " << o->out
-                << "\n";
-    }
-    return 0;
-  }});
+  reg.push_back({c, [o]() { return run_calibrate(*o); }});
 }
 
 }  // namespace strapgrav::cli
