@@ -5,11 +5,6 @@
 // queues a processing job per flight, polls them to completion, and prints
 // the campaign's closure table and the accuracy of each product against the
 // simulated truth, then where to look at the results.
-#include <boost/asio/connect.hpp>
-#include <boost/asio/ip/tcp.hpp>
-#include <boost/beast/core.hpp>
-#include <boost/beast/http.hpp>
-
 #include <array>
 #include <atomic>
 #include <chrono>
@@ -22,11 +17,13 @@
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 #include <thread>
 
 #include "api/file_validator.hpp"
 #include "api/service.hpp"
+#include "db/job_state.hpp"
 #include "db/pool.hpp"
 #include "engine/calibration/calibration.hpp"
 #include "engine/calibration/calibration_thermal.hpp"
@@ -37,6 +34,7 @@
 #include "engine/simulation/simulator.hpp"
 #include "engine/calibration/static_detection.hpp"
 #include "server/cli/commands.hpp"
+#include "server/cli/demo_client.hpp"
 #include "server/service/http_server.hpp"
 #include "server/service/service_database.hpp"
 #include "server/service/service_log.hpp"
@@ -47,12 +45,12 @@ namespace strapgrav::cli {
 
 namespace {
 
-namespace beast = boost::beast;
-namespace http = beast::http;
-namespace net = boost::asio;
 namespace fs = std::filesystem;
 using nlohmann::json;
 using Clock = std::chrono::steady_clock;
+using demo::DemoClient;
+using demo::expect;
+using demo::Reply;
 
 /// The demonstration flight: a short version of tests/data/short_survey.json
 /// (two 20-km lines and a tie at 2500 m, 5-minute parked periods), with the
@@ -84,98 +82,6 @@ const char* kQuickScenario = R"json({
   "turbulence": {"vertical_accel_rms_mps2": 0.3, "roll_rms_deg": 1.0, "pitch_rms_deg": 0.4},
   "gravity_field": {"origin_lat_deg": 50.1, "origin_lon_deg": 10.1, "extent_km": 60}
 })json";
-
-// ------------------------------------------------------------------ client
-
-/// A reply as the demo looks at it.
-struct Reply {
-  int status = 0;    ///< HTTP status
-  std::string body;  ///< body
-  /// Body as JSON (null when not JSON).
-  [[nodiscard]] json parsed() const { return json::parse(body, nullptr, false); }
-};
-
-/**
- * @brief A small synchronous keep-alive HTTP/1.1 client (Boost.Beast) to the
- *        demo's own server: JSON requests, and file uploads streamed from
- *        disk with file_body (never whole in memory).
- */
-class DemoClient {
- public:
-  /// @param port loopback port; @param token bearer token
-  DemoClient(unsigned short port, std::string token) : port_(port), token_(std::move(token)) {}
-
-  /// A JSON (or body-less) request; throws on a transport error.
-  Reply request(http::verb method, const std::string& target, const json* body = nullptr) {
-    http::request<http::string_body> req{method, target, 11};
-    prepare(req);
-    if (body != nullptr) {
-      req.set(http::field::content_type, "application/json");
-      req.body() = body->dump();
-    }
-    req.prepare_payload();
-    return exchange(req);
-  }
-  /// GET.
-  Reply get(const std::string& target) { return request(http::verb::get, target); }
-  /// POST of a JSON body.
-  Reply post(const std::string& target, const json& body) { return request(http::verb::post, target, &body); }
-
-  /// PUT of a file, streamed from disk.
-  Reply put_file(const std::string& target, const fs::path& file) {
-    http::request<http::file_body> req{http::verb::put, target, 11};
-    prepare(req);
-    req.set(http::field::content_type, "text/csv");
-    beast::error_code ec;
-    req.body().open(file.c_str(), beast::file_mode::scan, ec);
-    if (ec) throw std::runtime_error(file.string() + ": cannot open: " + ec.message());
-    req.prepare_payload();
-    return exchange(req);
-  }
-
- private:
-  unsigned short port_;
-  std::string token_;
-  net::io_context io_;
-  std::optional<beast::tcp_stream> stream_;
-  beast::flat_buffer buffer_;
-
-  template <class Req>
-  void prepare(Req& req) const {
-    req.set(http::field::host, "127.0.0.1");
-    req.set(http::field::authorization, "Bearer " + token_);
-  }
-
-  template <class Req>
-  Reply exchange(Req& req) {
-    for (int attempt = 0;; ++attempt) {
-      try {
-        if (!stream_) {
-          stream_.emplace(io_);
-          stream_->connect(net::ip::tcp::endpoint(net::ip::make_address("127.0.0.1"), port_));
-          buffer_.clear();
-        }
-        http::write(*stream_, req);
-        http::response_parser<http::string_body> p;
-        p.body_limit(boost::none);
-        http::read(*stream_, buffer_, p);
-        Reply r{static_cast<int>(p.get().result_int()), std::move(p.get().body())};
-        if (!p.get().keep_alive()) stream_.reset();
-        return r;
-      } catch (const std::exception&) {
-        stream_.reset();  // the server closed an idle keep-alive connection: retry once
-        if (attempt > 0) throw;
-      }
-    }
-  }
-};
-
-/// Throws unless the reply has the expected status.
-const Reply& expect(const Reply& r, int status, const std::string& what) {
-  if (r.status != status)
-    throw std::runtime_error(what + ": HTTP " + std::to_string(r.status) + ": " + r.body.substr(0, 400));
-  return r;
-}
 
 // ------------------------------------------------------------------ helpers
 
@@ -320,19 +226,280 @@ void print_closures(const json& table) {
   std::cout << "(thermal: the jobs queued with calibration_id, a thermal BSC of the sensor from a simulated 26-pose lab session)\n";
 }
 
+/// The command line of `demo`.
+struct DemoOptions {
+  std::string data = "/tmp/strapgrav-demo";
+  std::string listen = "127.0.0.1:0";
+  std::string scenario;
+  int flights = 3;
+  int workers = 2;
+  bool quick = false;
+  bool serve = false;
+};
+
+/// The HTTP options of `--listen HOST:PORT`.
+server::HttpOptions listen_options(const std::string& listen) {
+  server::HttpOptions h;
+  const auto colon = listen.rfind(':');
+  if (colon == std::string::npos) throw InputError("--listen: expected HOST:PORT, got '" + listen + "'");
+  h.address = listen.substr(0, colon);
+  const std::string p = listen.substr(colon + 1);
+  int v = -1;
+  if (!p.empty() && p.size() <= 5 && p.find_first_not_of("0123456789") == std::string::npos) v = std::stoi(p);
+  if (v < 0 || v > 65535) throw InputError("--listen: bad port '" + p + "'");
+  h.port = static_cast<unsigned short>(v);
+  return h;
+}
+
+/// The engine's checks of uploads, job configs and calibration documents.
+api::Validators engine_validators() {
+  api::Validators validators;
+  validators.config = [](const json& config) { (void)processing_config_from_json(config); };
+  validators.file = api::engine_file_validator();
+  validators.calibration = [](const json& document) { (void)calibration_from_json(document); };
+  return validators;
+}
+
+/**
+ * @brief The service as `serve` runs it: embedded PostgreSQL in the data
+ *        directory, HTTP API and worker pool, with a crew and a viewer token
+ *        of the organization "demo".
+ */
+struct DemoService {
+  /// Starts the service; @param data data directory; @param h listener; @param nworkers worker threads
+  DemoService(const fs::path& data, const server::HttpOptions& h, int nworkers)
+      : database("", data),
+        pool(database.conninfo(), static_cast<std::size_t>(4 + 2 * nworkers + 4)),
+        service(pool, {}, engine_validators()),
+        http_server(service, h),
+        workers(pool, worker_options(nworkers), server::make_process_runner()) {
+    http_server.start();
+    workers.start();
+    auto conn = pool.acquire();
+    crew = api::create_token(*conn, api::Role::Crew, "demo", "strapgrav demo (crew)");
+    viewer = api::create_token(*conn, api::Role::Viewer, "demo", "strapgrav demo (viewer)");
+  }
+  /// Stops the HTTP server, then the workers.
+  void stop() {
+    http_server.stop();
+    workers.stop();
+  }
+
+  server::ServiceDatabase database;  ///< the embedded cluster
+  db::Pool pool;                     ///< its connections
+  api::Service service;              ///< the API
+  server::HttpServer http_server;    ///< the listener
+  server::WorkerPool workers;        ///< the workers
+  std::string crew;                  ///< crew token (uploads, jobs)
+  std::string viewer;                ///< viewer token (reading)
+
+ private:
+  static server::WorkerOptions worker_options(int nworkers) {
+    server::WorkerOptions w;
+    w.workers = nworkers;
+    w.heartbeat_s = 1;  // progress reaches the pollers every second
+    w.lease_s = 30;
+    w.poll_s = 0.5;
+    return w;
+  }
+};
+
+/**
+ * @brief Simulates the flights one after another on a thread of its own;
+ *        each is handed over (flights()[n - 1]) as soon as it exists, so
+ *        that uploading and processing overlap with simulating. Destroyed
+ *        early (the demo failed), it simulates no more flights.
+ */
+class FlightSimulation {
+ public:
+  /// @param base scenario of the flights; @param nflights how many; @param root their directory
+  FlightSimulation(const Scenario& base, int nflights, const fs::path& root)
+      : base_(base), root_(root), promises_(static_cast<std::size_t>(nflights)) {
+    for (auto& p : promises_) simulated_.push_back(p.get_future());
+    thread_ = std::thread([this, nflights] {
+      for (int n = 1; n <= nflights; ++n) {
+        auto& p = promises_[static_cast<std::size_t>(n - 1)];
+        try {
+          if (give_up_) throw std::runtime_error("demo stopped");
+          p.set_value(simulate_flight(base_, n, root_));
+        } catch (...) {
+          p.set_exception(std::current_exception());
+        }
+      }
+    });
+  }
+  ~FlightSimulation() {
+    give_up_ = true;
+    if (thread_.joinable()) thread_.join();
+  }
+  FlightSimulation(const FlightSimulation&) = delete;
+  FlightSimulation& operator=(const FlightSimulation&) = delete;
+
+  /// The flights, in order, each ready once simulated.
+  std::vector<std::future<DemoFlight>>& flights() { return simulated_; }
+
+ private:
+  const Scenario base_;
+  const fs::path root_;
+  std::vector<std::promise<DemoFlight>> promises_;
+  std::vector<std::future<DemoFlight>> simulated_;
+  std::atomic<bool> give_up_{false};  // set when the demo fails: simulate no more flights
+  std::thread thread_;
+};
+
+/// The campaign as the crew created it through the API.
+struct DemoCampaign {
+  std::int64_t id = 0;             ///< campaign id
+  std::vector<DemoFlight> flights;  ///< its flights, uploaded, with their jobs queued
+};
+
+/// Step 3: the campaign and the lab calibration, then each flight as soon as
+/// it is simulated: created, its files uploaded, its two jobs queued.
+DemoCampaign create_campaign(DemoClient& api, const Scenario& base, std::vector<std::future<DemoFlight>>& simulated) {
+  const json campaign = {{"name", "strapgrav demo campaign"},
+                         {"imu", {{"model", "simulated navigation-grade IMU"}, {"serial", "SIM-" + std::to_string(base.seed)}}},
+                         {"lever_arm_m", base.aircraft.lever_arm_m}};
+  DemoCampaign out;
+  const std::int64_t cid = expect(api.post("/v1/campaigns", campaign), 201, "create campaign").parsed()["id"];
+  out.id = cid;
+  const std::string serial = "SIM-" + std::to_string(base.seed);
+  const json calibration = {{"method", "thermal"},
+                            {"imu_serial", serial},
+                            {"document", to_json(lab_thermal_calibration(base, serial))}};
+  const std::int64_t kid = expect(api.post("/v1/calibrations", calibration), 201, "store calibration").parsed()["id"];
+  json config = {{"imu", {{"profile", base.ideal ? "ideal" : base.imu.profile}}}, {"filter", {{"length_s", 120}}}};
+  std::vector<DemoFlight>& flights = out.flights;
+  double upload_bytes = 0, upload_s = 0;
+  for (auto& fut : simulated) {
+    DemoFlight f = fut.get();
+    json body = {{"name", f.name}, {"date", f.date}, {"reference", f.reference}};
+    f.flight_id = expect(api.post("/v1/campaigns/" + std::to_string(cid) + "/flights", body), 201, "create flight")
+                      .parsed()["id"];
+    const std::string flight = "/v1/flights/" + std::to_string(f.flight_id);
+    std::cout << "   " << f.name << " (" << f.date << ", " << std::fixed << std::setprecision(2) << f.duration_h
+              << " h): flight " << f.flight_id << ", uploading";
+    for (const char* kind : {"imu", "gnss"}) {
+      const fs::path file = f.dir / (std::string(kind) + ".csv");
+      const auto t0 = Clock::now();
+      const Reply r = expect(api.put_file(flight + "/" + kind, file), 201, std::string("upload ") + kind);
+      const double s = seconds_since(t0);
+      const double mb = static_cast<double>(fs::file_size(file)) / 1e6;
+      upload_bytes += mb;
+      upload_s += s;
+      std::cout << " " << kind << ".csv " << std::setprecision(1) << mb << " MB (sha256 "
+                << r.parsed()["sha256"].get<std::string>().substr(0, 12) << "…)";
+    }
+    f.job_id = expect(api.post(flight + "/jobs", {{"config", config}}), 202, "queue job").parsed()["job_id"];
+    f.thermal_job_id = expect(api.post(flight + "/jobs", {{"config", config}, {"calibration_id", kid}}), 202,
+                              "queue calibrated job")
+                           .parsed()["job_id"];
+    std::cout << ", jobs " << f.job_id << " and " << f.thermal_job_id << " (calibration " << kid << ") queued\n"
+              << std::flush;
+    flights.push_back(std::move(f));
+  }
+  std::cout << "   uploaded " << std::setprecision(1) << upload_bytes << " MB at " << upload_bytes / upload_s
+            << " MB/s (validated by the engine's readers)\n";
+  return out;
+}
+
+/// Step 4: polls the jobs to completion, as a dashboard would; throws unless all succeeded.
+void poll_jobs(DemoClient& api, std::vector<DemoFlight>& flights, int workers) {
+  std::cout << "== processing (" << workers << " workers; GET /v1/jobs/{id}; per flight: without / with calibration)\n"
+            << std::flush;
+  const auto t_poll = Clock::now();
+  auto last_print = Clock::now() - std::chrono::hours(1);
+  auto finished = [](const json& st) {
+    const std::optional<db::JobState> state = db::parse_job_state(st.is_object() ? st.value("state", "") : "");
+    return state && db::is_final(*state);
+  };
+  auto brief = [](const json& st) {
+    std::ostringstream b;
+    b << st.value("state", "?");
+    if (db::parse_job_state(st.value("state", "")) == db::JobState::Running)
+      b << " " << st.value("stage", "") << " " << std::fixed << std::setprecision(0)
+        << 100.0 * st.value("progress", 0.0) << "%";
+    return b.str();
+  };
+  for (;;) {
+    bool all_done = true;
+    for (DemoFlight& f : flights)
+      for (auto [id, st] : {std::pair{f.job_id, &f.status}, std::pair{f.thermal_job_id, &f.thermal_status}}) {
+        if (finished(*st)) continue;
+        *st = expect(api.get("/v1/jobs/" + std::to_string(id)), 200, "job status").parsed();
+        all_done = all_done && finished(*st);
+      }
+    if (all_done || Clock::now() - last_print > std::chrono::seconds(5)) {
+      last_print = Clock::now();
+      std::cout << "   [" << std::setw(4) << std::fixed << std::setprecision(0) << seconds_since(t_poll) << " s]";
+      for (const DemoFlight& f : flights)
+        std::cout << "  " << f.name << ": " << brief(f.status) << " / " << brief(f.thermal_status);
+      std::cout << "\n" << std::flush;
+    }
+    if (all_done) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  }
+  for (const DemoFlight& f : flights)
+    for (auto [id, st] : {std::pair{f.job_id, &f.status}, std::pair{f.thermal_job_id, &f.thermal_status}})
+      if (db::parse_job_state(st->value("state", "")) != db::JobState::Succeeded)
+        throw std::runtime_error(f.name + ": job " + std::to_string(id) + " " + st->value("state", "") + ": " +
+                                 (*st)["error"].dump());
+}
+
+/// Step 6: the accuracy of each product (downloaded through the API) against
+/// the simulated truth; returns the worst RMS error with the thermal correction.
+double print_accuracy(DemoClient& api, const std::vector<DemoFlight>& flights) {
+  std::cout << "\n== accuracy of the products against the simulated truth (on the lines; truth filtered like the"
+               " product, L = 120 s)\n"
+            << "flight  thermal  epochs  RMS dgd mGal  mean dgd  max |dgd|  RMS sigma  RMS signal  half wavelength km\n";
+  double worst = 0;
+  for (const DemoFlight& f : flights)
+    for (const bool corrected : {false, true}) {
+      const std::int64_t job = corrected ? f.thermal_job_id : f.job_id;
+      const fs::path product = f.dir / (corrected ? "gravity_thermal_from_service.csv" : "gravity_from_service.csv");
+      {
+        const Reply g = expect(api.get("/v1/flights/" + std::to_string(f.flight_id) + "/gravity?format=csv&job=" +
+                                       std::to_string(job)),
+                               200, "gravity product");
+        std::ofstream(product, std::ios::binary) << g.body;
+      }
+      const auto truth = read_truth_csv((f.dir / "truth.csv").string());
+      const ProductAccuracy a = evaluate_product(read_gravity_csv(product.string()), truth, 120.0, truth_static_periods(truth));
+      if (a.samples == 0) throw std::runtime_error(f.name + ": no product epochs on the lines");
+      if (corrected) worst = std::max(worst, a.rms_error_mgal.z());
+      std::cout << std::left << std::setw(8) << f.name << std::setw(7) << (corrected ? "with" : "without") << std::right
+                << std::setw(8) << a.samples << std::fixed << std::setprecision(3) << std::setw(14)
+                << a.rms_error_mgal.z() << std::setw(10) << a.mean_error_mgal.z() << std::setw(11)
+                << a.max_error_mgal.z() << std::setw(11) << a.rms_sigma_mgal.z() << std::setw(12) << a.rms_truth_mgal.z()
+                << std::setw(20) << std::setprecision(1) << f.speed_mps * 120.0 / 2.0 / 1000.0 << "\n";
+    }
+  return worst;
+}
+
+/// Step 7: where to look (URLs and tokens).
+void print_where_to_look(const fs::path& data, const std::string& base_url, const DemoService& svc,
+                         const DemoCampaign& campaign) {
+  const std::vector<DemoFlight>& flights = campaign.flights;
+  const std::string& viewer = svc.viewer;
+  const std::string& crew = svc.crew;
+  const std::string k = std::to_string(campaign.id);
+  std::cout << "\n== where to look\n"
+            << "   data directory: " << data.string() << " (database in pg/, simulated flights in demo/flight-N/)\n"
+            << "   viewer token:   " << viewer << "\n"
+            << "   crew token:     " << crew << "\n"
+            << "   closures:       " << base_url << "/v1/campaigns/" << k << "/closures\n"
+            << "   flights:        " << base_url << "/v1/campaigns/" << k << "/flights\n";
+  for (const DemoFlight& f : flights)
+    std::cout << "   " << std::left << std::setw(16) << (f.name + ":") << std::right << base_url << "/v1/flights/"
+              << f.flight_id << "/gravity?format=csv   (jobs: " << base_url << "/v1/jobs/" << f.job_id << ", "
+              << f.thermal_job_id << ")\n";
+  std::cout << "   e.g. curl -H 'Authorization: Bearer " << viewer << "' " << base_url << "/v1/campaigns/" << k
+            << "/closures\n";
+}
+
 }  // namespace
 
 void add_demo(CLI::App& app, Registry& reg) {
-  struct Opts {
-    std::string data = "/tmp/strapgrav-demo";
-    std::string listen = "127.0.0.1:0";
-    std::string scenario;
-    int flights = 3;
-    int workers = 2;
-    bool quick = false;
-    bool serve = false;
-  };
-  auto o = std::make_shared<Opts>();
+  auto o = std::make_shared<DemoOptions>();
   CLI::App* c = app.add_subcommand(
       "demo", "The service end to end: embedded database, simulated campaign uploaded, processed and evaluated");
   c->add_option("--data", o->data, "data directory (embedded database in DIR/pg, simulated flights in DIR/demo)")
@@ -352,214 +519,48 @@ void add_demo(CLI::App& app, Registry& reg) {
                                                : scenario_from_json(json::parse(o->quick ? kQuickScenario : kDemoScenario));
     const int nflights = o->quick && o->flights == 3 ? 2 : o->flights;
 
-    server::HttpOptions h;
-    {
-      const auto colon = o->listen.rfind(':');
-      if (colon == std::string::npos) throw InputError("--listen: expected HOST:PORT, got '" + o->listen + "'");
-      h.address = o->listen.substr(0, colon);
-      const std::string p = o->listen.substr(colon + 1);
-      int v = -1;
-      if (!p.empty() && p.size() <= 5 && p.find_first_not_of("0123456789") == std::string::npos) v = std::stoi(p);
-      if (v < 0 || v > 65535) throw InputError("--listen: bad port '" + p + "'");
-      h.port = static_cast<unsigned short>(v);
-    }
+    const server::HttpOptions h = listen_options(o->listen);
     fs::create_directories(root);
     // 1. The service: embedded PostgreSQL, HTTP API and worker pool (what `serve` runs).
     std::cout << "== starting the service (embedded PostgreSQL in " << (data / "pg").string() << ")\n" << std::flush;
-    server::ServiceDatabase database("", data);
-    db::Pool pool(database.conninfo(), static_cast<std::size_t>(4 + 2 * o->workers + 4));
-    api::Validators validators;
-    validators.config = [](const json& config) { (void)processing_config_from_json(config); };
-    validators.file = api::engine_file_validator();
-    validators.calibration = [](const json& document) { (void)calibration_from_json(document); };
-    api::Service service(pool, {}, validators);
-    server::HttpServer http_server(service, h);
-    http_server.start();
-    server::WorkerOptions w;
-    w.workers = o->workers;
-    w.heartbeat_s = 1;  // progress reaches the pollers every second
-    w.lease_s = 30;
-    w.poll_s = 0.5;
-    server::WorkerPool workers(pool, w, server::make_process_runner());
-    workers.start();
-    const unsigned short port = http_server.port();
+    DemoService svc(data, h, o->workers);
+    const unsigned short port = svc.http_server.port();
     const std::string base_url = "http://" + h.address + ":" + std::to_string(port);
-    std::string crew, viewer;
-    {
-      auto conn = pool.acquire();
-      crew = api::create_token(*conn, api::Role::Crew, "demo", "strapgrav demo (crew)");
-      viewer = api::create_token(*conn, api::Role::Viewer, "demo", "strapgrav demo (viewer)");
-    }
     std::cout << "   listening on " << base_url << " with " << o->workers << " workers\n";
 
     // 2. Simulate the flights one after another in the background; each is
     //    uploaded and queued as soon as it exists, so processing overlaps.
     std::cout << "== simulating " << nflights << " flights (" << base.imu_rate_hz << " Hz IMU) into " << root.string()
               << "\n" << std::flush;
-    std::vector<std::future<DemoFlight>> simulated;
-    std::vector<std::promise<DemoFlight>> promises(static_cast<std::size_t>(nflights));
-    for (auto& p : promises) simulated.push_back(p.get_future());
-    std::atomic<bool> give_up{false};  // set when the demo fails: simulate no more flights
-    std::thread simulator([&] {
-      for (int n = 1; n <= nflights; ++n) {
-        auto& p = promises[static_cast<std::size_t>(n - 1)];
-        try {
-          if (give_up) throw std::runtime_error("demo stopped");
-          p.set_value(simulate_flight(base, n, root));
-        } catch (...) {
-          p.set_exception(std::current_exception());
-        }
-      }
-    });
-    struct Joiner {
-      std::thread& t;
-      std::atomic<bool>& stop;
-      ~Joiner() {
-        stop = true;
-        if (t.joinable()) t.join();
-      }
-    } joiner{simulator, give_up};
+    FlightSimulation simulation(base, nflights, root);
 
     // 3. The campaign, through the HTTP API as a crew would create it.
-    DemoClient api(port, crew);
-    const json campaign = {{"name", "strapgrav demo campaign"},
-                           {"imu", {{"model", "simulated navigation-grade IMU"}, {"serial", "SIM-" + std::to_string(base.seed)}}},
-                           {"lever_arm_m", base.aircraft.lever_arm_m}};
-    const std::int64_t cid = expect(api.post("/v1/campaigns", campaign), 201, "create campaign").parsed()["id"];
-    const std::string serial = "SIM-" + std::to_string(base.seed);
-    const json calibration = {{"method", "thermal"},
-                              {"imu_serial", serial},
-                              {"document", to_json(lab_thermal_calibration(base, serial))}};
-    const std::int64_t kid = expect(api.post("/v1/calibrations", calibration), 201, "store calibration").parsed()["id"];
-    json config = {{"imu", {{"profile", base.ideal ? "ideal" : base.imu.profile}}}, {"filter", {{"length_s", 120}}}};
-    std::vector<DemoFlight> flights;
-    double upload_bytes = 0, upload_s = 0;
-    for (auto& fut : simulated) {
-      DemoFlight f = fut.get();
-      json body = {{"name", f.name}, {"date", f.date}, {"reference", f.reference}};
-      f.flight_id = expect(api.post("/v1/campaigns/" + std::to_string(cid) + "/flights", body), 201, "create flight")
-                        .parsed()["id"];
-      const std::string flight = "/v1/flights/" + std::to_string(f.flight_id);
-      std::cout << "   " << f.name << " (" << f.date << ", " << std::fixed << std::setprecision(2) << f.duration_h
-                << " h): flight " << f.flight_id << ", uploading";
-      for (const char* kind : {"imu", "gnss"}) {
-        const fs::path file = f.dir / (std::string(kind) + ".csv");
-        const auto t0 = Clock::now();
-        const Reply r = expect(api.put_file(flight + "/" + kind, file), 201, std::string("upload ") + kind);
-        const double s = seconds_since(t0);
-        const double mb = static_cast<double>(fs::file_size(file)) / 1e6;
-        upload_bytes += mb;
-        upload_s += s;
-        std::cout << " " << kind << ".csv " << std::setprecision(1) << mb << " MB (sha256 "
-                  << r.parsed()["sha256"].get<std::string>().substr(0, 12) << "…)";
-      }
-      f.job_id = expect(api.post(flight + "/jobs", {{"config", config}}), 202, "queue job").parsed()["job_id"];
-      f.thermal_job_id = expect(api.post(flight + "/jobs", {{"config", config}, {"calibration_id", kid}}), 202,
-                                "queue calibrated job")
-                             .parsed()["job_id"];
-      std::cout << ", jobs " << f.job_id << " and " << f.thermal_job_id << " (calibration " << kid << ") queued\n"
-                << std::flush;
-      flights.push_back(std::move(f));
-    }
-    std::cout << "   uploaded " << std::setprecision(1) << upload_bytes << " MB at " << upload_bytes / upload_s
-              << " MB/s (validated by the engine's readers)\n";
+    DemoClient api(port, svc.crew);
+    DemoCampaign campaign = create_campaign(api, base, simulation.flights());
 
     // 4. Poll the jobs to completion, as a dashboard would.
-    std::cout << "== processing (" << o->workers << " workers; GET /v1/jobs/{id}; per flight: without / with calibration)\n"
-              << std::flush;
-    const auto t_poll = Clock::now();
-    auto last_print = Clock::now() - std::chrono::hours(1);
-    auto finished = [](const json& st) {
-      const std::string state = st.is_object() ? st.value("state", "") : "";
-      return state == "succeeded" || state == "failed" || state == "cancelled";
-    };
-    auto brief = [](const json& st) {
-      std::ostringstream b;
-      b << st.value("state", "?");
-      if (st.value("state", "") == "running")
-        b << " " << st.value("stage", "") << " " << std::fixed << std::setprecision(0)
-          << 100.0 * st.value("progress", 0.0) << "%";
-      return b.str();
-    };
-    for (;;) {
-      bool all_done = true;
-      for (DemoFlight& f : flights)
-        for (auto [id, st] : {std::pair{f.job_id, &f.status}, std::pair{f.thermal_job_id, &f.thermal_status}}) {
-          if (finished(*st)) continue;
-          *st = expect(api.get("/v1/jobs/" + std::to_string(id)), 200, "job status").parsed();
-          all_done = all_done && finished(*st);
-        }
-      if (all_done || Clock::now() - last_print > std::chrono::seconds(5)) {
-        last_print = Clock::now();
-        std::cout << "   [" << std::setw(4) << std::fixed << std::setprecision(0) << seconds_since(t_poll) << " s]";
-        for (const DemoFlight& f : flights)
-          std::cout << "  " << f.name << ": " << brief(f.status) << " / " << brief(f.thermal_status);
-        std::cout << "\n" << std::flush;
-      }
-      if (all_done) break;
-      std::this_thread::sleep_for(std::chrono::milliseconds(500));
-    }
-    for (const DemoFlight& f : flights)
-      for (auto [id, st] : {std::pair{f.job_id, &f.status}, std::pair{f.thermal_job_id, &f.thermal_status}})
-        if (st->value("state", "") != "succeeded")
-          throw std::runtime_error(f.name + ": job " + std::to_string(id) + " " + st->value("state", "") + ": " +
-                                   (*st)["error"].dump());
+    poll_jobs(api, campaign.flights, o->workers);
 
     // 5. The closure table.
-    const json table = expect(api.get("/v1/campaigns/" + std::to_string(cid) + "/closures"), 200, "closures").parsed();
+    const json table =
+        expect(api.get("/v1/campaigns/" + std::to_string(campaign.id) + "/closures"), 200, "closures").parsed();
     print_closures(table);
 
     // 6. Accuracy of each product (downloaded through the API) against the simulated truth.
-    std::cout << "\n== accuracy of the products against the simulated truth (on the lines; truth filtered like the"
-                 " product, L = 120 s)\n"
-              << "flight  thermal  epochs  RMS dgd mGal  mean dgd  max |dgd|  RMS sigma  RMS signal  half wavelength km\n";
-    double worst = 0;
-    for (const DemoFlight& f : flights)
-      for (const bool corrected : {false, true}) {
-        const std::int64_t job = corrected ? f.thermal_job_id : f.job_id;
-        const fs::path product = f.dir / (corrected ? "gravity_thermal_from_service.csv" : "gravity_from_service.csv");
-        {
-          const Reply g = expect(api.get("/v1/flights/" + std::to_string(f.flight_id) + "/gravity?format=csv&job=" +
-                                         std::to_string(job)),
-                                 200, "gravity product");
-          std::ofstream(product, std::ios::binary) << g.body;
-        }
-        const auto truth = read_truth_csv((f.dir / "truth.csv").string());
-        const ProductAccuracy a = evaluate_product(read_gravity_csv(product.string()), truth, 120.0, truth_static_periods(truth));
-        if (a.samples == 0) throw std::runtime_error(f.name + ": no product epochs on the lines");
-        if (corrected) worst = std::max(worst, a.rms_error_mgal.z());
-        std::cout << std::left << std::setw(8) << f.name << std::setw(7) << (corrected ? "with" : "without") << std::right
-                  << std::setw(8) << a.samples << std::fixed << std::setprecision(3) << std::setw(14)
-                  << a.rms_error_mgal.z() << std::setw(10) << a.mean_error_mgal.z() << std::setw(11)
-                  << a.max_error_mgal.z() << std::setw(11) << a.rms_sigma_mgal.z() << std::setw(12) << a.rms_truth_mgal.z()
-                  << std::setw(20) << std::setprecision(1) << f.speed_mps * 120.0 / 2.0 / 1000.0 << "\n";
-      }
+    const double worst = print_accuracy(api, campaign.flights);
 
     // 7. Where to look.
-    const std::string k = std::to_string(cid);
-    std::cout << "\n== where to look\n"
-              << "   data directory: " << data.string() << " (database in pg/, simulated flights in demo/flight-N/)\n"
-              << "   viewer token:   " << viewer << "\n"
-              << "   crew token:     " << crew << "\n"
-              << "   closures:       " << base_url << "/v1/campaigns/" << k << "/closures\n"
-              << "   flights:        " << base_url << "/v1/campaigns/" << k << "/flights\n";
-    for (const DemoFlight& f : flights)
-      std::cout << "   " << std::left << std::setw(16) << (f.name + ":") << std::right << base_url << "/v1/flights/"
-                << f.flight_id << "/gravity?format=csv   (jobs: " << base_url << "/v1/jobs/" << f.job_id << ", "
-                << f.thermal_job_id << ")\n";
-    std::cout << "   e.g. curl -H 'Authorization: Bearer " << viewer << "' " << base_url << "/v1/campaigns/" << k
-              << "/closures\n";
+    print_where_to_look(data, base_url, svc, campaign);
     std::cout << "demo finished in " << std::setprecision(0) << seconds_since(t_start) << " s (worst RMS dgd error with the thermal correction "
               << std::setprecision(3) << worst << " mGal)\n";
     if (o->serve) {
       std::cout << "serving on " << base_url << " until Ctrl-C\n" << std::flush;
-      http_server.wait_for_signal();
+      svc.http_server.wait_for_signal();
     } else {
       std::cout << "the service stops now; `strapgrav serve --data " << data.string() << " --listen " << h.address << ":"
                 << port << "` serves the same URLs and tokens again\n";
     }
-    http_server.stop();
-    workers.stop();
+    svc.stop();
     return 0;
   }});
 }
