@@ -1,0 +1,51 @@
+// `strapgrav evaluate`: accuracy of a gravity product against a simulation's
+// truth, on the lines, with the product's filter applied to the truth.
+#include <iomanip>
+#include <iostream>
+
+#include "engine/formats/gravity_csv.hpp"
+#include "engine/formats/json_reader.hpp"
+#include "engine/analysis/product_evaluation.hpp"
+#include "server/cli/commands.hpp"
+
+namespace strapgrav::cli {
+
+void add_evaluate(CLI::App& app, Registry& reg) {
+  struct Opts {
+    std::string product, truth;
+    double length_s = 120;
+    bool json = false;
+  };
+  auto o = std::make_shared<Opts>();
+  CLI::App* c = app.add_subcommand("evaluate", "Accuracy of gravity.csv against a simulation's truth.csv on the lines");
+  c->add_option("--product", o->product, "gravity.csv written by process")->required();
+  c->add_option("--truth", o->truth, "truth.csv written by simulate")->required();
+  c->add_option("--length", o->length_s, "filter length applied to the truth, s (0 = none; default 120)");
+  c->add_flag("--json", o->json, "print JSON");
+  reg.push_back({c, [o]() {
+    const auto rows = read_gravity_csv(o->product);
+    const auto truth = read_truth_csv(o->truth);
+    const ProductAccuracy a = evaluate_product(rows, truth, o->length_s, truth_static_periods(truth));
+    if (a.samples == 0) throw InputError(o->product + ": no product epochs on lines to compare");
+    auto v3 = [](const Eigen::Vector3d& v) { return nlohmann::json{v.x(), v.y(), v.z()}; };
+    if (o->json) {
+      std::cout << nlohmann::json{{"samples", a.samples}, {"rms_error_mgal", v3(a.rms_error_mgal)},
+                                  {"mean_error_mgal", v3(a.mean_error_mgal)}, {"max_error_mgal", v3(a.max_error_mgal)},
+                                  {"rms_sigma_mgal", v3(a.rms_sigma_mgal)}, {"rms_signal_mgal", v3(a.rms_truth_mgal)},
+                                  {"filter_length_s", o->length_s}}.dump(2)
+                << "\n";
+      return 0;
+    }
+    std::cout << std::fixed << std::setprecision(3) << "accuracy on the lines (" << a.samples
+              << " epochs, truth filtered with L = " << std::setprecision(0) << o->length_s << " s):\n"
+              << std::setprecision(3)
+              << "  RMS error   N/E/D: " << a.rms_error_mgal.transpose() << " mGal\n"
+              << "  mean error  N/E/D: " << a.mean_error_mgal.transpose() << " mGal\n"
+              << "  max |error| N/E/D: " << a.max_error_mgal.transpose() << " mGal\n"
+              << "  RMS sigma   N/E/D: " << a.rms_sigma_mgal.transpose() << " mGal\n"
+              << "  RMS signal  N/E/D: " << a.rms_truth_mgal.transpose() << " mGal\n";
+    return 0;
+  }});
+}
+
+}  // namespace strapgrav::cli
