@@ -7,47 +7,12 @@
 #include <sstream>
 
 #include "engine/core/error.hpp"
+#include "engine/formats/gps_time.hpp"
 #include "engine/processing/process.hpp"
 
 namespace strapgrav {
 
 namespace {
-
-/// Days since 1970-01-01 of a proleptic Gregorian date (H. Hinnant,
-/// "chrono-Compatible Low-Level Date Algorithms", days_from_civil).
-long days_from_civil(int y, int m, int d) {
-  y -= m <= 2 ? 1 : 0;
-  const long era = (y >= 0 ? y : y - 399) / 400;
-  const long yoe = y - era * 400;
-  const long doy = (153 * (m + (m > 2 ? -3 : 9)) + 2) / 5 + d - 1;
-  const long doe = yoe * 365 + yoe / 4 - yoe / 100 + doy;
-  return era * 146097 + doe - 719468;
-}
-
-/// The inverse (civil_from_days).
-std::array<int, 3> civil_from_days(long z) {
-  z += 719468;
-  const long era = (z >= 0 ? z : z - 146096) / 146097;
-  const long doe = z - era * 146097;
-  const long yoe = (doe - doe / 1460 + doe / 36524 - doe / 146096) / 365;
-  const long y = yoe + era * 400;
-  const long doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
-  const long mp = (5 * doy + 2) / 153;
-  const long d = doy - (153 * mp + 2) / 5 + 1;
-  const long m = mp + (mp < 10 ? 3 : -9);
-  return {static_cast<int>(y + (m <= 2 ? 1 : 0)), static_cast<int>(m), static_cast<int>(d)};
-}
-
-/// UTC dates (00:00) from which GPS − UTC grew by one second (IERS
-/// Bulletin C; the value after the date is the running count).
-constexpr std::array<std::array<int, 3>, 18> kLeapDates{{{1981, 7, 1}, {1982, 7, 1}, {1983, 7, 1},
-                                                         {1985, 7, 1}, {1988, 1, 1}, {1990, 1, 1},
-                                                         {1991, 1, 1}, {1992, 7, 1}, {1993, 7, 1},
-                                                         {1994, 7, 1}, {1996, 1, 1}, {1997, 7, 1},
-                                                         {1999, 1, 1}, {2006, 1, 1}, {2009, 1, 1},
-                                                         {2012, 7, 1}, {2015, 7, 1}, {2017, 1, 1}}};
-
-const long kGpsEpochDays = days_from_civil(1980, 1, 6);
 
 double stat_or_nan(double x) { return std::isfinite(x) ? x : kNaN; }
 
@@ -85,33 +50,6 @@ std::string pad_right(const std::string& s, int width) {
 }
 
 }  // namespace
-
-int gps_minus_utc_s(double gps_s) {
-  int n = 0;
-  for (std::size_t i = 0; i < kLeapDates.size(); ++i) {
-    const auto& d = kLeapDates[i];
-    // GPS time of that UTC midnight: UTC seconds since the GPS epoch plus
-    // the offset in force from then on.
-    const double t = static_cast<double>(days_from_civil(d[0], d[1], d[2]) - kGpsEpochDays) * 86400.0 +
-                     static_cast<double>(i + 1);
-    if (gps_s >= t) n = static_cast<int>(i + 1);
-  }
-  return n;
-}
-
-UtcDate gps_to_utc_date(double gps_s) {
-  if (!std::isfinite(gps_s) || gps_s < 0.0)
-    throw InputError("GPS time " + std::to_string(gps_s) + " s: not a time after 1980-01-06");
-  const double utc_s = gps_s - gps_minus_utc_s(gps_s);
-  const long days = static_cast<long>(std::floor(utc_s / 86400.0)) + kGpsEpochDays;
-  const auto ymd = civil_from_days(days);
-  UtcDate d;
-  d.year = ymd[0];
-  d.month = ymd[1];
-  d.day = ymd[2];
-  d.day_of_year = static_cast<int>(days - days_from_civil(d.year, 1, 1)) + 1;
-  return d;
-}
 
 ColumnStatistics column_statistics(const std::vector<double>& values) {
   ColumnStatistics s;

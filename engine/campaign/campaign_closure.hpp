@@ -32,28 +32,13 @@
 #include <string>
 #include <vector>
 
+#include "engine/formats/gps_time.hpp"
 #include "engine/calibration/calibration.hpp"
 #include "engine/processing/flight_data.hpp"
 #include "engine/processing/closure.hpp"
 #include "engine/processing/processing_config.hpp"
 
 namespace strapgrav {
-
-/// A UTC calendar date.
-struct UtcDate {
-  int year = 0;         ///< e.g. 2013
-  int month = 0;        ///< 1 … 12
-  int day = 0;          ///< 1 … 31
-  int day_of_year = 0;  ///< 1 … 366
-};
-
-/// GPS − UTC in seconds at the GPS time gps_s (the leap seconds inserted
-/// since 1980-01-06; IERS Bulletin C, 18 s since 2017-01-01).
-[[nodiscard]] int gps_minus_utc_s(double gps_s);
-
-/// UTC date of a GPS time (s since 1980-01-06 00:00:00 UTC, continuous).
-/// @throws InputError for a non-finite or negative time
-[[nodiscard]] UtcDate gps_to_utc_date(double gps_s);
 
 /// One flight's error of closure under one variant.
 struct ClosureCell {

@@ -1,6 +1,11 @@
 // GPS time from calendar dates and GPS weeks (see gps_time.hpp).
 #include "engine/formats/gps_time.hpp"
 
+#include <cmath>
+#include <string>
+
+#include "engine/core/error.hpp"
+
 namespace strapgrav {
 
 namespace {
@@ -30,6 +35,18 @@ long days_from_civil(long y, unsigned m, unsigned d) {
   return era * 146097 + static_cast<long>(doe) - 719468;
 }
 
+CivilDate civil_from_days(long z) {
+  z += 719468;
+  const long era = (z >= 0 ? z : z - 146096) / 146097;
+  const auto doe = static_cast<unsigned>(z - era * 146097);
+  const unsigned yoe = (doe - doe / 1460 + doe / 36524 - doe / 146096) / 365;
+  const unsigned doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+  const unsigned mp = (5 * doy + 2) / 153;
+  const unsigned d = doy - (153 * mp + 2) / 5 + 1;
+  const unsigned m = mp < 10 ? mp + 3 : mp - 9;
+  return {static_cast<long>(yoe) + era * 400 + (m <= 2 ? 1 : 0), m, d};
+}
+
 double gps_seconds_of_calendar(long year, unsigned month, unsigned day, unsigned hour, unsigned minute,
                                double second) {
   const long days = days_from_civil(year, month, day) - kGpsEpochDays;
@@ -46,6 +63,20 @@ double gps_minus_utc_s(double gps_s) {
     // The step applies from 00:00 UTC of its day, i.e. from that GPS time plus the new offset.
     if (gps_s >= gps_seconds_of_calendar(s.year, s.month, 1, 0, 0, 0.0) + s.gps_minus_utc_s) n = s.gps_minus_utc_s;
   return n;
+}
+
+UtcDate gps_to_utc_date(double gps_s) {
+  if (!std::isfinite(gps_s) || gps_s < 0.0)
+    throw InputError("GPS time " + std::to_string(gps_s) + " s: not a time after 1980-01-06");
+  const double utc_s = gps_s - gps_minus_utc_s(gps_s);
+  const long days = static_cast<long>(std::floor(utc_s / 86400.0)) + kGpsEpochDays;
+  const CivilDate c = civil_from_days(days);
+  UtcDate d;
+  d.year = static_cast<int>(c.year);
+  d.month = static_cast<int>(c.month);
+  d.day = static_cast<int>(c.day);
+  d.day_of_year = static_cast<int>(days - days_from_civil(c.year, 1, 1)) + 1;
+  return d;
 }
 
 }  // namespace strapgrav

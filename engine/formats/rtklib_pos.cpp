@@ -240,20 +240,6 @@ PosFile parse(std::istream& in, const std::string& name, const PosReadOptions& o
   return p.done();
 }
 
-/// Civil date of days since 1970-01-01 (H. Hinnant's civil_from_days).
-void civil_from_days(long z, long& y, unsigned& m, unsigned& d) {
-  z += 719468;
-  const long era = (z >= 0 ? z : z - 146096) / 146097;
-  const auto doe = static_cast<unsigned>(z - era * 146097);
-  const unsigned yoe = (doe - doe / 1460 + doe / 36524 - doe / 146096) / 365;
-  y = static_cast<long>(yoe) + era * 400;
-  const unsigned doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
-  const unsigned mp = (5 * doy + 2) / 153;
-  d = doy - (153 * mp + 2) / 5 + 1;
-  m = mp < 10 ? mp + 3 : mp - 9;
-  y += m <= 2 ? 1 : 0;
-}
-
 }  // namespace
 
 bool looks_like_rtklib_pos(const std::string& head) {
@@ -286,9 +272,9 @@ void write_rtklib_pos(const std::vector<GnssFix>& fixes, bool with_velocity, con
   for (const GnssFix& x : fixes) {
     const double days = std::floor(x.time_s / 86400.0);
     const double sod = x.time_s - days * 86400.0;
-    long y = 0;
-    unsigned mo = 0, d = 0;
-    civil_from_days(static_cast<long>(days) + 3657, y, mo, d);
+    const CivilDate c = civil_from_days(static_cast<long>(days) + days_from_civil(1980, 1, 6));
+    const long y = c.year;
+    const unsigned mo = c.month, d = c.day;
     const auto hh = static_cast<unsigned>(sod / 3600.0);
     const auto mm = static_cast<unsigned>((sod - hh * 3600.0) / 60.0);
     const double ss = sod - hh * 3600.0 - mm * 60.0;

@@ -35,7 +35,7 @@ void write_flight(const fs::path& dir, const std::string& flight, bool ties, con
     for (int i = 0; i < 400; ++i, t += 1.0) {
       const double lat = ties ? 49.99 + 0.0006 * i : 50.0 + 0.03 * static_cast<double>(k);
       const double lon = ties ? 10.05 + 0.1 * static_cast<double>(k) : 10.0 + 0.0011 * i;
-      const std::string id = (ties ? "T" : "L") + std::to_string(1 + k);
+      const std::string id = std::string(ties ? "T" : "L").append(std::to_string(1 + k));
       rows.push_back({t, lat, lon, 3000.0, id,
                       Eigen::Vector3d(0, 0, field_mgal(lat, lon) + bias[k] + 0.05 * n01(rng)),
                       Eigen::Vector3d(1, 1, 0.3)});

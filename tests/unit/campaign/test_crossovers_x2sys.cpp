@@ -63,8 +63,10 @@ std::vector<SurveyLine> wavy_survey(unsigned seed) {
     t += n + 300.0;
     lines.push_back(l);
   };
-  for (int i = 0; i < 8; ++i) add("f1", "L" + std::to_string(101 + i), 50.0 + 0.025 * i, 10.0, 0.0, 0.0011, 500);
-  for (int j = 0; j < 4; ++j) add("f2", "T" + std::to_string(1 + j), 49.99, 10.04 + 0.14 * j, 0.0011, 0.0, 190);
+  // (ids built with append: GCC 12 warns falsely on "L" + std::to_string at -O2.)
+  auto id = [](char kind, int n) { return std::string(1, kind).append(std::to_string(n)); };
+  for (int i = 0; i < 8; ++i) add("f1", id('L', 101 + i), 50.0 + 0.025 * i, 10.0, 0.0, 0.0011, 500);
+  for (int j = 0; j < 4; ++j) add("f2", id('T', 1 + j), 49.99, 10.04 + 0.14 * j, 0.0011, 0.0, 190);
   return lines;
 }
 
