@@ -10,9 +10,6 @@
 namespace strapgrav {
 
 namespace {
-/// Two static periods closer than this are at one parking position (as
-/// reference_for() takes a reference within 1 km).
-constexpr double kSameParking_m = 1000.0;
 
 StaticEstimate static_estimate(const std::vector<SmoothedEpoch>& e, const TimeInterval& s,
                                const std::vector<ReferenceGravity>& refs, std::string& note) {
@@ -78,7 +75,7 @@ Closure compute_closure(const std::vector<SmoothedEpoch>& e, const std::vector<T
     if (!cl.valid && std::isfinite(cl.pre.estimate_mgal) && std::isfinite(cl.post.estimate_mgal) &&
         std::isnan(cl.pre.reference_mgal) && std::isnan(cl.post.reference_mgal) &&
         detail::horizontal_distance_m(cl.pre.lat_deg, cl.pre.lon_deg, cl.post.lat_deg, cl.post.lon_deg) <=
-            kSameParking_m) {
+            kParkingRadius_m) {
       cl.closure_mgal = cl.post.estimate_mgal - cl.pre.estimate_mgal;
       cl.valid = true;
       cl.relative = true;

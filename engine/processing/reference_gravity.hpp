@@ -21,8 +21,13 @@ struct ReferenceGravity {
   double dge_mgal = std::nan("");  ///< optional east component, mGal
 };
 
-/// The reference that applies to a position: the nearest within 1 km, or
-/// nullptr when none does.
+/// Positions closer than this are one parking position: a reference applies
+/// within it (reference_for), two parked periods within it are at one
+/// position (the relative closure, closure.hpp), m.
+inline constexpr double kParkingRadius_m = 1000.0;
+
+/// The reference that applies to a position: the nearest within
+/// kParkingRadius_m (1 km), or nullptr when none does.
 [[nodiscard]] const ReferenceGravity* reference_for(const std::vector<ReferenceGravity>& refs,
                                                     double lat_deg, double lon_deg);
 
