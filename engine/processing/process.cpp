@@ -57,7 +57,7 @@ void set_ground_height(GravityFilterConfig& fc, const std::vector<TimeInterval>&
 
 /// Where the filter starts: its initial state and how it was found.
 struct FilterStart {
-  NavState init;          ///< initial navigation state of the IMU point at t_start_s
+  NavState init;          ///< initial navigation state of the IMU point; time_s: the filter's start
   std::size_t first = 0;  ///< first IMU sample the filter takes
   std::string alignment;  ///< how the initial attitude was found (report)
 };
@@ -127,10 +127,10 @@ FilterStart filter_start(const FlightData& data, const std::vector<GnssFix>& tra
                          GravityFilterConfig& fc) {
   const auto& imu = data.imu;
   const Eigen::Vector3d lever = fc.lever_arm_b_m;
-  FilterStart s0 = !statics.empty() && statics.front().t0_s <= imu.front().time_s + 60.0 &&
-                           statics.front().t1_s - imu.front().time_s >= 60.0
-                       ? align_on_parked_period(data, statics.front(), correction, fc)
-                       : align_on_track(data, track, fc);
+  const bool parked_at_start = !statics.empty() && statics.front().t0_s <= imu.front().time_s + 60.0 &&
+                               statics.front().t1_s - imu.front().time_s >= 60.0;
+  FilterStart s0 = parked_at_start ? align_on_parked_period(data, statics.front(), correction, fc)
+                                   : align_on_track(data, track, fc);
   NavState& init = s0.init;
   const std::size_t first = s0.first;
   // Position of the IMU point from the first fix at or after the start.
