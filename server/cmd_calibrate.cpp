@@ -17,7 +17,7 @@
 
 #include "engine/calibration/calibration.hpp"
 #include "engine/core/units.hpp"
-#include "engine/simulation/lab_simulator.hpp"
+#include "engine/simulation/lab_scenario.hpp"
 #include "engine/formats/series_io.hpp"
 #include "server/commands.hpp"
 #include "server/progress.hpp"

@@ -3,7 +3,9 @@
 #include <chrono>
 #include <iostream>
 
-#include "engine/simulation/lab_simulator.hpp"
+#include "engine/simulation/lab_scenario.hpp"
+#include "engine/simulation/lab_session_directory.hpp"
+#include "engine/simulation/lab_simulation.hpp"
 #include "server/commands.hpp"
 #include "server/progress.hpp"
 

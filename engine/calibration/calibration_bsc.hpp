@@ -7,7 +7,7 @@
  *        navigation systems", Z. Vermessungswesen 127 (2002) 41–50; and the
  *        gyro biases from the earth rate of the same static data.
  *
- * Sensor model (the forward model of ImuErrorSpec, engine/imu_error_model.hpp):
+ * Sensor model (the forward model of ImuErrorSpec, engine/sensors/imu_error_generator.hpp):
  *
  *   y = (I + diag(s) + diag(s⁻ ∘ [x < 0]) + M)·x + b,
  *

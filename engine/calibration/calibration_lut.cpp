@@ -10,7 +10,6 @@
 #include <sstream>
 
 #include "engine/earth/earth.hpp"
-#include "engine/sensors/imu_error_model.hpp"
 
 namespace strapgrav {
 

@@ -1,6 +1,7 @@
 // Thermal calibration: per-temperature BSC/BSSC polynomials and the 1-D
 // Z-bias approach (see calibration_thermal.hpp).
 #include "engine/calibration/calibration_thermal.hpp"
+#include "engine/core/units.hpp"
 
 #include <Eigen/QR>
 #include <algorithm>
@@ -9,7 +10,6 @@
 #include <set>
 #include <sstream>
 
-#include "engine/sensors/imu_error_model.hpp"
 
 namespace strapgrav {
 

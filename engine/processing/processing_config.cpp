@@ -5,7 +5,7 @@
 #include <cmath>
 
 #include "engine/earth/earth.hpp"
-#include "engine/sensors/imu_error_model.hpp"
+#include "engine/sensors/imu_error_spec.hpp"
 #include "engine/formats/json_reader.hpp"
 
 namespace strapgrav {

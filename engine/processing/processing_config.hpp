@@ -8,7 +8,7 @@
  * | key | unit | default | meaning |
  * |---|---|---|---|
  * | lever_arm_m | m, body FRD | [0,0,0] | IMU reference point → GNSS antenna |
- * | imu.profile | name | navigation-grade | sensor noise profile (engine/imu_error_model.hpp) |
+ * | imu.profile | name | navigation-grade | sensor noise profile (engine/sensors/imu_error_spec.hpp) |
  * | imu.vrw_ug_per_rthz | µg/√Hz | profile | accelerometer white noise |
  * | imu.arw_deg_per_rth | °/√h | profile | gyro white noise |
  * | imu.accel_bias_ug | µg | 30 | a-priori 1-σ of the accelerometer biases (random constants) |

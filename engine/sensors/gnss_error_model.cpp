@@ -12,17 +12,8 @@ namespace {
 /// Upper limit of rate_hz.
 constexpr double kMaxRate_hz = 100.0;
 
-/// SplitMix64 finaliser (Steele, Lea & Flood 2014): decorrelated stream seeds.
-std::uint64_t splitmix64(std::uint64_t x) {
-  x += 0x9e3779b97f4a7c15ULL;
-  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
-  return x ^ (x >> 31);
-}
-
-std::uint64_t stream_seed(std::uint64_t seed, std::uint64_t stream) {
-  return splitmix64(splitmix64(seed) ^ splitmix64(stream + 0x6a55ULL));
-}
+/// Salt of the GNSS generator's random streams (detail::stream_seed).
+constexpr std::uint64_t kGnssStreamSalt = 0x6a55ULL;
 
 /// A vector key: one number for all axes or [n, e, d] (≥ min).
 Eigen::Vector3d vec3_or(JsonObject& o, const std::string& key, const Eigen::Vector3d& def,
@@ -72,24 +63,6 @@ nlohmann::json to_json(const GnssErrorSpec& s) {
           {"outlier_m", s.outlier_m}};
 }
 
-double GnssErrorGenerator::NormalStream::uniform() {
-  return static_cast<double>(eng() >> 11) * 0x1.0p-53;
-}
-
-double GnssErrorGenerator::NormalStream::next() {
-  if (has_spare) {
-    has_spare = false;
-    return spare;
-  }
-  const double u1 = 1.0 - uniform();  // (0, 1]
-  const double u2 = uniform();
-  const double r = std::sqrt(-2.0 * std::log(u1));
-  const double a = 2.0 * M_PI * u2;
-  spare = r * std::sin(a);
-  has_spare = true;
-  return r * std::cos(a);
-}
-
 GnssErrorGenerator::GnssErrorGenerator(const GnssErrorSpec& s, std::uint64_t seed) : spec_(s) {
   if (!(spec_.rate_hz > 0.0)) throw InputError("gnss.rate_hz: must be > 0");
   if (!(spec_.corr_time_s > 0.0)) throw InputError("gnss.corr_time_s: must be > 0");
@@ -101,10 +74,10 @@ GnssErrorGenerator::GnssErrorGenerator(const GnssErrorSpec& s, std::uint64_t see
   for (std::size_t i = 0; i < spec_.outages.size(); ++i)
     if (!(spec_.outages[i].duration_s > 0.0))
       throw InputError("gnss.outages[" + std::to_string(i) + "].duration_s: must be > 0");
-  white_pos_rng_.eng.seed(stream_seed(seed, 0));
-  corr_rng_.eng.seed(stream_seed(seed, 1));
-  vel_rng_.eng.seed(stream_seed(seed, 2));
-  outlier_rng_.eng.seed(stream_seed(seed, 3));
+  white_pos_rng_.eng.seed(detail::stream_seed(seed, 0, kGnssStreamSalt));
+  corr_rng_.eng.seed(detail::stream_seed(seed, 1, kGnssStreamSalt));
+  vel_rng_.eng.seed(detail::stream_seed(seed, 2, kGnssStreamSalt));
+  outlier_rng_.eng.seed(detail::stream_seed(seed, 3, kGnssStreamSalt));
 }
 
 bool GnssErrorGenerator::in_outage(double t_rel_s) const {

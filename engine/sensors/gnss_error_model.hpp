@@ -16,11 +16,11 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <nlohmann/json.hpp>
-#include <random>
 #include <vector>
 
 #include "engine/formats/json_reader.hpp"
 #include "engine/core/types.hpp"
+#include "engine/sensors/detail/random_streams.hpp"
 
 namespace strapgrav {
 
@@ -107,16 +107,8 @@ class GnssErrorGenerator {
   [[nodiscard]] const GnssErrorSpec& spec() const { return spec_; }
 
  private:
-  /// N(0,1) by Box–Muller from 53-bit uniforms of std::mt19937_64.
-  struct NormalStream {
-    std::mt19937_64 eng;
-    bool has_spare = false;
-    double spare = 0.0;
-    double next();
-    double uniform();
-  };
   GnssErrorSpec spec_;
-  NormalStream white_pos_rng_, corr_rng_, vel_rng_, outlier_rng_;
+  detail::NormalStream white_pos_rng_, corr_rng_, vel_rng_, outlier_rng_;
   Eigen::Vector3d corr_ = Eigen::Vector3d::Zero();
   bool started_ = false;
   double last_time_s_ = 0.0;

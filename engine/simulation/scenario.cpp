@@ -246,7 +246,7 @@ const std::string& scenario_example_text() {
   "gravity_field": { "rms_mgal": 30.0, "reference_height_m": 3000.0, "seed": 1 },
 
   // IMU error model: a named profile ("navigation-grade", "tactical-grade",
-  // "ideal") with optional overrides, see engine/imu_error_model.hpp.
+  // "ideal") with optional overrides, see engine/sensors/imu_error_spec.hpp.
   "imu": { "profile": "navigation-grade" },
 
   // Optional: the lab simulator's quadratic accelerometer response (µg/g²,

@@ -16,8 +16,9 @@
 
 #include "engine/sensors/gnss_error_model.hpp"
 #include "engine/simulation/gravity_field.hpp"
-#include "engine/sensors/imu_error_model.hpp"
-#include "engine/simulation/lab_simulator.hpp"
+#include "engine/sensors/imu_error_spec.hpp"
+#include "engine/sensors/temperature_profile.hpp"
+#include "engine/sensors/lab_error_extension.hpp"
 
 namespace strapgrav {
 
@@ -99,9 +100,9 @@ struct Scenario {
   /// labelled navigation-grade but has no errors at all).
   ImuErrorSpec imu = imu_profile("navigation-grade");
   /// The lab simulator's extension of the accelerometer model (quadratic
-  /// response, engine/lab_simulator.hpp), applied in flight too, so that a
-  /// flight and a lab session can simulate the same sensor (key "lab_errors",
-  /// as in the lab scenario; none by default).
+  /// response, engine/sensors/lab_error_extension.hpp), applied in flight
+  /// too, so that a flight and a lab session can simulate the same sensor
+  /// (key "lab_errors", as in the lab scenario; none by default).
   LabErrorExtension lab_errors;
   TemperatureProfileSpec temperature;  ///< sensor temperature
   GnssErrorSpec gnss;               ///< GNSS errors and rate

@@ -7,6 +7,8 @@
 
 #include "engine/earth/earth.hpp"
 #include "engine/formats/series_io.hpp"
+#include "engine/sensors/imu_error_generator.hpp"
+#include "engine/sensors/temperature_profile.hpp"
 
 namespace strapgrav {
 
@@ -86,7 +88,7 @@ void Simulation::run(SimulationSink& sink, const std::function<void(double)>& pr
     } else {
       ImuSample meas = imu_err.apply(truth, temp);
       // The lab extension of the accelerometer model, at the true specific
-      // force, as the lab simulator adds it (lab_simulator.cpp).
+      // force, as the lab simulator adds it (lab_simulation.cpp).
       if (lab_ext && !s_.imu.ideal) meas.dv_mps += s_.lab_errors.accel_error_mps2(truth.dv_mps * rate) / rate;
       sink.imu(meas);
     }

@@ -12,7 +12,8 @@
 
 #include "engine/calibration/calibration.hpp"
 #include "engine/core/units.hpp"
-#include "engine/simulation/lab_simulator.hpp"
+#include "engine/simulation/lab_scenario.hpp"
+#include "engine/simulation/lab_simulation.hpp"
 #include "engine/formats/series_io.hpp"
 
 using namespace strapgrav;

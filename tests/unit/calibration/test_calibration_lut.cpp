@@ -10,7 +10,9 @@
 #include "engine/calibration/calibration.hpp"
 #include "engine/core/units.hpp"
 #include "engine/earth/earth.hpp"
-#include "engine/simulation/lab_simulator.hpp"
+#include "engine/sensors/imu_error_generator.hpp"
+#include "engine/simulation/lab_scenario.hpp"
+#include "engine/simulation/lab_simulation.hpp"
 
 using namespace strapgrav;
 

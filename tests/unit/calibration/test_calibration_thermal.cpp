@@ -7,7 +7,8 @@
 
 #include "engine/calibration/calibration.hpp"
 #include "engine/core/units.hpp"
-#include "engine/simulation/lab_simulator.hpp"
+#include "engine/simulation/lab_scenario.hpp"
+#include "engine/simulation/lab_simulation.hpp"
 
 using namespace strapgrav;
 

@@ -5,7 +5,8 @@
 
 #include <cmath>
 
-#include "engine/simulation/lab_simulator.hpp"
+#include "engine/simulation/lab_scenario.hpp"
+#include "engine/simulation/lab_simulation.hpp"
 #include "engine/calibration/static_detection.hpp"
 
 using namespace strapgrav;

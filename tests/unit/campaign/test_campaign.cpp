@@ -43,7 +43,8 @@
 #include "engine/campaign/campaign_closure.hpp"
 #include "engine/core/units.hpp"
 #include "engine/earth/earth.hpp"
-#include "engine/simulation/lab_simulator.hpp"
+#include "engine/simulation/lab_scenario.hpp"
+#include "engine/simulation/lab_simulation.hpp"
 #include "engine/simulation/simulator.hpp"
 
 using namespace strapgrav;

@@ -10,7 +10,9 @@
 #include <string>
 
 #include "engine/math/allan.hpp"
-#include "engine/sensors/imu_error_model.hpp"
+#include "engine/sensors/imu_error_generator.hpp"
+#include "engine/sensors/imu_error_spec.hpp"
+#include "engine/sensors/temperature_profile.hpp"
 
 using namespace strapgrav;
 

@@ -8,7 +8,11 @@
 
 #include "engine/earth/earth.hpp"
 #include "engine/core/units.hpp"
-#include "engine/simulation/lab_simulator.hpp"
+#include "engine/calibration/pose_log.hpp"
+#include "engine/simulation/lab_scenario.hpp"
+#include "engine/simulation/lab_session_directory.hpp"
+#include "engine/simulation/lab_simulation.hpp"
+#include "engine/simulation/turntable.hpp"
 
 using namespace strapgrav;
 

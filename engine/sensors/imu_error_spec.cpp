@@ -1,33 +1,20 @@
-#include "engine/sensors/imu_error_model.hpp"
+// IMU error specification, its JSON and the reference profiles (see imu_error_spec.hpp).
+#include "engine/sensors/imu_error_spec.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <optional>
 
+#include "engine/sensors/detail/axis_names.hpp"
+
 namespace strapgrav {
+
+using detail::kAxisNames;
 
 namespace {
 
-/// Seconds per hour.
-constexpr double kSecondsPerHour = 3600.0;
 /// Reference temperature of the profiles' thermal polynomials, °C.
 constexpr double kProfileRefTemp_c = 20.0;
-
-/// SplitMix64 finaliser (Steele, Lea & Flood 2014): decorrelated stream seeds.
-std::uint64_t splitmix64(std::uint64_t x) {
-  x += 0x9e3779b97f4a7c15ULL;
-  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
-  return x ^ (x >> 31);
-}
-
-/// Seed of stream `stream` of master seed `seed`.
-std::uint64_t stream_seed(std::uint64_t seed, std::uint64_t stream) {
-  return splitmix64(splitmix64(seed) ^ splitmix64(stream + 0x5eedULL));
-}
-
-/// Uniform in [0, 1) from the 53 high bits.
-double uniform01(std::mt19937_64& eng) { return static_cast<double>(eng() >> 11) * 0x1.0p-53; }
 
 /// Field units of one triad's JSON keys and their SI values.
 struct TriadUnits {
@@ -111,8 +98,6 @@ nlohmann::json misalignment_json(const Eigen::Matrix3d& m_rad) {
   for (const auto& ij : kOffDiag) a.push_back(m_rad(ij[0], ij[1]) / kArcsec_rad);
   return a;
 }
-
-constexpr const char* kAxisNames[3] = {"x", "y", "z"};
 
 /// A thermal model object {"x": {...}, "y": ..., "z": ...}; when present it
 /// replaces the default entirely.
@@ -272,26 +257,6 @@ ImuErrorSpec tactical_grade() {
   return s;
 }
 
-void check_triad(const TriadErrorSpec& t, const std::string& name) {
-  if (!(t.bias_corr_time_s > 0.0) && t.bias_instability.maxCoeff() > 0.0)
-    throw InputError(name + ".bias_corr_time_s: must be > 0");
-  if (t.bias_instability.minCoeff() < 0.0 || t.white_noise.minCoeff() < 0.0 ||
-      t.random_walk.minCoeff() < 0.0)
-    throw InputError(name + ": noise densities and bias instability must be >= 0");
-  if (!(t.quantization >= 0.0)) throw InputError(name + ".quantization: must be >= 0");
-  for (std::size_t k = 0; k < 3; ++k) {
-    for (const TemperaturePoly* p : {&t.bias_vs_temp[k], &t.scale_vs_temp_ppm[k]}) {
-      if (p->table_c.size() != p->table_value.size())
-        throw InputError(name + ": temperature table of axis " + kAxisNames[k] +
-                         " has unequal lengths");
-      for (std::size_t i = 1; i < p->table_c.size(); ++i)
-        if (!(p->table_c[i] > p->table_c[i - 1]))
-          throw InputError(name + ": temperature table of axis " + kAxisNames[k] +
-                           " must be strictly increasing");
-    }
-  }
-}
-
 }  // namespace
 
 double TemperaturePoly::value(double temp_c) const {
@@ -353,139 +318,24 @@ nlohmann::json to_json(const ImuErrorSpec& s) {
           {"gyro", triad_json(s.gyro, gyro_units())}};
 }
 
-// ----------------------------------------------------------------------------
-
-double ImuErrorGenerator::NormalStream::next() {
-  if (has_spare) {
-    has_spare = false;
-    return spare;
-  }
-  // Box–Muller: u1 ∈ (0, 1] so that log(u1) is finite.
-  const double u1 = 1.0 - uniform01(eng);
-  const double u2 = uniform01(eng);
-  const double r = std::sqrt(-2.0 * std::log(u1));
-  const double a = 2.0 * M_PI * u2;
-  spare = r * std::sin(a);
-  has_spare = true;
-  return r * std::cos(a);
-}
-
-ImuErrorGenerator::ImuErrorGenerator(const ImuErrorSpec& s, double dt_s, std::uint64_t seed)
-    : spec_(s), dt_s_(dt_s) {
-  if (!(std::isfinite(dt_s) && dt_s > 0.0)) throw InputError("imu: dt_s must be > 0");
-  init_triad(accel_, spec_.accel, "imu.accel", seed, 0);
-  init_triad(gyro_, spec_.gyro, "imu.gyro", seed, 3);
-}
-
-void ImuErrorGenerator::init_triad(Triad& t, const TriadErrorSpec& s, const std::string& name,
-                                   std::uint64_t seed, std::uint64_t stream) const {
-  check_triad(s, name);
-  t.white_rng.eng.seed(stream_seed(seed, stream + 0));
-  t.gm_rng.eng.seed(stream_seed(seed, stream + 1));
-  t.rw_rng.eng.seed(stream_seed(seed, stream + 2));
-  // Exact discretisation of the first-order Gauss–Markov process
-  // ḃ = −b/τ_c + w: b_{k+1} = φ·b_k + σ√(1 − φ²)·n_k, φ = e^{−dt/τ_c}
-  // (Brown & Hwang, "Introduction to Random Signals and Applied Kalman
-  // Filtering", 4th ed., §4.2); σ = 1.076·B (kGaussMarkovSigmaPerBiasInstability).
-  t.gm_sigma = s.bias_instability * kGaussMarkovSigmaPerBiasInstability;
-  if (s.bias_corr_time_s > 0.0) {
-    t.gm_phi = std::exp(-dt_s_ / s.bias_corr_time_s);
-    t.gm_drive = t.gm_sigma * std::sqrt(-std::expm1(-2.0 * dt_s_ / s.bias_corr_time_s));
-  }
-  if (!spec_.ideal && t.gm_sigma.maxCoeff() > 0.0)
-    for (int k = 0; k < 3; ++k) t.gm[k] = t.gm_sigma[k] * t.gm_rng.next();  // stationary start
-}
-
-Eigen::Vector3d ImuErrorGenerator::measure(Triad& t, const TriadErrorSpec& s,
-                                           const Eigen::Vector3d& x, double temp_c, double dt_s) {
-  const bool thermal = std::isfinite(temp_c);
-  Eigen::Vector3d scale_ppm = s.scale_ppm;
-  Eigen::Vector3d bias = s.bias;
-  if (thermal) {
-    for (std::size_t k = 0; k < 3; ++k) {
-      const auto i = static_cast<Eigen::Index>(k);
-      scale_ppm[i] += s.scale_vs_temp_ppm[k].value(temp_c);
-      bias[i] += s.bias_vs_temp[k].value(temp_c);
+void check_triad_error_spec(const TriadErrorSpec& t, const std::string& name) {
+  if (!(t.bias_corr_time_s > 0.0) && t.bias_instability.maxCoeff() > 0.0)
+    throw InputError(name + ".bias_corr_time_s: must be > 0");
+  if (t.bias_instability.minCoeff() < 0.0 || t.white_noise.minCoeff() < 0.0 ||
+      t.random_walk.minCoeff() < 0.0)
+    throw InputError(name + ": noise densities and bias instability must be >= 0");
+  if (!(t.quantization >= 0.0)) throw InputError(name + ".quantization: must be >= 0");
+  for (std::size_t k = 0; k < 3; ++k) {
+    for (const TemperaturePoly* p : {&t.bias_vs_temp[k], &t.scale_vs_temp_ppm[k]}) {
+      if (p->table_c.size() != p->table_value.size())
+        throw InputError(name + ": temperature table of axis " + kAxisNames[k] +
+                         " has unequal lengths");
+      for (std::size_t i = 1; i < p->table_c.size(); ++i)
+        if (!(p->table_c[i] > p->table_c[i - 1]))
+          throw InputError(name + ": temperature table of axis " + kAxisNames[k] +
+                           " must be strictly increasing");
     }
   }
-  // (I + S + M)·x with the diagonal of M ignored, plus the asymmetry.
-  Eigen::Matrix3d m = s.misalignment_rad;
-  m.diagonal().setZero();
-  Eigen::Vector3d y = x + (scale_ppm * 1e-6).cwiseProduct(x) + m * x;
-  for (int k = 0; k < 3; ++k)
-    if (x[k] < 0.0) y[k] += s.scale_negative_ppm[k] * 1e-6 * x[k];
-
-  t.last_bias = bias + t.gm + t.rw;
-  y += t.last_bias * dt_s;
-
-  // White noise: σ = N·√dt per increment (ADEV of the rate N/√τ).
-  if (s.white_noise.maxCoeff() > 0.0) {
-    const double sq = std::sqrt(dt_s);
-    for (int k = 0; k < 3; ++k) y[k] += s.white_noise[k] * sq * t.white_rng.next();
-  }
-  // Propagate the bias states to the next interval.
-  if (t.gm_sigma.maxCoeff() > 0.0)
-    for (int k = 0; k < 3; ++k) t.gm[k] = t.gm_phi * t.gm[k] + t.gm_drive[k] * t.gm_rng.next();
-  if (s.random_walk.maxCoeff() > 0.0) {
-    const double sq = std::sqrt(dt_s);
-    for (int k = 0; k < 3; ++k) t.rw[k] += s.random_walk[k] * sq * t.rw_rng.next();
-  }
-  // Quantization with the residual carried: the sum of the outputs equals
-  // the sum of the unquantized increments to within half an LSB.
-  if (s.quantization > 0.0) {
-    for (int k = 0; k < 3; ++k) {
-      const double total = y[k] + t.residual[k];
-      const double q = s.quantization * std::round(total / s.quantization);
-      t.residual[k] = total - q;
-      y[k] = q;
-    }
-  }
-  return y;
-}
-
-ImuSample ImuErrorGenerator::apply(const ImuSample& truth, double temp_c) {
-  ImuSample out = truth;
-  out.temp_c = temp_c;
-  if (spec_.ideal) return out;
-  out.time_s = truth.time_s + spec_.time_offset_s;
-  out.dv_mps = measure(accel_, spec_.accel, truth.dv_mps, temp_c, dt_s_);
-  out.dtheta_rad = measure(gyro_, spec_.gyro, truth.dtheta_rad, temp_c, dt_s_);
-  return out;
-}
-
-// ----------------------------------------------------------------------------
-
-double sensor_temperature_c(const TemperatureProfileSpec& s, double t_rel_s) {
-  double temp = s.ambient_c;
-  if (t_rel_s > s.power_on_s)
-    temp += (s.operating_c - s.ambient_c) * -std::expm1(-(t_rel_s - s.power_on_s) / s.warmup_tau_s);
-  if (s.drift_c_per_h != 0.0 && t_rel_s > s.drift_start_s) {
-    const double span_s = std::min(t_rel_s, s.drift_end_s) - s.drift_start_s;
-    if (span_s > 0.0) temp += s.drift_c_per_h * span_s / kSecondsPerHour;
-  }
-  return temp;
-}
-
-TemperatureProfileSpec temperature_profile_spec_from_json(JsonObject& o) {
-  TemperatureProfileSpec s;
-  s.ambient_c = o.number_or("ambient_c", s.ambient_c, -80.0, 120.0);
-  s.operating_c = o.number_or("operating_c", s.operating_c, -80.0, 120.0);
-  s.warmup_tau_s = o.number_or("warmup_tau_s", s.warmup_tau_s, 1.0, 1e7);
-  s.power_on_s = o.number_or("power_on_s", s.power_on_s);
-  s.drift_c_per_h = o.number_or("drift_c_per_h", s.drift_c_per_h, -50.0, 50.0);
-  s.drift_start_s = o.number_or("drift_start_s", s.drift_start_s);
-  s.drift_end_s = o.number_or("drift_end_s", s.drift_end_s);
-  if (s.drift_end_s < s.drift_start_s) o.fail("drift_end_s", "must be >= drift_start_s");
-  o.finish();
-  return s;
-}
-
-nlohmann::json to_json(const TemperatureProfileSpec& s) {
-  nlohmann::json j = {{"ambient_c", s.ambient_c},         {"operating_c", s.operating_c},
-                      {"warmup_tau_s", s.warmup_tau_s},   {"power_on_s", s.power_on_s},
-                      {"drift_c_per_h", s.drift_c_per_h}, {"drift_start_s", s.drift_start_s}};
-  if (std::isfinite(s.drift_end_s)) j["drift_end_s"] = s.drift_end_s;
-  return j;
 }
 
 }  // namespace strapgrav
