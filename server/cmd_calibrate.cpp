@@ -16,6 +16,13 @@
 #include <optional>
 
 #include "engine/calibration/calibration.hpp"
+#include "engine/calibration/deflection_estimate.hpp"
+#include "engine/calibration/lookup_table.hpp"
+#include "engine/calibration/lut_build.hpp"
+#include "engine/calibration/pose_average.hpp"
+#include "engine/calibration/pose_log.hpp"
+#include "engine/calibration/static_detection.hpp"
+#include "engine/calibration/thermal_fit.hpp"
 #include "engine/core/units.hpp"
 #include "engine/simulation/lab_scenario.hpp"
 #include "engine/formats/series_io.hpp"

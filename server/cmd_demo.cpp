@@ -30,6 +30,7 @@
 #include "db/pool.hpp"
 #include "engine/calibration/calibration.hpp"
 #include "engine/calibration/calibration_thermal.hpp"
+#include "engine/calibration/thermal_fit.hpp"
 #include "engine/processing/gravity_product.hpp"
 #include "engine/simulation/lab_scenario.hpp"
 #include "engine/simulation/lab_simulation.hpp"

@@ -6,13 +6,16 @@
 #include <array>
 #include <fstream>
 
+#include "engine/calibration/detail/document_json.hpp"
+#include "engine/calibration/lut_document.hpp"
+#include "engine/calibration/thermal_document.hpp"
 #include "engine/formats/json_reader.hpp"
 
 namespace strapgrav {
 
-namespace {
+using detail::num_or_null;
 
-nlohmann::json num_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+namespace {
 
 /// Index of a CorrectionFlag bit in the counters.
 int flag_index(unsigned bit) {

@@ -14,8 +14,8 @@
  *  "created_utc": "2024-05-01T12:00:00Z", "software": "strapgrav 0.1.0",
  *  "source": {...},                        // free-form provenance: inputs, intervals, gravity, latitude
  *  "bsc": {...}                            // method bsc/bssc: calibration_bsc.hpp to_json(BscResult)
- *  "thermal": {...}                        // method thermal: calibration_thermal.hpp (bsc, bssc or zbias model)
- *  "lut": {...}}                           // method lut: calibration_lut.hpp
+ *  "thermal": {...}                        // method thermal: thermal_document.hpp (bsc, bssc or zbias model)
+ *  "lut": {...}}                           // method lut: lut_document.hpp
  * ```
  * Units in the document: µg, ppm, arcsec, °/h, °C, degrees for roll and
  * pitch; SI everywhere in the code.
@@ -28,7 +28,7 @@
  * found observable (or a gyro table was built). The sample interval Δt is a
  * parameter because the biases are rates while the sample holds increments.
  * Outside the calibrated ranges the edge values are used and the returned
- * CorrectionFlag bits say so (calibration_bsc.hpp).
+ * CorrectionFlag bits say so (correction_flags.hpp).
  */
 #pragma once
 
@@ -40,8 +40,9 @@
 #include <string>
 
 #include "engine/calibration/calibration_bsc.hpp"
-#include "engine/calibration/calibration_lut.hpp"
 #include "engine/calibration/calibration_thermal.hpp"
+#include "engine/calibration/correction_flags.hpp"
+#include "engine/calibration/lookup_table.hpp"
 
 namespace strapgrav {
 

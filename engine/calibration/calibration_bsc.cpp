@@ -7,9 +7,19 @@
 #include <cmath>
 #include <sstream>
 
+#include "engine/calibration/detail/adjustment.hpp"
+#include "engine/calibration/detail/document_json.hpp"
+#include "engine/core/error.hpp"
+#include "engine/core/units.hpp"
 #include "engine/earth/earth.hpp"
 
 namespace strapgrav {
+
+using detail::kGyroSignificance;
+using detail::kMinSigma_mps2;
+using detail::num_or_null;
+using detail::required_number_or_null;
+using detail::vec3;
 
 namespace {
 
@@ -21,8 +31,8 @@ constexpr int kPoseRedundancy = 3;
 /// Gauss–Newton step below which the adjustment has converged (SI units:
 /// 1e-13 m/s² ≈ 1e-8 µg, 1e-13 = 1e-7 ppm or rad).
 constexpr double kStepTolerance = 1e-13;
-/// Smallest accepted σ of an interval mean (noise-free data), m/s² and rad/s.
-constexpr double kMinSigma_mps2 = 1e-10;
+/// Smallest accepted σ of an interval mean (noise-free data), rad/s (m/s²:
+/// detail::kMinSigma_mps2).
 constexpr double kMinSigma_radps = 1e-16;
 /// Relative eigenvalue of the scaled normal matrix below which a parameter
 /// combination counts as undetermined.
@@ -30,8 +40,6 @@ constexpr double kRankTolerance = 1e-10;
 /// A reading counts as clearly positive/negative above this fraction of g
 /// (BSSC needs both signs on every axis).
 constexpr double kSignedReadingFraction = 0.3;
-/// Significance of an observable gyro bias, in σ.
-constexpr double kGyroSignificance = 3.0;
 
 std::array<bool, 3> negative_of(const Eigen::Vector3d& v) { return {v.x() < 0.0, v.y() < 0.0, v.z() < 0.0}; }
 
@@ -39,20 +47,6 @@ std::string join_names(const std::vector<std::string>& v) {
   std::string s;
   for (const auto& x : v) s += (s.empty() ? "" : ", ") + x;
   return s;
-}
-
-Eigen::Vector3d vec3(const std::vector<double>& v) { return {v[0], v[1], v[2]}; }
-
-/// A number or null (NaN) as JSON.
-nlohmann::json num_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
-
-/// Reads a number or null (NaN); the key is required.
-double number_or_null(JsonObject& o, const std::string& key) {
-  const nlohmann::json* v = o.raw(key);
-  if (v == nullptr) o.fail(key, "missing required field");
-  if (v->is_null()) return kNaN;
-  if (!v->is_number()) o.fail(key, "expected a number or null");
-  return v->get<double>();
 }
 
 }  // namespace
@@ -162,21 +156,10 @@ void fit_gyro_bias(const std::vector<StaticAverage>& iv, const AccelBscModel& ac
   r.gyro_applied = r.gyro_observable;
 }
 
-}  // namespace
-
-BscResult fit_bsc(const std::vector<StaticAverage>& iv, const BscOptions& o) {
-  const std::string method = o.asymmetric ? "bssc" : "bsc";
-  const int u = o.asymmetric ? kBsscParams : kBscParams;
-  if (!(std::isfinite(o.gravity_mps2) && o.gravity_mps2 > 0.0))
-    throw InputError(method + ": the local scalar gravity is required (lab.json site.gravity_mps2 or --gravity-mps2)");
-  BscResult r;
-  r.asymmetric = o.asymmetric;
-  r.gravity_mps2 = o.gravity_mps2;
-  r.parameter_names = bsc_parameter_names(o.asymmetric);
-  r.intervals = static_cast<int>(iv.size());
-  r.pose_of_interval = group_poses(iv, o.pose_separation_deg * M_PI / 180.0);
-  r.distinct_poses =
-      r.pose_of_interval.empty() ? 0 : 1 + *std::max_element(r.pose_of_interval.begin(), r.pose_of_interval.end());
+/// Refuses intervals that cannot determine the u parameters: fewer distinct
+/// poses than required, or (BSSC) an axis never read with both signs.
+void check_pose_coverage(const std::vector<StaticAverage>& iv, const BscOptions& o, const std::string& method,
+                         int u, const BscResult& r) {
   const int min_poses = o.min_distinct_poses > 0 ? o.min_distinct_poses : u + kPoseRedundancy;
   if (r.distinct_poses < min_poses) {
     std::ostringstream m;
@@ -199,6 +182,11 @@ BscResult fit_bsc(const std::vector<StaticAverage>& iv, const BscOptions& o) {
                          " is not determined (BSSC needs every axis up and down)");
     }
   }
+}
+
+/// Mean, minimum and maximum sensor temperature of the intervals (NaN
+/// without temperatures).
+void temperature_range(const std::vector<StaticAverage>& iv, BscResult& r) {
   double tsum = 0.0;
   int tn = 0;
   r.temp_min_c = std::numeric_limits<double>::infinity();
@@ -215,64 +203,70 @@ BscResult fit_bsc(const std::vector<StaticAverage>& iv, const BscOptions& o) {
   } else {
     r.temp_min_c = r.temp_max_c = kNaN;
   }
+}
 
+/// The observation equations r_k = ‖A⁻¹(ȳ_k − b)‖ − g linearised at par:
+/// Jacobian j, residuals res and weights w (one row per interval).
+void linearize(const std::vector<StaticAverage>& iv, const BscOptions& o, const Eigen::VectorXd& par,
+               Eigen::MatrixXd& j, Eigen::VectorXd& res, Eigen::VectorXd& w) {
   const auto k_count = static_cast<Eigen::Index>(iv.size());
-  Eigen::VectorXd p = Eigen::VectorXd::Zero(u);
-  Eigen::MatrixXd j(k_count, u);
-  Eigen::VectorXd res(k_count), w(k_count);
-  auto linearize = [&](const Eigen::VectorXd& par) {
-    const AccelBscModel m = bsc_model_from_vector(par);
-    for (Eigen::Index k = 0; k < k_count; ++k) {
-      const StaticAverage& s = iv[static_cast<std::size_t>(k)];
-      const Eigen::Vector3d d = s.f_mps2 - m.bias_mps2;
-      const auto neg = negative_of(d);
-      const Eigen::Matrix3d a = m.matrix(neg);
-      const Eigen::Vector3d x = a.triangularView<Eigen::Lower>().solve(d);
-      const double nx = x.norm();
-      const Eigen::Vector3d wv = a.transpose().triangularView<Eigen::Upper>().solve(x) / nx;  // A⁻ᵀx/‖x‖
-      res[k] = nx - o.gravity_mps2;
-      for (int i = 0; i < 3; ++i) {
-        j(k, i) = -wv[i];
-        j(k, 3 + i) = -wv[i] * x[i];
-        if (o.asymmetric) j(k, 9 + i) = neg[static_cast<std::size_t>(i)] ? -wv[i] * x[i] : 0.0;
-      }
-      j(k, 6) = -wv[1] * x[0];
-      j(k, 7) = -wv[2] * x[0];
-      j(k, 8) = -wv[2] * x[1];
-      const Eigen::Vector3d un = x / nx;
-      const double sig = std::max(un.cwiseProduct(s.f_sigma_mps2()).norm(), kMinSigma_mps2);
-      w[k] = std::isfinite(sig) ? 1.0 / (sig * sig) : 1.0 / (kMicroG_mps2 * kMicroG_mps2);
+  const AccelBscModel m = bsc_model_from_vector(par);
+  for (Eigen::Index k = 0; k < k_count; ++k) {
+    const StaticAverage& s = iv[static_cast<std::size_t>(k)];
+    const Eigen::Vector3d d = s.f_mps2 - m.bias_mps2;
+    const auto neg = negative_of(d);
+    const Eigen::Matrix3d a = m.matrix(neg);
+    const Eigen::Vector3d x = a.triangularView<Eigen::Lower>().solve(d);
+    const double nx = x.norm();
+    const Eigen::Vector3d wv = a.transpose().triangularView<Eigen::Upper>().solve(x) / nx;  // A⁻ᵀx/‖x‖
+    res[k] = nx - o.gravity_mps2;
+    for (int i = 0; i < 3; ++i) {
+      j(k, i) = -wv[i];
+      j(k, 3 + i) = -wv[i] * x[i];
+      if (o.asymmetric) j(k, 9 + i) = neg[static_cast<std::size_t>(i)] ? -wv[i] * x[i] : 0.0;
     }
-  };
-
-  // Observability of the geometry at the starting point.
-  linearize(p);
-  {
-    const Eigen::MatrixXd n = j.transpose() * w.asDiagonal() * j;
-    const Eigen::VectorXd diag = n.diagonal();
-    std::vector<std::string> missing;
-    for (int i = 0; i < u; ++i)
-      if (!(diag[i] > 0.0)) missing.push_back(r.parameter_names[static_cast<std::size_t>(i)]);
-    if (missing.empty()) {
-      const Eigen::VectorXd d = diag.cwiseSqrt().cwiseInverse();
-      const Eigen::MatrixXd ns = d.asDiagonal() * n * d.asDiagonal();
-      const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(ns);
-      const double ratio = es.eigenvalues()[0] / es.eigenvalues()[u - 1];
-      if (!(ratio > kRankTolerance)) {
-        Eigen::Index worst = 0;
-        es.eigenvectors().col(0).cwiseAbs().maxCoeff(&worst);
-        missing.push_back(r.parameter_names[static_cast<std::size_t>(worst)] + " (combined with others)");
-      }
-    }
-    if (!missing.empty())
-      throw InputError(method + ": the " + std::to_string(r.distinct_poses) +
-                       " poses do not determine " + join_names(missing) +
-                       ": add edge and corner poses (the 26-pose set)");
+    j(k, 6) = -wv[1] * x[0];
+    j(k, 7) = -wv[2] * x[0];
+    j(k, 8) = -wv[2] * x[1];
+    const Eigen::Vector3d un = x / nx;
+    const double sig = std::max(un.cwiseProduct(s.f_sigma_mps2()).norm(), kMinSigma_mps2);
+    w[k] = std::isfinite(sig) ? 1.0 / (sig * sig) : 1.0 / (kMicroG_mps2 * kMicroG_mps2);
   }
+}
 
+/// Observability of the geometry at the starting point: refuses a normal
+/// matrix that leaves a parameter (or a combination) undetermined.
+void check_observability(const Eigen::MatrixXd& j, const Eigen::VectorXd& w, int u, const std::string& method,
+                         const BscResult& r) {
+  const Eigen::MatrixXd n = j.transpose() * w.asDiagonal() * j;
+  const Eigen::VectorXd diag = n.diagonal();
+  std::vector<std::string> missing;
+  for (int i = 0; i < u; ++i)
+    if (!(diag[i] > 0.0)) missing.push_back(r.parameter_names[static_cast<std::size_t>(i)]);
+  if (missing.empty()) {
+    const Eigen::VectorXd d = diag.cwiseSqrt().cwiseInverse();
+    const Eigen::MatrixXd ns = d.asDiagonal() * n * d.asDiagonal();
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(ns);
+    const double ratio = es.eigenvalues()[0] / es.eigenvalues()[u - 1];
+    if (!(ratio > kRankTolerance)) {
+      Eigen::Index worst = 0;
+      es.eigenvectors().col(0).cwiseAbs().maxCoeff(&worst);
+      missing.push_back(r.parameter_names[static_cast<std::size_t>(worst)] + " (combined with others)");
+    }
+  }
+  if (!missing.empty())
+    throw InputError(method + ": the " + std::to_string(r.distinct_poses) +
+                     " poses do not determine " + join_names(missing) +
+                     ": add edge and corner poses (the 26-pose set)");
+}
+
+/// Gauss–Newton from p until the step is below kStepTolerance; the
+/// iterations done go to r. @throws InputError without convergence
+void gauss_newton(const std::vector<StaticAverage>& iv, const BscOptions& o, const std::string& method,
+                  Eigen::VectorXd& p, Eigen::MatrixXd& j, Eigen::VectorXd& res, Eigen::VectorXd& w, BscResult& r) {
   bool converged = false;
   for (int it = 0; it < o.max_iterations; ++it) {
-    if (it > 0) linearize(p);
+    if (it > 0) linearize(iv, o, p, j, res, w);
     const Eigen::MatrixXd n = j.transpose() * w.asDiagonal() * j;
     const Eigen::VectorXd step = -n.ldlt().solve(j.transpose() * w.asDiagonal() * res);
     p += step;
@@ -286,7 +280,34 @@ BscResult fit_bsc(const std::vector<StaticAverage>& iv, const BscOptions& o) {
   if (!converged || !p.allFinite())
     throw InputError(method + ": the Gauss-Newton adjustment did not converge in " +
                      std::to_string(o.max_iterations) + " iterations (inconsistent static data?)");
-  linearize(p);
+}
+
+}  // namespace
+
+BscResult fit_bsc(const std::vector<StaticAverage>& iv, const BscOptions& o) {
+  const std::string method = o.asymmetric ? "bssc" : "bsc";
+  const int u = o.asymmetric ? kBsscParams : kBscParams;
+  if (!(std::isfinite(o.gravity_mps2) && o.gravity_mps2 > 0.0))
+    throw InputError(method + ": the local scalar gravity is required (lab.json site.gravity_mps2 or --gravity-mps2)");
+  BscResult r;
+  r.asymmetric = o.asymmetric;
+  r.gravity_mps2 = o.gravity_mps2;
+  r.parameter_names = bsc_parameter_names(o.asymmetric);
+  r.intervals = static_cast<int>(iv.size());
+  r.pose_of_interval = group_poses(iv, o.pose_separation_deg * M_PI / 180.0);
+  r.distinct_poses =
+      r.pose_of_interval.empty() ? 0 : 1 + *std::max_element(r.pose_of_interval.begin(), r.pose_of_interval.end());
+  check_pose_coverage(iv, o, method, u, r);
+  temperature_range(iv, r);
+
+  const auto k_count = static_cast<Eigen::Index>(iv.size());
+  Eigen::VectorXd p = Eigen::VectorXd::Zero(u);
+  Eigen::MatrixXd j(k_count, u);
+  Eigen::VectorXd res(k_count), w(k_count);
+  linearize(iv, o, p, j, res, w);
+  check_observability(j, w, u, method, r);
+  gauss_newton(iv, o, method, p, j, res, w, r);
+  linearize(iv, o, p, j, res, w);
   const Eigen::MatrixXd n = j.transpose() * w.asDiagonal() * j;
   const double redundancy = static_cast<double>(k_count - u);
   const double s0sq = redundancy > 0 ? res.dot(w.asDiagonal() * res) / redundancy : 1.0;
@@ -395,11 +416,11 @@ BscResult bsc_result_from_json(JsonObject& o) {
     r.intervals = static_cast<int>(f.integer("intervals", 0));
     r.distinct_poses = static_cast<int>(f.integer("distinct_poses", 0));
     r.iterations = static_cast<int>(f.integer("iterations", 0));
-    r.sigma0 = number_or_null(f, "sigma0");
-    r.rms_residual_mps2 = number_or_null(f, "rms_residual_ug") * kMicroG_mps2;
-    r.temp_mean_c = number_or_null(f, "temp_mean_c");
-    r.temp_min_c = number_or_null(f, "temp_min_c");
-    r.temp_max_c = number_or_null(f, "temp_max_c");
+    r.sigma0 = required_number_or_null(f, "sigma0");
+    r.rms_residual_mps2 = required_number_or_null(f, "rms_residual_ug") * kMicroG_mps2;
+    r.temp_mean_c = required_number_or_null(f, "temp_mean_c");
+    r.temp_min_c = required_number_or_null(f, "temp_min_c");
+    r.temp_max_c = required_number_or_null(f, "temp_max_c");
     for (double x : f.number_list("residuals_ug")) r.residuals_mps2.push_back(x * kMicroG_mps2);
     for (double x : f.number_list("pose_of_interval")) r.pose_of_interval.push_back(static_cast<int>(x));
     f.finish();

@@ -18,6 +18,8 @@
 #include <vector>
 
 #include "engine/calibration/calibration.hpp"
+#include "engine/calibration/lut_build.hpp"
+#include "engine/calibration/pose_average.hpp"
 #include "engine/core/units.hpp"
 #include "engine/earth/earth.hpp"
 #include "engine/sensors/imu_error_generator.hpp"

@@ -8,6 +8,11 @@
 #include <random>
 
 #include "engine/calibration/calibration.hpp"
+#include "engine/calibration/deflection_estimate.hpp"
+#include "engine/calibration/lookup_table.hpp"
+#include "engine/calibration/lut_build.hpp"
+#include "engine/calibration/lut_grid.hpp"
+#include "engine/calibration/pose_average.hpp"
 #include "engine/core/units.hpp"
 #include "engine/earth/earth.hpp"
 #include "engine/sensors/imu_error_generator.hpp"

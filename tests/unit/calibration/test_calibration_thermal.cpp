@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "engine/calibration/calibration.hpp"
+#include "engine/calibration/thermal_fit.hpp"
 #include "engine/core/units.hpp"
 #include "engine/simulation/lab_scenario.hpp"
 #include "engine/simulation/lab_simulation.hpp"

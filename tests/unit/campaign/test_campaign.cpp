@@ -41,6 +41,9 @@
 #include <unistd.h>
 
 #include "engine/campaign/campaign_closure.hpp"
+#include "engine/calibration/lut_build.hpp"
+#include "engine/calibration/pose_average.hpp"
+#include "engine/calibration/thermal_fit.hpp"
 #include "engine/core/units.hpp"
 #include "engine/earth/earth.hpp"
 #include "engine/simulation/lab_scenario.hpp"
