@@ -135,7 +135,7 @@ enum class TableAttitude {
 
 /**
  * @brief A calibration packaged as process_flight's per-sample hook
- *        (engine/process.hpp ImuCorrection: sample, roll, pitch).
+ *        (engine/processing/process.hpp ImuCorrection: sample, roll, pitch).
  *
  * process_flight corrects the samples of the alignment period first and
  * then the whole flight from its first sample; a time stamp that does not

@@ -38,7 +38,7 @@
  * projected on x. Parameter covariance σ̂₀²·(JᵀWJ)⁻¹ with the a-posteriori
  * variance factor σ̂₀² = rᵀWr/(K − u) (Koch, "Parameter Estimation and
  * Hypothesis Testing in Linear Models", 1999, §3.2). Each ȳ_k is the
- * whole-interval average of engine/static_detection.hpp.
+ * whole-interval average of engine/calibration/static_detection.hpp.
  *
  * Observability: the poses are grouped (directions within
  * pose_separation_deg are one pose); fewer than parameters + 3 distinct

@@ -6,8 +6,9 @@
  *        steps 2–3).
  *
  * (2)–(3) Samples and their errors. Every hold of the pose log (poses.csv)
- * is averaged over its window minus a guard (engine/static_detection.hpp:
- * whole blocks, the whole hold); the true specific force of a hold with
+ * is averaged over its window minus a guard
+ * (engine/calibration/static_detection.hpp: whole blocks, the whole hold);
+ * the true specific force of a hold with
  * attitude C_b^n (roll, pitch, yaw from the table angles) is
  * f = C_n^b·g·(ξ, η, −1)ᵀ/√(1 + ξ² + η²), which needs the deflection
  * (ξ, η) (1″ ≈ 4.8 µg on the horizontal sensors). It is estimated by least

@@ -7,8 +7,8 @@
  *        accelerometer bias as a function of temperature. The result:
  *        engine/calibration/calibration_thermal.hpp.
  *
- * Parametric thermal model. The static intervals (engine/static_detection.hpp)
- * whose sensor temperature varies by at most max_interval_span_c are
+ * Parametric thermal model. The static intervals
+ * (engine/calibration/static_detection.hpp) whose sensor temperature varies by at most max_interval_span_c are
  * grouped by temperature (sorted mean temperatures; a gap larger than
  * temperature_tolerance_c starts a new group); inside a group, in time
  * order, holds longer than max_duration_factor × the group's median (the

@@ -4,8 +4,9 @@
  *        (ground periods, taxi, take-off, climb, lines, tie lines, turns at a
  *        bank angle, descent, landing, taxi back) into sampled position and
  *        attitude, with band-limited turbulence added. The samples become the
- *        control points of the truth spline (engine/trajectory.hpp), so the
- *        autopilot needs to be plausible, not exact: the spline is the truth.
+ *        control points of the truth spline
+ *        (engine/simulation/trajectory.hpp), so the autopilot needs to be
+ *        plausible, not exact: the spline is the truth.
  */
 #pragma once
 

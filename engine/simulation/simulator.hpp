@@ -1,8 +1,9 @@
 /**
  * @file simulator.hpp
- * @brief The flight simulator: flies a scenario (engine/flight_path.hpp),
- *        builds the truth trajectory (engine/trajectory.hpp) in the synthetic
- *        gravity field (engine/gravity_field.hpp), integrates the exact IMU
+ * @brief The flight simulator: flies a scenario
+ *        (engine/simulation/flight_path.hpp), builds the truth trajectory
+ *        (engine/simulation/trajectory.hpp) in the synthetic gravity field
+ *        (engine/simulation/gravity_field.hpp), integrates the exact IMU
  *        increments, applies the sensor and GNSS error models and streams
  *        IMU samples, GNSS fixes and truth records in time order.
  */
