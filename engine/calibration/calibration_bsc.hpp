@@ -7,7 +7,7 @@
  *        navigation systems", Z. Vermessungswesen 127 (2002) 41–50; and the
  *        gyro biases from the earth rate of the same static data.
  *
- * Sensor model (the forward model of ImuErrorSpec, engine/imu_error_model.hpp):
+ * Sensor model (the forward model of ImuErrorSpec, engine/sensors/imu_error_generator.hpp):
  *
  *   y = (I + diag(s) + diag(s⁻ ∘ [x < 0]) + M)·x + b,
  *
@@ -38,7 +38,7 @@
  * projected on x. Parameter covariance σ̂₀²·(JᵀWJ)⁻¹ with the a-posteriori
  * variance factor σ̂₀² = rᵀWr/(K − u) (Koch, "Parameter Estimation and
  * Hypothesis Testing in Linear Models", 1999, §3.2). Each ȳ_k is the
- * whole-interval average of engine/static_detection.hpp.
+ * whole-interval average of engine/calibration/static_detection.hpp.
  *
  * Observability: the poses are grouped (directions within
  * pose_separation_deg are one pose); fewer than parameters + 3 distinct
@@ -64,18 +64,6 @@
 #include "engine/calibration/static_detection.hpp"
 
 namespace strapgrav {
-
-/**
- * @brief Bits returned by every calibration correction (apply(), the
- *        models' correct functions): what the correction could not do exactly.
- */
-enum CorrectionFlag : unsigned {
-  kCorrectionTemperatureClamped = 1u,  ///< temperature outside the calibrated range: edge value used
-  kCorrectionNoTemperature = 2u,       ///< the sample has no temperature: middle of the range used
-  kCorrectionAttitudeClamped = 4u,     ///< roll or pitch outside the table: edge value used
-  kCorrectionReadingClamped = 8u,      ///< sensor reading (S) outside the table: edge value used
-  kCorrectionUncovered = 16u,          ///< a table node without nearby lab samples (filled) was used
-};
 
 /**
  * @brief The BSC/BSSC accelerometer model (forward: true → measured) and

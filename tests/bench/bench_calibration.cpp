@@ -18,9 +18,13 @@
 #include <vector>
 
 #include "engine/calibration/calibration.hpp"
+#include "engine/calibration/lut_build.hpp"
+#include "engine/calibration/pose_average.hpp"
 #include "engine/core/units.hpp"
 #include "engine/earth/earth.hpp"
-#include "engine/simulation/lab_simulator.hpp"
+#include "engine/sensors/imu_error_generator.hpp"
+#include "engine/simulation/lab_scenario.hpp"
+#include "engine/simulation/lab_simulation.hpp"
 
 using namespace strapgrav;
 

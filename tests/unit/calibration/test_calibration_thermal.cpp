@@ -6,8 +6,10 @@
 #include <cmath>
 
 #include "engine/calibration/calibration.hpp"
+#include "engine/calibration/thermal_fit.hpp"
 #include "engine/core/units.hpp"
-#include "engine/simulation/lab_simulator.hpp"
+#include "engine/simulation/lab_scenario.hpp"
+#include "engine/simulation/lab_simulation.hpp"
 
 using namespace strapgrav;
 
