@@ -9,6 +9,9 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "engine/nav/error_state_model.hpp"
+#include "engine/nav/gnss_observation.hpp"
+
 namespace strapgrav {
 
 namespace {

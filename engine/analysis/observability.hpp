@@ -63,7 +63,9 @@
 #include <string_view>
 #include <vector>
 
-#include "engine/nav/error_state_model.hpp"
+#include "engine/nav/error_model_config.hpp"
+#include "engine/nav/error_state.hpp"
+#include "engine/nav/error_state_layout.hpp"
 #include "engine/analysis/observability_scenarios.hpp"
 #include "engine/analysis/structure_graph.hpp"
 

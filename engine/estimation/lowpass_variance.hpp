@@ -33,7 +33,7 @@
 #include <utility>
 #include <vector>
 
-#include "engine/nav/error_state_model.hpp"
+#include "engine/nav/error_state.hpp"
 
 namespace strapgrav {
 

@@ -56,7 +56,7 @@
 #include <type_traits>
 #include <vector>
 
-#include "engine/nav/error_state_model.hpp"
+#include "engine/nav/detail/sparse_rows.hpp"
 
 namespace strapgrav {
 
@@ -291,10 +291,10 @@ class RtsSmoother {
 
   /// Φ P with the sparse product when Φ is sparse (P symmetric).
   static Matrix times(const Matrix& phi, const Matrix& p) {
-    const SparseRows<N> sparse(phi);
+    const detail::SparseRows<N> sparse(phi);
     if (sparse.nonzeros() > N * N / 2) return phi * p;
-    typename SparseRows<N>::RowMajorMatrix out;
-    sparse.multiply(typename SparseRows<N>::RowMajorMatrix(p), out);
+    typename detail::SparseRows<N>::RowMajorMatrix out;
+    sparse.multiply(typename detail::SparseRows<N>::RowMajorMatrix(p), out);
     return out;
   }
 

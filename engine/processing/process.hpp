@@ -20,7 +20,9 @@
 
 #include "engine/processing/flight_data.hpp"
 #include "engine/processing/gravity_product.hpp"
-#include "engine/estimation/kalman_filter.hpp"
+#include "engine/estimation/filter_statistics.hpp"
+#include "engine/estimation/gravity_filter.hpp"
+#include "engine/estimation/measurement.hpp"
 #include "engine/processing/processing_config.hpp"
 
 namespace strapgrav {

@@ -13,9 +13,15 @@
 #include <vector>
 
 #include "engine/earth/earth.hpp"
+#include "engine/nav/error_model_config.hpp"
+#include "engine/nav/error_state.hpp"
 #include "engine/nav/error_state_model.hpp"
+#include "engine/nav/gnss_observation.hpp"
+#include "engine/nav/initial_uncertainty.hpp"
+#include "engine/estimation/gravity_filter.hpp"
 #include "engine/estimation/kalman_filter.hpp"
 #include "engine/nav/mechanization.hpp"
+#include "engine/nav/transition_accumulator.hpp"
 #include "engine/estimation/rts_smoother.hpp"
 
 using namespace strapgrav;

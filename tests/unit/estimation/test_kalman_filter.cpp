@@ -11,8 +11,11 @@
 
 #include "engine/earth/earth.hpp"
 #include "engine/core/units.hpp"
-#include "engine/estimation/kalman_filter.hpp"
+#include "engine/estimation/gravity_filter.hpp"
+#include "engine/nav/error_state.hpp"
+#include "engine/nav/gnss_observation.hpp"
 #include "engine/nav/mechanization.hpp"
+#include "engine/nav/transition_accumulator.hpp"
 
 using namespace strapgrav;
 using Eigen::Vector3d;

@@ -10,7 +10,10 @@
 #include "engine/nav/alignment.hpp"
 #include "engine/core/units.hpp"
 #include "engine/earth/earth.hpp"
+#include "engine/nav/gnss_observation.hpp"
 #include "engine/nav/mechanization.hpp"
+#include "engine/nav/sensor_noise.hpp"
+#include "engine/nav/static_detector.hpp"
 
 using namespace strapgrav;
 using Eigen::Vector3d;

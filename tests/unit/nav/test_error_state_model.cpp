@@ -8,8 +8,14 @@
 #include <vector>
 
 #include "engine/earth/earth.hpp"
+#include "engine/nav/error_model_config.hpp"
+#include "engine/nav/error_state.hpp"
+#include "engine/nav/error_state_layout.hpp"
 #include "engine/nav/error_state_model.hpp"
+#include "engine/nav/gnss_observation.hpp"
+#include "engine/nav/initial_uncertainty.hpp"
 #include "engine/nav/mechanization.hpp"
+#include "engine/nav/transition_accumulator.hpp"
 
 using namespace strapgrav;
 using Eigen::Vector3d;

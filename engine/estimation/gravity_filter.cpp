@@ -1,4 +1,4 @@
-#include "engine/estimation/kalman_filter.hpp"
+#include "engine/estimation/gravity_filter.hpp"
 
 #include <bit>
 
@@ -8,6 +8,7 @@
 #include <string>
 
 #include "engine/earth/earth.hpp"
+#include "engine/nav/gnss_observation.hpp"
 
 namespace strapgrav {
 
@@ -34,36 +35,6 @@ void require(bool ok, const std::string& what) {
 
 bool positive_finite(double v) { return std::isfinite(v) && v > 0.0; }
 
-detail::StoredNominal pack_nominal(const NavState& nav, const AuxiliaryState& aux,
-                                   std::uint8_t flags) {
-  detail::StoredNominal s{};
-  s.time_s = nav.time_s;
-  s.lat_rad = nav.lat_rad;
-  s.lon_rad = nav.lon_rad;
-  s.h_m = nav.h_m;
-  for (int i = 0; i < 3; ++i) s.vel[i] = nav.vel_ned_mps(i);
-  s.q[0] = nav.q_nb.w();
-  s.q[1] = nav.q_nb.x();
-  s.q[2] = nav.q_nb.y();
-  s.q[3] = nav.q_nb.z();
-  const AuxVector a = aux.to_vector();
-  for (int i = 0; i < kNumAuxStates; ++i) s.aux[i] = a(i);
-  s.measurements = flags;
-  return s;
-}
-
-void unpack_nominal(const detail::StoredNominal& s, NavState& nav, AuxiliaryState& aux) {
-  nav.time_s = s.time_s;
-  nav.lat_rad = s.lat_rad;
-  nav.lon_rad = s.lon_rad;
-  nav.h_m = s.h_m;
-  nav.vel_ned_mps = Vector3d(s.vel[0], s.vel[1], s.vel[2]);
-  nav.q_nb = Eigen::Quaterniond(s.q[0], s.q[1], s.q[2], s.q[3]);
-  AuxVector a;
-  for (int i = 0; i < kNumAuxStates; ++i) a(i) = s.aux[i];
-  aux = AuxiliaryState::from_vector(a);
-}
-
 /// σ per component: the fix's where present, the default where NaN.
 Vector3d sigma_or_default(const Vector3d& given, const Vector3d& def, const char* what,
                           double t) {
@@ -83,11 +54,6 @@ ErrorVector sqrt_diagonal(const ErrorMatrix& p) {
 }
 
 }  // namespace
-
-Vector3d detail::EstimatedGravityModel::gravity_ned(double lat_rad, double lon_rad,
-                                                    double h_m) const {
-  return normal_.gravity_ned(lat_rad, lon_rad, h_m) + disturbance;
-}
 
 void GravityFilterConfig::validate() const {
   model.validate();
@@ -310,9 +276,9 @@ void GravityFilter::close_interval() {
   if (phi_since_store_.isIdentity(0.0)) {
     phi_since_store_ = phi;
   } else {
-    using Rm = SparseRows<kNumErrorStates>::RowMajorMatrix;
+    using Rm = detail::SparseRows<kNumErrorStates>::RowMajorMatrix;
     Rm out;
-    SparseRows<kNumErrorStates>(phi).multiply(Rm(phi_since_store_), out);
+    detail::SparseRows<kNumErrorStates>(phi).multiply(Rm(phi_since_store_), out);
     phi_since_store_ = out;
   }
   acc_.reset();
@@ -412,7 +378,7 @@ void GravityFilter::store_epoch(const ErrorVector& fed_back) {
   e.x_post = fed_back;
   e.p_post = kf_.P();
   e.feedback = fed_back;
-  e.payload = pack_nominal(nav_, aux_, epoch_flags_);
+  e.payload = detail::pack_nominal(nav_, aux_, epoch_flags_);
   smoother_.add(e);
   ++stats_.stored_epochs;
   if (filtered_sink_) {
@@ -457,7 +423,7 @@ void GravityFilter::smooth(const std::function<void(const FilterEpoch&)>& sink, 
   smoother_.run([&](const Smoother::Result& r) {
     FilterEpoch e;
     AuxiliaryState aux_filtered;
-    unpack_nominal(r.payload, e.nav, aux_filtered);
+    detail::unpack_nominal(r.payload, e.nav, aux_filtered);
     e.aux = aux_filtered;
     apply_correction(r.correction, e.nav, e.aux);
     e.time_s = r.time_s;
