@@ -15,7 +15,7 @@ constexpr double kReachSigmas = 4.0;
 }  // namespace
 
 LowpassVariance::LowpassVariance(double t_first_s, double t_last_s, double length_s,
-                                 double anchor_interval_s, std::vector<std::pair<double, double>> excluded,
+                                 double anchor_interval_s, std::vector<TimeInterval> excluded,
                                  bool hold_vertical_bias)
     : sigma_t_s_(0.0), reach_s_(0.0), excluded_(std::move(excluded)), hold_(hold_vertical_bias),
       last_time_s_(std::numeric_limits<double>::infinity()) {
@@ -35,8 +35,8 @@ LowpassVariance::LowpassVariance(double t_first_s, double t_last_s, double lengt
 }
 
 bool LowpassVariance::excluded(double t) const {
-  for (const auto& [t0, t1] : excluded_)
-    if (t >= t0 && t <= t1) return true;
+  for (const TimeInterval& iv : excluded_)
+    if (iv.contains(t)) return true;
   return false;
 }
 

@@ -30,9 +30,9 @@
 #pragma once
 
 #include <Eigen/Geometry>
-#include <utility>
 #include <vector>
 
+#include "engine/core/time_interval.hpp"
 #include "engine/nav/error_state.hpp"
 
 namespace strapgrav {
@@ -52,13 +52,13 @@ class LowpassVariance {
    * @param t_first_s, t_last_s  span of the smoothed epochs, s
    * @param length_s             product filter length L (lowpass.hpp)
    * @param anchor_interval_s    spacing of the σ anchors, s (> 0)
-   * @param excluded             [t0, t1] intervals whose epochs carry no
-   *                             weight (the parked periods the product cuts out)
+   * @param excluded             intervals whose epochs carry no weight (the
+   *                             parked periods the product cuts out)
    * @param hold_vertical_bias   the vertical functional is δg_D − (C_b^n b_a)_D
    * @throws std::invalid_argument on a non-positive length or interval
    */
   LowpassVariance(double t_first_s, double t_last_s, double length_s, double anchor_interval_s,
-                  std::vector<std::pair<double, double>> excluded, bool hold_vertical_bias);
+                  std::vector<TimeInterval> excluded, bool hold_vertical_bias);
 
   /**
    * @brief One smoothed epoch, in the backward order of the smoother (time
@@ -88,7 +88,7 @@ class LowpassVariance {
 
   double sigma_t_s_;
   double reach_s_;
-  std::vector<std::pair<double, double>> excluded_;
+  std::vector<TimeInterval> excluded_;
   bool hold_;
   std::vector<Anchor> anchors_;
   std::size_t hi_;           ///< one past the last anchor that may still be active

@@ -233,8 +233,8 @@ ProcessResult process_flight(const FlightData& data, const ProcessingConfig& con
   epochs.reserve(static_cast<std::size_t>((res.end_s - res.start_s) * config.covariance_rate_hz) + 16);
   // σ of the low-passed product from the smoothed cross-covariances
   // (lowpass_variance.hpp), anchored every L/12 (10 s at the default 120 s).
-  std::vector<std::pair<double, double>> parked;
-  for (const StaticInterval& st : res.statics) parked.emplace_back(st.t_start_s, st.t_end_s);
+  std::vector<TimeInterval> parked;
+  for (const StaticInterval& st : res.statics) parked.push_back({st.t_start_s, st.t_end_s});
   LowpassVariance lowpass_variance(res.start_s, res.end_s, config.filter_length_s, config.filter_length_s / 12.0,
                                    parked, config.hold_vertical_bias);
   SmootherObserver observer;

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <random>
 
+#include "engine/core/time_interval.hpp"
 #include "engine/math/lowpass.hpp"
 #include "engine/estimation/lowpass_variance.hpp"
 
@@ -49,14 +50,14 @@ Eigen::Matrix<double, kNumErrorStates, 3> functional(const Eigen::Quaterniond& q
 
 /// Var(Σ w_i h_iᵀ x_i)/(Σ w_i)² with Cov(x_i, x_j) = A_i ⋯ A_{j−1} P_j (i ≤ j).
 Eigen::Vector3d brute_force_sigma(const Sequence& s, double t_o, double length_s,
-                                  const std::pair<double, double>& cut, bool hold) {
+                                  const TimeInterval& cut, bool hold) {
   const double sig = gaussian_sigma_for_length(length_s);
   const auto n = s.t.size();
   std::vector<double> w(n);
   double wsum = 0;
   for (std::size_t i = 0; i < n; ++i) {
     const double u = (s.t[i] - t_o) / sig;
-    const bool excluded = s.t[i] >= cut.first && s.t[i] <= cut.second;
+    const bool excluded = s.t[i] >= cut.t0_s && s.t[i] <= cut.t1_s;
     w[i] = excluded || std::abs(s.t[i] - t_o) > 4.0 * sig ? 0.0 : std::exp(-0.5 * u * u);
     wsum += w[i];
   }
@@ -79,7 +80,7 @@ Eigen::Vector3d brute_force_sigma(const Sequence& s, double t_o, double length_s
 TEST(LowpassVariance, MatchesTheBruteForceDoubleSum) {
   const Sequence s = random_sequence(90, 7);
   const double length_s = 60.0;  // σ_t 11.2 s, reach 45 s: the anchors see the whole span
-  const std::pair<double, double> cut{1010.0, 1020.0};
+  const TimeInterval cut{1010.0, 1020.0};
   for (const bool hold : {false, true}) {
     LowpassVariance lv(s.t.front(), s.t.back(), length_s, 5.0, {cut}, hold);
     for (std::size_t i = s.t.size(); i-- > 0;) lv.add_backward(s.t[i], s.q[i], s.gain[i], s.p[i]);
