@@ -7,18 +7,37 @@
 
 namespace strapgrav::earth {
 
-Radii radii(double lat_rad) {
-  const double s = std::sin(lat_rad);
+namespace {
+
+/// The radii from s = sin φ.
+Radii radii_of_sin(double s) {
   const double w2 = 1.0 - kE2 * s * s;
   const double w = std::sqrt(w2);
   const double n = kA_m / w;
   return {n * (1.0 - kE2) / w2, n};
 }
 
+}  // namespace
+
+Radii radii(double lat_rad) { return radii_of_sin(std::sin(lat_rad)); }
+
+Radii radii(const LatitudeSinCos& lat) { return radii_of_sin(lat.sin_lat); }
+
+Eigen::Vector3d transport_rate_ned_tan(double tan_lat, double h_m, const Eigen::Vector3d& v,
+                                       const Radii& r) {
+  const double rn = r.prime_vertical_m + h_m;
+  return {v.y() / rn, -v.x() / (r.meridian_m + h_m), -v.y() * tan_lat / rn};
+}
+
 Eigen::Vector3d transport_rate_ned(double lat_rad, double h_m,
                                    const Eigen::Vector3d& v, const Radii& r) {
+  return transport_rate_ned_tan(std::tan(lat_rad), h_m, v, r);
+}
+
+Eigen::Vector3d transport_rate_ned(const LatitudeSinCos& lat, double h_m, const Eigen::Vector3d& v,
+                                   const Radii& r) {
   const double rn = r.prime_vertical_m + h_m;
-  return {v.y() / rn, -v.x() / (r.meridian_m + h_m), -v.y() * std::tan(lat_rad) / rn};
+  return {v.y() / rn, -v.x() / (r.meridian_m + h_m), -v.y() * lat.sin_lat / (lat.cos_lat * rn)};
 }
 
 Eigen::Vector3d coriolis_ned(double lat_rad, double h_m, const Eigen::Vector3d& v) {

@@ -33,19 +33,58 @@ struct Radii {
   double prime_vertical_m;///< N(φ) = a/(1−e² sin²φ)^{1/2}
 };
 
+/**
+ * @brief sin φ and cos φ of a geodetic latitude, evaluated once by callers
+ *        that need the radii and the rates at one point (the mechanization's
+ *        cache, the error model's system matrix).
+ */
+struct LatitudeSinCos {
+  double sin_lat;  ///< sin φ
+  double cos_lat;  ///< cos φ
+  /// Of the latitude lat_rad.
+  explicit LatitudeSinCos(double lat_rad) : sin_lat(std::sin(lat_rad)), cos_lat(std::cos(lat_rad)) {}
+};
+
 /// Radii of curvature at geodetic latitude lat_rad (Groves eq. 2.105–2.106).
 [[nodiscard]] Radii radii(double lat_rad);
 
+/// Same, from sin φ and cos φ.
+[[nodiscard]] Radii radii(const LatitudeSinCos& lat);
+
+/// Earth rotation rate ω_ie resolved in NED, from sin φ and cos φ.
+[[nodiscard]] inline Eigen::Vector3d earth_rate_ned(const LatitudeSinCos& lat) {
+  return {kOmegaIe_radps * lat.cos_lat, 0.0, -kOmegaIe_radps * lat.sin_lat};
+}
+
 /// Earth rotation rate ω_ie resolved in NED at latitude lat_rad.
 [[nodiscard]] inline Eigen::Vector3d earth_rate_ned(double lat_rad) {
-  return {kOmegaIe_radps * std::cos(lat_rad), 0.0, -kOmegaIe_radps * std::sin(lat_rad)};
+  return earth_rate_ned(LatitudeSinCos(lat_rad));
 }
 
 /**
  * @brief Transport rate ω_en^n of the NED frame over the ellipsoid
- *        (Groves eq. 5.44).
+ *        (Groves eq. 5.44), with tan φ given:
+ *        (v_E/(N+h), −v_N/(M+h), −v_E tanφ/(N+h)).
+ *
+ * The products are bit-for-bit sensitive to how −v_E tanφ/(N+h) is rounded,
+ * and three roundings are in use: tan φ from std::tan (the overload below:
+ * the simulator, the alignment), tan φ = sin φ/cos φ (the error model's
+ * system matrix, which needs that tan φ for its other terms) and the
+ * division by cos φ·(N+h) (the sin/cos overload: the mechanization).
+ * Making them one is a change of the products, not a refactoring.
  */
+[[nodiscard]] Eigen::Vector3d transport_rate_ned_tan(double tan_lat, double h_m,
+                                                     const Eigen::Vector3d& vel_ned_mps,
+                                                     const Radii& r);
+
+/// Transport rate at latitude lat_rad (tan φ from std::tan; see transport_rate_ned_tan).
 [[nodiscard]] Eigen::Vector3d transport_rate_ned(double lat_rad, double h_m,
+                                                 const Eigen::Vector3d& vel_ned_mps,
+                                                 const Radii& r);
+
+/// Transport rate from sin φ and cos φ: −v_E sinφ/(cosφ (N+h)) last (see
+/// transport_rate_ned_tan).
+[[nodiscard]] Eigen::Vector3d transport_rate_ned(const LatitudeSinCos& lat, double h_m,
                                                  const Eigen::Vector3d& vel_ned_mps,
                                                  const Radii& r);
 

@@ -104,16 +104,17 @@ ErrorMatrix system_matrix(const LinearizationPoint& p, const ErrorModelConfig& c
   }
 
   if (c.kind == ErrorModelKind::kFull) {
-    const earth::Radii r = earth::radii(p.lat_rad);
+    const earth::LatitudeSinCos lat(p.lat_rad);
+    const earth::Radii r = earth::radii(lat);
     const double rm = r.meridian_m + p.h_m;
     const double rn = r.prime_vertical_m + p.h_m;
-    const double sl = std::sin(p.lat_rad);
-    const double cl = std::cos(p.lat_rad);
+    const double sl = lat.sin_lat;
+    const double cl = lat.cos_lat;
     const double tl = sl / cl;
     const double om = earth::kOmegaIe_radps;
     const Vector3d& v = p.vel_ned_mps;
-    const Vector3d w_ie(om * cl, 0.0, -om * sl);
-    const Vector3d w_en(v.y() / rn, -v.x() / rm, -v.y() * tl / rn);
+    const Vector3d w_ie = earth::earth_rate_ned(lat);
+    const Vector3d w_en = earth::transport_rate_ned_tan(tl, p.h_m, v, r);
 
     Matrix3d dwie_dr = Matrix3d::Zero();
     dwie_dr(0, 0) = -om * sl / rm;

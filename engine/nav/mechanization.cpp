@@ -9,14 +9,11 @@ using Eigen::Vector3d;
 
 void MechanizationCache::evaluate(double lat_rad, double lon_rad, double h_m,
                                   const Eigen::Vector3d& v, const GravityModel& gravity) {
-  const double s = std::sin(lat_rad), c = std::cos(lat_rad);
-  const double w2 = 1.0 - earth::kE2 * s * s;
-  const double n = earth::kA_m / std::sqrt(w2);
-  radii = {n * (1.0 - earth::kE2) / w2, n};
-  cos_lat = c;
-  const double rn = n + h_m;
-  w_ie = {earth::kOmegaIe_radps * c, 0.0, -earth::kOmegaIe_radps * s};
-  w_en = {v.y() / rn, -v.x() / (radii.meridian_m + h_m), -v.y() * s / (c * rn)};
+  const earth::LatitudeSinCos lat(lat_rad);
+  radii = earth::radii(lat);
+  cos_lat = lat.cos_lat;
+  w_ie = earth::earth_rate_ned(lat);
+  w_en = earth::transport_rate_ned(lat, h_m, v, radii);
   g = gravity.gravity_ned(lat_rad, lon_rad, h_m);
   valid = true;
 }

@@ -16,6 +16,28 @@ TEST(Earth, RadiiAtEquatorAndPole) {
   EXPECT_NEAR(rp.prime_vertical_m, rp.meridian_m, 1e-6);  // equal at the pole
 }
 
+// The rates from sin φ and cos φ are those from the latitude (the radii and
+// ω_ie exactly; ω_en,D to the rounding of tan φ), and ω_en is Groves eq. 5.44.
+TEST(Earth, RatesFromSinCosMatchTheLatitudeForms) {
+  const Eigen::Vector3d v(120.0, -45.0, 3.0);
+  for (double lat_deg : {-70.0, -12.5, 0.0, 33.0, 61.0}) {
+    const double lat = lat_deg * kDeg_rad;
+    const double h = 2500.0;
+    const earth::LatitudeSinCos sc(lat);
+    const earth::Radii r = earth::radii(lat);
+    EXPECT_EQ(earth::radii(sc).meridian_m, r.meridian_m);
+    EXPECT_EQ(earth::radii(sc).prime_vertical_m, r.prime_vertical_m);
+    EXPECT_EQ(earth::earth_rate_ned(sc), earth::earth_rate_ned(lat));
+    const Eigen::Vector3d w_en = earth::transport_rate_ned(lat, h, v, r);
+    EXPECT_NEAR(w_en.x(), v.y() / (r.prime_vertical_m + h), 1e-20);
+    EXPECT_NEAR(w_en.y(), -v.x() / (r.meridian_m + h), 1e-20);
+    EXPECT_NEAR(w_en.z(), -v.y() * std::tan(lat) / (r.prime_vertical_m + h), 1e-20);
+    EXPECT_LT((earth::transport_rate_ned(sc, h, v, r) - w_en).norm(), 1e-15 * w_en.norm());
+    EXPECT_LT((earth::transport_rate_ned_tan(sc.sin_lat / sc.cos_lat, h, v, r) - w_en).norm(),
+              1e-15 * w_en.norm());
+  }
+}
+
 TEST(Earth, NormalGravityMatchesSomigliana) {
   // Somigliana's closed form on the ellipsoid (WGS84, NIMA TR8350.2 eq. 4-1).
   const double ge = 9.7803253359, k = 0.00193185265241;
