@@ -304,10 +304,8 @@ ProcessResult process_flight(const FlightData& data, const ProcessingConfig& con
   report(progress, "smoother", 0.8);
   // σ of the low-passed product from the smoothed cross-covariances
   // (lowpass_variance.hpp), anchored every L/12 (10 s at the default 120 s).
-  std::vector<std::pair<double, double>> parked;
-  for (const TimeInterval& st : res.statics) parked.emplace_back(st.t0_s, st.t1_s);
   LowpassVariance lowpass_variance(res.start_s, res.end_s, config.filter_length_s, config.filter_length_s / 12.0,
-                                   parked, config.hold_vertical_bias);
+                                   res.statics, config.hold_vertical_bias);
   std::vector<SmoothedEpoch> epochs = smooth_flight(filter, config, data.imu, res, lowpass_variance);
   res.statistics = filter.statistics();
   res.rejected = filter.rejected();
