@@ -85,7 +85,7 @@ std::vector<Observation> observations_of(const std::vector<Crossover>& xs, const
   // Crossovers without a usable σ get the median variance of the others.
   std::vector<double> var;
   for (const Crossover& x : xs) {
-    const double v = x.sdgd_a_mgal * x.sdgd_a_mgal + x.sdgd_b_mgal * x.sdgd_b_mgal;
+    const double v = x.a.sdgd_mgal * x.a.sdgd_mgal + x.b.sdgd_mgal * x.b.sdgd_mgal;
     if (std::isfinite(v) && v > 0.0) var.push_back(v);
   }
   double fallback = 1.0;
@@ -97,10 +97,10 @@ std::vector<Observation> observations_of(const std::vector<Crossover>& xs, const
   obs.reserve(xs.size());
   for (const Crossover& x : xs) {
     const std::size_t ua = r.unit_of_line[x.line_a], ub = r.unit_of_line[x.line_b];
-    double v = x.sdgd_a_mgal * x.sdgd_a_mgal + x.sdgd_b_mgal * x.sdgd_b_mgal;
+    double v = x.a.sdgd_mgal * x.a.sdgd_mgal + x.b.sdgd_mgal * x.b.sdgd_mgal;
     if (!(std::isfinite(v) && v > 0.0)) v = fallback;
-    obs.push_back({ua, ub, (x.time_a_s - r.units[ua].t_mid_s) / kHour_s,
-                   (x.time_b_s - r.units[ub].t_mid_s) / kHour_s, x.diff_mgal(), weighted ? 1.0 / v : 1.0});
+    obs.push_back({ua, ub, (x.a.time_s - r.units[ua].t_mid_s) / kHour_s,
+                   (x.b.time_s - r.units[ub].t_mid_s) / kHour_s, x.diff_mgal(), weighted ? 1.0 / v : 1.0});
   }
   return obs;
 }
@@ -270,7 +270,7 @@ void finish(const std::vector<Crossover>& xs, const std::vector<Observation>& ob
   for (std::size_t i = 0; i < xs.size(); ++i) {
     const UnitCorrection& ua = r.units[obs[i].ua];
     const UnitCorrection& ub = r.units[obs[i].ub];
-    r.diff_adjusted_mgal[i] = xs[i].diff_mgal() - (ua.at(xs[i].time_a_s) - ub.at(xs[i].time_b_s));
+    r.diff_adjusted_mgal[i] = xs[i].diff_mgal() - (ua.at(xs[i].a.time_s) - ub.at(xs[i].b.time_s));
     if (r.rejected[i]) continue;
     before.push_back(xs[i].diff_mgal());
     after.push_back(r.diff_adjusted_mgal[i]);

@@ -34,12 +34,12 @@ void write_crossovers_csv(const std::vector<SurveyLine>& lines, const std::vecto
     w.text(lines[x.line_b].line);
     w.fixed(x.lat_deg, 9);
     w.fixed(x.lon_deg, 9);
-    w.num(x.time_a_s);
-    w.num(x.time_b_s);
-    w.fixed(x.h_a_m, 3);
-    w.fixed(x.h_b_m, 3);
-    w.fixed(x.dgd_a_mgal, 4);
-    w.fixed(x.dgd_b_mgal, 4);
+    w.num(x.a.time_s);
+    w.num(x.b.time_s);
+    w.fixed(x.a.h_m, 3);
+    w.fixed(x.b.h_m, 3);
+    w.fixed(x.a.dgd_mgal, 4);
+    w.fixed(x.b.dgd_mgal, 4);
     w.fixed(x.diff_mgal(), 4);
     w.fixed(adjustment.diff_adjusted_mgal[i], 4);
     w.num(adjustment.rejected[i] ? 1.0 : 0.0);

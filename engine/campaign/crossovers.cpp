@@ -132,14 +132,8 @@ Found make_crossover(const std::vector<SurveyLine>& lines, const Segment& sa, do
   f.x.line_b = b.line;
   f.x.lat_deg = pa.lat_deg;
   f.x.lon_deg = pa.lon_deg;
-  f.x.time_a_s = pa.time_s;
-  f.x.time_b_s = pb.time_s;
-  f.x.h_a_m = pa.h_m;
-  f.x.h_b_m = pb.h_m;
-  f.x.dgd_a_mgal = pa.dgd_mgal;
-  f.x.dgd_b_mgal = pb.dgd_mgal;
-  f.x.sdgd_a_mgal = pa.sdgd_mgal;
-  f.x.sdgd_b_mgal = pb.sdgd_mgal;
+  f.x.a = pa;
+  f.x.b = pb;
   f.index_a = a.k + ta;
   f.index_b = b.k + tb;
   return f;
@@ -205,7 +199,7 @@ std::vector<Crossover> find_crossovers(const std::vector<SurveyLine>& lines, con
         const double x = a.x0 + t * (a.x1 - a.x0), y = a.y0 + t * (a.y1 - a.y0);
         if (key_of(cell_of(x), cell_of(y)) != cells[g0].first) continue;
         Found f = make_crossover(lines, a, t, b, u);
-        if (std::abs(f.x.time_a_s - f.x.time_b_s) < options.min_time_separation_s) continue;
+        if (std::abs(f.x.a.time_s - f.x.b.time_s) < options.min_time_separation_s) continue;
         found.push_back(f);
       }
     }

@@ -56,12 +56,9 @@ struct SurveyLine {
 struct Crossover {
   std::size_t line_a = 0, line_b = 0;  ///< indices into the lines searched
   double lat_deg = 0.0, lon_deg = 0.0; ///< where the lines cross
-  double time_a_s = 0.0, time_b_s = 0.0;    ///< when each line passed
-  double h_a_m = 0.0, h_b_m = 0.0;          ///< heights there
-  double dgd_a_mgal = 0.0, dgd_b_mgal = 0.0;    ///< products there
-  double sdgd_a_mgal = 0.0, sdgd_b_mgal = 0.0;  ///< their σ
+  TrackPoint a, b;                     ///< each line interpolated there (time, height, δg_D, σ)
   /// The crossover difference a − b, mGal (x2sys's convention: track 1 − track 2).
-  [[nodiscard]] double diff_mgal() const { return dgd_a_mgal - dgd_b_mgal; }
+  [[nodiscard]] double diff_mgal() const { return a.dgd_mgal - b.dgd_mgal; }
 };
 
 /// What `find_crossovers` looks for.

@@ -64,10 +64,10 @@ TEST(Crossovers, TwoStraightLinesCrossOnceWithInterpolatedValues) {
   EXPECT_EQ(x.line_b, 1u);
   EXPECT_NEAR(x.lat_deg, 50.0, 1e-12);
   EXPECT_NEAR(x.lon_deg, 10.2, 1e-12);
-  EXPECT_NEAR(x.time_a_s, 20.0, 1e-9);     // 0.2° of 0.5° along 50 samples
-  EXPECT_NEAR(x.time_b_s, 1020.0, 1e-9);   // half way along 40 samples
-  EXPECT_NEAR(x.h_a_m, 3020.0, 1e-9);
-  EXPECT_NEAR(x.h_b_m, 3020.0, 1e-9);
+  EXPECT_NEAR(x.a.time_s, 20.0, 1e-9);     // 0.2° of 0.5° along 50 samples
+  EXPECT_NEAR(x.b.time_s, 1020.0, 1e-9);   // half way along 40 samples
+  EXPECT_NEAR(x.a.h_m, 3020.0, 1e-9);
+  EXPECT_NEAR(x.b.h_m, 3020.0, 1e-9);
   // Both lines sample one field: the difference is the interpolation error only.
   EXPECT_NEAR(x.diff_mgal(), 0.0, 0.05);
 }
@@ -93,7 +93,7 @@ TEST(Crossovers, LineEndingOnAnotherIsACrossover) {
                                       straight("f1", "T1", 49.9, 10.2, 50.0, 10.2, 11)};  // ends on L1
   const auto xs = find_crossovers(lines);
   ASSERT_EQ(xs.size(), 1u);
-  EXPECT_NEAR(xs[0].time_b_s, 10.0, 1e-9);
+  EXPECT_NEAR(xs[0].b.time_s, 10.0, 1e-9);
 }
 
 TEST(Crossovers, PiecesOfOneLineDoNotCrossThemselves) {
