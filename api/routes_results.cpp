@@ -14,6 +14,18 @@ using namespace detail;
 
 namespace {
 
+/// A document (closure.json, lines.json) of the flight's latest successful
+/// job; 404 naming what the flight has not got yet.
+Response latest_job_document(db::Pool& pool, Request& r,
+                             std::optional<std::string> (*fetch)(db::Connection&, std::int64_t), const char* what) {
+  auto c = pool.acquire();
+  db::Flight f = flight_for(*c, r);
+  auto job = db::latest_result_job(*c, f.id);
+  auto doc = job ? fetch(*c, *job) : std::nullopt;
+  if (!doc) throw ApiError(404, "not_found", "flight " + std::to_string(f.id) + " has no " + what + " yet");
+  return json_response(200, *doc);
+}
+
 /// GET /v1/flights/{fid}/gravity[?job=J][&format=json|csv]: the product of the
 /// latest successful job, or of job J, streamed.
 Response gravity_product(db::Pool& pool, Request& r) {
@@ -92,25 +104,11 @@ void Service::add_result_routes() {
                {}});
   router_.add({"GET", "/v1/flights/{fid}/closure", Access::Read, BodyKind::None,
                "closure.json of the latest successful job",
-               [&pool](Request& r) {
-                 auto c = pool.acquire();
-                 db::Flight f = flight_for(*c, r);
-                 auto job = db::latest_result_job(*c, f.id);
-                 auto doc = job ? db::closure_document(*c, *job) : std::nullopt;
-                 if (!doc) throw ApiError(404, "not_found", "flight " + std::to_string(f.id) + " has no closure yet");
-                 return json_response(200, *doc);
-               },
+               [&pool](Request& r) { return latest_job_document(pool, r, db::closure_document, "closure"); },
                {}});
   router_.add({"GET", "/v1/flights/{fid}/lines", Access::Read, BodyKind::None,
                "lines.json of the latest successful job",
-               [&pool](Request& r) {
-                 auto c = pool.acquire();
-                 db::Flight f = flight_for(*c, r);
-                 auto job = db::latest_result_job(*c, f.id);
-                 auto doc = job ? db::lines_document(*c, *job) : std::nullopt;
-                 if (!doc) throw ApiError(404, "not_found", "flight " + std::to_string(f.id) + " has no lines yet");
-                 return json_response(200, *doc);
-               },
+               [&pool](Request& r) { return latest_job_document(pool, r, db::lines_document, "lines"); },
                {}});
   router_.add({"GET", "/v1/campaigns/{cid}/closures", Access::Read, BodyKind::None,
                "closure table of a campaign: one row per flight",
