@@ -25,7 +25,9 @@ std::vector<SurveyLine> campaign_20x30() {
     const bool ties = f >= 10;
     for (int k = 0; k < 30; ++k) {
       const int i = (f % 10) * 30 + k;  // the line's place in the grid
-      SurveyLine l{"F" + std::to_string(f + 1), (ties ? "T" : "L") + std::to_string(100 + k), {}};
+      // (names built with append: GCC 12 warns falsely on "F" + std::to_string at -O2.)
+      SurveyLine l{std::string("F").append(std::to_string(f + 1)),
+                   std::string(ties ? "T" : "L").append(std::to_string(100 + k)), {}};
       const double bias = 2.0 * n01(rng);
       const int n = 1000;
       for (int s = 0; s < n; ++s) {
