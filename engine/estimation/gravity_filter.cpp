@@ -57,6 +57,10 @@ ErrorVector sqrt_diagonal(const ErrorMatrix& p) {
 
 void GravityFilterConfig::validate() const {
   model.validate();
+  // ErrorModelConfig's sensor noise is zero unless set: a filter without
+  // white noise is not a model of any IMU (sensor_noise.hpp).
+  require(model.sensor.vrw_mps_per_sqrts > 0.0 && model.sensor.arw_rad_per_sqrts > 0.0,
+          "model.sensor: the white noise (vrw, arw) must be > 0: set it from the IMU's profile");
   require(initial.position_ned_m.allFinite() && initial.position_ned_m.minCoeff() > 0.0,
           "initial.position σ must be finite and > 0");
   require(initial.velocity_ned_mps.allFinite() && initial.velocity_ned_mps.minCoeff() > 0.0,

@@ -72,13 +72,13 @@ struct StaticAlignmentOptions {
  *        sample's interval start is taken one sample interval before it)
  * @param lat_rad latitude of the period
  * @param h_m     ellipsoidal height (for γ)
- * @param noise   sensor noise model (for the σ)
+ * @param noise   sensor noise model, for the σ only: the sensor's, from its
+ *                profile (sensor_noise.hpp); the default is noise-free (σ 0)
  * @throws std::invalid_argument on too few samples, non-increasing or
  *         non-finite data, or data that are not static (see the options)
  */
 [[nodiscard]] StaticAlignment align_static(std::span<const ImuSample> samples, double lat_rad,
-                                           double h_m = 0.0,
-                                           const SensorNoise& noise = SensorNoise::navigation_grade(),
+                                           double h_m = 0.0, const SensorNoise& noise = {},
                                            const StaticAlignmentOptions& options = {});
 
 /// How an in-motion alignment found the heading.
@@ -110,13 +110,16 @@ struct MotionAlignmentOptions {
   double track_heading_sigma_rad = 0.05;
   /// Largest heading σ for which the Wahba heading is used, rad (0.3°;
   /// straight flight, where only the Coriolis force of ~0.01 m/s² is
-  /// horizontal, gives ≈ σ_ba/0.01 m/s² ≈ 0.6° and falls back to the track).
+  /// horizontal, gives ≈ σ_ba/0.01 m/s², 0.6° for σ_ba = 10 µg, and falls
+  /// back to the track).
   double max_wahba_heading_sigma_rad = 0.005;
   /// IMU reference point → antenna, body FRD, m (corrects the GNSS velocity).
   Eigen::Vector3d lever_arm_b_m = Eigen::Vector3d::Zero();
   /// Sensor noise model: the accelerometer bias σ sets the σ floors, tilt
-  /// σ_ba/g and heading σ_ba/a_h (a_h the RMS horizontal specific force).
-  SensorNoise noise = SensorNoise::navigation_grade();
+  /// σ_ba/g and heading σ_ba/a_h (a_h the RMS horizontal specific force) of
+  /// the windowed alignment. Set it from the sensor's profile
+  /// (sensor_noise.hpp); the default is noise-free (no floors).
+  SensorNoise noise{};
 };
 
 /**

@@ -26,8 +26,10 @@ struct ErrorModelConfig {
   ErrorModelKind kind = ErrorModelKind::kFull;
   /// Active states.
   StateSelection states{};
-  /// Sensor noise and bias processes.
-  SensorNoise sensor = SensorNoise::navigation_grade();
+  /// Sensor noise and bias processes. Noise-free by default (what the
+  /// observability study needs: F and H do not depend on the noise); a
+  /// filter takes its sensor's from the IMU profile (sensor_noise.hpp).
+  SensorNoise sensor{};
   /// Gravity-disturbance process.
   GravityProcessModel gravity{};
 

@@ -43,13 +43,6 @@ struct SensorNoise {
   BiasModel accel_bias{};
   /// Gyro bias process, rad/s.
   BiasModel gyro_bias{};
-
-  /**
-   * @brief A navigation-grade IMU of the iMAR iNAT-RQH class: VRW 8 µg/√Hz,
-   *        ARW 0.0018 °/√h, accelerometer bias 10 µg random constant with
-   *        1 µg/√h random walk, gyro bias 0.003 °/h random constant.
-   */
-  [[nodiscard]] static SensorNoise navigation_grade();
 };
 
 }  // namespace strapgrav

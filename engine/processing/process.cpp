@@ -36,13 +36,7 @@ std::size_t imu_index_after(const std::vector<ImuSample>& imu, double t) {
 GravityFilterConfig gravity_filter_config(const ProcessingConfig& c, double imu_dt_s) {
   GravityFilterConfig f;
   f.model.kind = ErrorModelKind::kFull;
-  auto& sn = f.model.sensor;
-  sn.vrw_mps_per_sqrts = c.imu.vrw_mps_per_rts;
-  sn.arw_rad_per_sqrts = c.imu.arw_rad_per_rts;
-  sn.accel_bias = {c.imu.accel_bias_sigma_mps2, std::numeric_limits<double>::infinity(),
-                   c.imu.accel_bias_rw_mps2_per_rts};
-  sn.gyro_bias = {c.imu.gyro_bias_sigma_radps, std::numeric_limits<double>::infinity(),
-                  c.imu.gyro_bias_rw_radps_per_rts};
+  f.model.sensor = filter_sensor_noise(c.imu);
   auto& g = f.model.gravity;
   g.kind = GravityProcessKind::kGaussMarkov3;
   g.domain = CorrelationDomain::kDistance;

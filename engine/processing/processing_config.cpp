@@ -3,6 +3,7 @@
 
 #include <GeographicLib/NormalGravity.hpp>
 #include <cmath>
+#include <limits>
 
 #include "engine/earth/earth.hpp"
 #include "engine/sensors/imu_error_model.hpp"
@@ -18,6 +19,22 @@ std::vector<double> positive3(JsonObject& o, const std::string& key, std::vector
     if (!(x > 0.0)) o.fail(key, "values must be > 0");
   return v;
 }
+
+/// Floor of the filter's a-priori σ of the accelerometer biases. This is the
+/// filter's prior, not a sensor number (those are the profile's,
+/// sensors/imu_error_model.cpp): the filter does not know the turn-on bias of
+/// the unit flown, only its class, so the prior covers the class's data-sheet
+/// bias (25 µg for the navigation-grade HG9900 class, imu_error_model.hpp)
+/// rather than the profile's one simulated unit ((15, −10, 20) µg), and is
+/// three times the profile's largest turn-on bias where that is more.
+constexpr double kAccelBiasPriorFloor_mps2 = 30.0 * kMicroG_mps2;
+/// Floor of the filter's a-priori σ of the gyro biases (0.01 °/h), likewise
+/// the filter's prior (three times the profile's largest turn-on bias where
+/// that is more).
+constexpr double kGyroBiasPriorFloor_radps = 0.01 * kDegPerHour_radps;
+/// The a-priori bias σ is this many times the profile's largest turn-on bias
+/// when that exceeds the floors.
+constexpr double kBiasPriorPerTurnOnBias = 3.0;
 
 /// Random-walk density equivalent over the flight to a Gauss–Markov bias of
 /// steady-state σ and correlation time τ: q = σ·√(2/τ) (Gelb 1974, tab. 3.8-1).
@@ -39,17 +56,30 @@ FilterImuModel filter_imu_model(const std::string& profile) {
   const bool ideal = s.ideal || profile == "ideal";
   m.vrw_mps_per_rts = std::max(s.accel.white_noise.maxCoeff(), 0.1 * kMicroG_mps2);
   m.arw_rad_per_rts = std::max(s.gyro.white_noise.maxCoeff(), 1e-5 * kDegPerRootHour_radprts);
-  m.accel_bias_sigma_mps2 = ideal ? 1.0 * kMicroG_mps2
-                                  : std::max(30.0 * kMicroG_mps2, 3.0 * s.accel.bias.cwiseAbs().maxCoeff());
+  m.accel_bias_sigma_mps2 =
+      ideal ? 1.0 * kMicroG_mps2
+            : std::max(kAccelBiasPriorFloor_mps2, kBiasPriorPerTurnOnBias * s.accel.bias.cwiseAbs().maxCoeff());
   m.accel_bias_rw_mps2_per_rts =
       std::max(gm_as_random_walk(gm_a, s.accel.bias_corr_time_s) + s.accel.random_walk.maxCoeff(),
                0.01 * kMicroG_mps2 / 60.0);
-  m.gyro_bias_sigma_radps = ideal ? 1e-4 * kDegPerHour_radps
-                                  : std::max(0.01 * kDegPerHour_radps, 3.0 * s.gyro.bias.cwiseAbs().maxCoeff());
+  m.gyro_bias_sigma_radps =
+      ideal ? 1e-4 * kDegPerHour_radps
+            : std::max(kGyroBiasPriorFloor_radps, kBiasPriorPerTurnOnBias * s.gyro.bias.cwiseAbs().maxCoeff());
   m.gyro_bias_rw_radps_per_rts =
       std::max(gm_as_random_walk(gm_g, s.gyro.bias_corr_time_s) + s.gyro.random_walk.maxCoeff(),
                1e-6 * kDegPerHourPerRootHour_radpsprts);
   return m;
+}
+
+SensorNoise filter_sensor_noise(const FilterImuModel& m) {
+  SensorNoise sn;
+  sn.vrw_mps_per_sqrts = m.vrw_mps_per_rts;
+  sn.arw_rad_per_sqrts = m.arw_rad_per_rts;
+  sn.accel_bias = {m.accel_bias_sigma_mps2, std::numeric_limits<double>::infinity(),
+                   m.accel_bias_rw_mps2_per_rts};
+  sn.gyro_bias = {m.gyro_bias_sigma_radps, std::numeric_limits<double>::infinity(),
+                  m.gyro_bias_rw_radps_per_rts};
+  return sn;
 }
 
 ProcessingConfig default_processing_config() {

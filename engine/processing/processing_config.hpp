@@ -11,9 +11,9 @@
  * | imu.profile | name | navigation-grade | sensor noise profile (engine/imu_error_model.hpp) |
  * | imu.vrw_ug_per_rthz | µg/√Hz | profile | accelerometer white noise |
  * | imu.arw_deg_per_rth | °/√h | profile | gyro white noise |
- * | imu.accel_bias_ug | µg | 30 | a-priori 1-σ of the accelerometer biases (random constants) |
+ * | imu.accel_bias_ug | µg | max(30, 3·turn-on bias of the profile); ideal 1 | a-priori 1-σ of the accelerometer biases (random constants; the filter's prior, processing_config.cpp) |
  * | imu.accel_bias_rw_ug_per_rth | µg/√h | profile | accelerometer bias random walk |
- * | imu.gyro_bias_deg_per_h | °/h | 0.01 | a-priori 1-σ of the gyro biases |
+ * | imu.gyro_bias_deg_per_h | °/h | max(0.01, 3·turn-on bias of the profile); ideal 1e-4 | a-priori 1-σ of the gyro biases |
  * | imu.gyro_bias_rw_deg_per_h_rth | °/h/√h | profile | gyro bias random walk |
  * | filter.length_s | s | 120 | product low-pass: period passed at half amplitude |
  * | filter.raw | bool | false | write the unfiltered smoother output instead |
@@ -45,6 +45,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/nav/sensor_noise.hpp"
 #include "engine/processing/line_detection.hpp"
 
 namespace strapgrav {
@@ -109,6 +110,14 @@ struct ProcessingConfig {
 
 /// The filter's sensor model of a named IMU profile.
 [[nodiscard]] FilterImuModel filter_imu_model(const std::string& profile);
+
+/**
+ * @brief The error model's sensor noise of a filter IMU model: white noise,
+ *        and the biases as random constants of the a-priori σ plus their
+ *        random walk. With filter_imu_model, the one way from a sensor
+ *        profile (sensors/imu_error_model.hpp) to a SensorNoise.
+ */
+[[nodiscard]] SensorNoise filter_sensor_noise(const FilterImuModel& m);
 
 /// The config as JSON (echoed in the report).
 [[nodiscard]] nlohmann::json to_json(const ProcessingConfig& c);

@@ -23,6 +23,7 @@
 #include "engine/nav/mechanization.hpp"
 #include "engine/nav/transition_accumulator.hpp"
 #include "engine/estimation/rts_smoother.hpp"
+#include "engine/processing/processing_config.hpp"
 
 using namespace strapgrav;
 using Eigen::Vector3d;
@@ -33,6 +34,13 @@ constexpr double kImuRate = 300.0;
 constexpr double kSpeed = 100.0;
 constexpr double kHeight = 3000.0;
 constexpr double kT0 = 1000.0;
+
+/// The error model with the navigation-grade sensor noise (its profile's).
+ErrorModelConfig navigation_grade_model() {
+  ErrorModelConfig c;
+  c.sensor = filter_sensor_noise(filter_imu_model("navigation-grade"));
+  return c;
+}
 
 /// The analytic equator flight.
 struct EquatorFlight {
@@ -85,6 +93,7 @@ double peak_rss_mb() {
 void run_flight(benchmark::State& state, double duration_s, double store_interval_s, bool smooth) {
   const EquatorFlight flight;
   GravityFilterConfig cfg;
+  cfg.model = navigation_grade_model();
   cfg.max_imu_interval_s = 2.5 / kImuRate;
   cfg.store_interval_s = store_interval_s;
   const auto n = static_cast<std::int64_t>(duration_s * kImuRate);
@@ -140,7 +149,7 @@ BENCHMARK(BM_Mechanization);
 /// overhead besides the mechanization).
 static void BM_AccumulatePerImuEpoch(benchmark::State& state) {
   const EquatorFlight flight;
-  const ErrorModelConfig cfg;
+  const ErrorModelConfig cfg = navigation_grade_model();
   TransitionAccumulator acc;
   const NavState a = flight.truth(kT0);
   NavState b = flight.truth(kT0 + 1.0 / kImuRate);
@@ -161,7 +170,7 @@ BENCHMARK(BM_AccumulatePerImuEpoch);
 /// interval, P = ΦPΦᵀ + Q_d.
 static void BM_PredictPerCovarianceEpoch(benchmark::State& state) {
   const EquatorFlight flight;
-  const ErrorModelConfig cfg;
+  const ErrorModelConfig cfg = navigation_grade_model();
   TransitionAccumulator acc;
   const NavState a = flight.truth(kT0);
   const NavState b = flight.truth(kT0 + 0.1);
@@ -180,7 +189,7 @@ BENCHMARK(BM_PredictPerCovarianceEpoch);
 /// One GNSS position update (Joseph form, gating).
 static void BM_GnssPositionUpdate(benchmark::State& state) {
   const EquatorFlight flight;
-  const ErrorModelConfig cfg;
+  const ErrorModelConfig cfg = navigation_grade_model();
   const NavState nav = flight.truth(kT0);
   const ObservationMatrix3 h = observation_position(nav, Vector3d(0.5, 0.1, -1.5));
   const Eigen::Matrix3d r = Eigen::Matrix3d::Identity() * 4e-4;
@@ -199,7 +208,7 @@ BENCHMARK(BM_GnssPositionUpdate);
 static void BM_SmootherPerEpoch(benchmark::State& state) {
   const bool spill = state.range(0) != 0;
   const EquatorFlight flight;
-  const ErrorModelConfig cfg;
+  const ErrorModelConfig cfg = navigation_grade_model();
   const ErrorMatrix p0 = initial_covariance({}, cfg);
   const ErrorMatrix phi = transition_first_order(
       system_matrix(flight.truth(kT0), flight.increment(kT0).dv_mps * kImuRate, cfg), 1.0);

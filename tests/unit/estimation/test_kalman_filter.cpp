@@ -16,12 +16,18 @@
 #include "engine/nav/gnss_observation.hpp"
 #include "engine/nav/mechanization.hpp"
 #include "engine/nav/transition_accumulator.hpp"
+#include "engine/processing/processing_config.hpp"
 
 using namespace strapgrav;
 using Eigen::Vector3d;
 
 namespace {
 
+/// Navigation-grade sensor noise: the filter's model of the sensor profile
+/// (the one definition, sensors/imu_error_model.cpp).
+SensorNoise navigation_grade_noise() {
+  return filter_sensor_noise(filter_imu_model("navigation-grade"));
+}
 
 /// A smooth gravity-disturbance field over the survey area.
 class WavyField final : public DisturbanceField {
@@ -87,7 +93,7 @@ Sim simulate(const SimOptions& o) {
   const DisturbedGravityModel gravity(field);
   std::mt19937 rng(o.seed);
   std::normal_distribution<double> g(0.0, 1.0);
-  const SensorNoise noise = SensorNoise::navigation_grade();
+  const SensorNoise noise = navigation_grade_noise();
   if (o.sensor_errors) {
     sim.accel_bias = o.accel_bias;
     sim.gyro_bias = o.gyro_bias;
@@ -217,6 +223,7 @@ Sim simulate(const SimOptions& o) {
 
 GravityFilterConfig filter_config(const SimOptions& o) {
   GravityFilterConfig c;
+  c.model.sensor = navigation_grade_noise();
   c.lever_arm_b_m = o.lever_b;
   c.initial.attitude_ned_rad = Vector3d(2e-4, 2e-4, 2e-3);
   c.initial.position_ned_m = Vector3d::Constant(0.05);

@@ -22,6 +22,7 @@
 #include "engine/nav/initial_uncertainty.hpp"
 #include "engine/estimation/kalman_filter.hpp"
 #include "engine/estimation/rts_smoother.hpp"
+#include "engine/processing/processing_config.hpp"
 
 using namespace strapgrav;
 
@@ -313,6 +314,7 @@ TEST(RtsSmoother, StoreSpillsAndDrainsInReverse) {
 TEST(RtsSmoother, TwentyFourStateModelEqualsBatch) {
   for (auto kind : {GravityProcessKind::kGaussMarkov3, GravityProcessKind::kRandomConstant}) {
     ErrorModelConfig cfg;
+    cfg.sensor = filter_sensor_noise(filter_imu_model("navigation-grade"));
     cfg.gravity.kind = kind;
     cfg.gravity.domain = CorrelationDomain::kTime;
     cfg.gravity.correlation_time_s = Eigen::Vector3d(30.0, 40.0, 20.0);

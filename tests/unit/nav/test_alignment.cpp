@@ -14,12 +14,25 @@
 #include "engine/nav/mechanization.hpp"
 #include "engine/nav/sensor_noise.hpp"
 #include "engine/nav/static_detector.hpp"
+#include "engine/processing/processing_config.hpp"
 
 using namespace strapgrav;
 using Eigen::Vector3d;
 
 namespace {
 
+/// Navigation-grade sensor noise: the filter's model of the sensor profile
+/// (the one definition, sensors/imu_error_model.cpp).
+SensorNoise navigation_grade_noise() {
+  return filter_sensor_noise(filter_imu_model("navigation-grade"));
+}
+
+/// In-motion alignment options with the navigation-grade noise (σ floors).
+MotionAlignmentOptions navigation_grade_options() {
+  MotionAlignmentOptions o;
+  o.noise = navigation_grade_noise();
+  return o;
+}
 
 /// Exact increments of an IMU at rest at an attitude: f_b = C_n^b (0,0,−g),
 /// ω_b = C_n^b ω_ie^n; optional sensor errors.
@@ -78,7 +91,7 @@ TEST(Alignment, StaticNoiseFreeLevellingAndGyrocompassing) {
 // Navigation-grade noise and biases: errors within 3σ of the reported σ,
 // and the σ at the expected level (tilt ≈ σ_ba/g, heading ≈ σ_bω/(Ω cosL)).
 TEST(Alignment, StaticWithNavigationGradeErrorsWithinSigma) {
-  const SensorNoise noise = SensorNoise::navigation_grade();
+  const SensorNoise noise = navigation_grade_noise();
   const double lat = 50.0 * kDeg_rad;
   const Vector3d ba = Vector3d(0.7, -1.0, 0.5) * noise.accel_bias.sigma;
   const Vector3d bg = Vector3d(-0.8, 1.0, 0.3) * noise.gyro_bias.sigma;
@@ -123,7 +136,7 @@ TEST(Alignment, StaticRefusesBadData) {
 // (the second "static" segment is uniform motion, invisible to an IMU).
 TEST(Alignment, StaticPeriodDetection) {
   const double lat = 48.0 * kDeg_rad;
-  const SensorNoise noise = SensorNoise::navigation_grade();
+  const SensorNoise noise = navigation_grade_noise();
   const double rate = 200.0;
   auto a = static_imu(0.5 * kDeg_rad, 1.0 * kDeg_rad, 20.0 * kDeg_rad, lat, 120.0, rate, &noise, Vector3d::Zero(),
                       Vector3d::Zero(), 1, 0.0);
@@ -188,7 +201,7 @@ struct MotionData {
 };
 
 MotionData motion(bool manoeuvre, const Vector3d& lever, bool noisy = false, unsigned seed = 1) {
-  const SensorNoise noise = SensorNoise::navigation_grade();
+  const SensorNoise noise = navigation_grade_noise();
   std::mt19937 rng(seed);
   std::normal_distribution<double> n01(0.0, 1.0);
   const Vector3d ba = Vector3d(0.6, -0.9, 0.4) * noise.accel_bias.sigma;
@@ -255,7 +268,7 @@ MotionData motion(bool manoeuvre, const Vector3d& lever, bool noisy = false, uns
 TEST(Alignment, InMotionWahbaAndTrackFallback) {
   const Vector3d lever(1.0, 0.3, -1.2);
   const MotionData m = motion(true, lever);
-  MotionAlignmentOptions opt;
+  MotionAlignmentOptions opt = navigation_grade_options();
   opt.lever_arm_b_m = lever;
   const MotionAlignment al = align_in_motion(m.imu, m.gnss, opt);
   EXPECT_EQ(al.heading, HeadingSource::kWahba);
@@ -270,7 +283,7 @@ TEST(Alignment, InMotionWahbaAndTrackFallback) {
   EXPECT_GT(al.sigma_ned_rad.minCoeff(), 0.0);
 
   const MotionData straight = motion(false, Vector3d::Zero());
-  const MotionAlignment st = align_in_motion(straight.imu, straight.gnss);
+  const MotionAlignment st = align_in_motion(straight.imu, straight.gnss, navigation_grade_options());
   EXPECT_EQ(st.heading, HeadingSource::kGnssTrack);
   const Vector3d e_st = earth::quaternion_to_euler(straight.truth_at_fix.back().q_nb);
   EXPECT_LT(std::abs(st.roll_rad - e_st.x()), 2e-4);
@@ -294,7 +307,7 @@ TEST(Alignment, InMotionWahbaAndTrackFallback) {
 TEST(Alignment, InMotionWahbaWithNoiseWithinSigma) {
   for (unsigned seed = 1; seed <= 4; ++seed) {
     const MotionData m = motion(true, Vector3d::Zero(), true, seed);
-    const MotionAlignment al = align_in_motion(m.imu, m.gnss);
+    const MotionAlignment al = align_in_motion(m.imu, m.gnss, navigation_grade_options());
     ASSERT_EQ(al.heading, HeadingSource::kWahba);
     // ψ: the rotation vector of Ĉ Cᵀ, NED.
     const Vector3d psi = earth::quaternion_to_rotation_vector(al.q_nb * m.truth_at_fix.back().q_nb.conjugate());

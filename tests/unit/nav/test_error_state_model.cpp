@@ -16,6 +16,7 @@
 #include "engine/nav/initial_uncertainty.hpp"
 #include "engine/nav/mechanization.hpp"
 #include "engine/nav/transition_accumulator.hpp"
+#include "engine/processing/processing_config.hpp"
 
 using namespace strapgrav;
 using Eigen::Vector3d;
@@ -133,6 +134,7 @@ ErrorVector perturbation_sizes() {
 ErrorModelConfig full_config() {
   ErrorModelConfig c;
   c.kind = ErrorModelKind::kFull;
+  c.sensor = filter_sensor_noise(filter_imu_model("navigation-grade"));
   return c;
 }
 
