@@ -81,6 +81,84 @@ struct Sim {
   }
 };
 
+/// Specific force and angular rate of one IMU interval, body.
+struct Kinematics {
+  Vector3d f_b;   ///< specific force
+  Vector3d w_ib;  ///< angular rate
+};
+
+/// The commanded kinematics of the interval at flight time tau from the
+/// state s: at rest when parked, the survey profile otherwise (advances
+/// the commanded track heading chi).
+Kinematics commanded_kinematics(const NavState& s, double tau, double dt, double v0,
+                                const SimOptions& o, const GravityModel& gravity, double& chi) {
+  Vector3d f_b;
+  Vector3d w_ib;
+  const Eigen::Matrix3d c_bn = s.q_nb.toRotationMatrix();
+  const Vector3d w_in = earth::earth_rate_ned(s.lat_rad) +
+                        earth::transport_rate_ned(s.lat_rad, s.h_m, s.vel_ned_mps);
+  const Vector3d g_true = gravity.gravity_ned(s.lat_rad, s.lon_rad, s.h_m);
+  if (tau < 0.0) {  // parked: at rest on the ground (3000 m plateau)
+    f_b = c_bn.transpose() * (-g_true);
+    w_ib = c_bn.transpose() * earth::earth_rate_ned(s.lat_rad);
+  } else {
+    // Survey profile: a line north, a 180° flat turn of 90 s at turn_at_s,
+    // a line south; turbulence on the speed, the height and the attitude.
+    const double ramp = o.parked_s > 0.0 ? std::min(1.0, tau / 60.0) : 1.0;
+    const double a_along = (o.parked_s > 0.0 && tau < 60.0)
+                               ? v0 / 60.0
+                               : 0.15 * std::sin(2.0 * M_PI * tau / 37.0) +
+                                     0.05 * std::sin(2.0 * M_PI * tau / 11.0);
+    const double in_turn = tau - o.turn_at_s;
+    const double r_cmd = (in_turn >= 0.0 && in_turn < 90.0) ? M_PI / 90.0 : 0.0;
+    const double speed = s.vel_ned_mps.head<2>().norm();
+    const double a_d = -0.002 * (3000.0 - s.h_m) - 0.1 * s.vel_ned_mps.z() +  // altitude hold
+                       ramp * (0.3 * std::sin(2.0 * M_PI * tau / 23.0) +
+                               0.2 * std::sin(2.0 * M_PI * tau / 7.0));
+    const Vector3d a_n(a_along * std::cos(chi) - speed * r_cmd * std::sin(chi),
+                       a_along * std::sin(chi) + speed * r_cmd * std::cos(chi), a_d);
+    const Vector3d f_n = a_n - g_true +
+                         (2.0 * earth::earth_rate_ned(s.lat_rad) +
+                          earth::transport_rate_ned(s.lat_rad, s.h_m, s.vel_ned_mps))
+                             .cross(s.vel_ned_mps);
+    f_b = c_bn.transpose() * f_n;
+    const Vector3d e = earth::quaternion_to_euler(s.q_nb);
+    const double roll_c = ramp * 0.03 * std::sin(2.0 * M_PI * tau / 17.0);
+    const double pitch_c = ramp * 0.02 * std::sin(2.0 * M_PI * tau / 29.0);
+    double dyaw = chi - e.z();
+    dyaw = std::remainder(dyaw, 2.0 * M_PI);
+    const double phid = (roll_c - e.x()) * 2.0;  // follow the commands
+    const double thd = (pitch_c - e.y()) * 2.0;
+    const double psid = r_cmd + 2.0 * dyaw;
+    const double sp = std::sin(e.x()), cp = std::cos(e.x());
+    const double st = std::sin(e.y()), ct = std::cos(e.y());
+    const Vector3d w_nb(phid - psid * st, thd * cp + psid * sp * ct, -thd * sp + psid * cp * ct);
+    w_ib = w_nb + c_bn.transpose() * w_in;
+    chi += r_cmd * dt;
+  }
+  return {f_b, w_ib};
+}
+
+/// The GNSS fix of the antenna at the true state `at` (angular rate omega),
+/// with white noise on the position and the velocity.
+GnssFix antenna_fix(const NavState& at, const Vector3d& omega, const SimOptions& o,
+                    std::mt19937& rng, std::normal_distribution<double>& g) {
+  const Vector3d l_n = at.q_nb * o.lever_b;
+  const auto ant = earth::offset_by_ned({at.lat_rad, at.lon_rad, at.h_m}, l_n);
+  const Vector3d noise_n(g(rng) * o.gnss_sigma_h, g(rng) * o.gnss_sigma_h, g(rng) * o.gnss_sigma_v);
+  const auto ant_noisy = earth::offset_by_ned(ant, noise_n);
+  GnssFix fx;
+  fx.time_s = at.time_s;
+  fx.lat_rad = ant_noisy.lat_rad;
+  fx.lon_rad = ant_noisy.lon_rad;
+  fx.h_m = ant_noisy.h_m;
+  fx.vel_ned_mps = antenna_velocity(at, omega, o.lever_b) +
+                   Vector3d(g(rng), g(rng), g(rng)) * o.gnss_sigma_vel;
+  fx.sigma_pos_ned_m = Vector3d(o.gnss_sigma_h, o.gnss_sigma_h, o.gnss_sigma_v);
+  fx.sigma_vel_ned_mps = Vector3d::Constant(o.gnss_sigma_vel);
+  return fx;
+}
+
 /// Flight generator: commanded kinematics (along-track acceleration, flat
 /// turns, roll and pitch oscillations, altitude hold) turned into exact
 /// constant-rate increments by inverse mechanization, integrated with the
@@ -117,50 +195,9 @@ Sim simulate(const SimOptions& o) {
   for (int k = 1; k <= n; ++k) {
     const double t_end = sim.start.time_s + k * dt;
     const double tau = t_end - 0.5 * dt - sim.start.time_s - o.parked_s;  // flight time
-    Vector3d f_b;
-    Vector3d w_ib;
-    const Eigen::Matrix3d c_bn = s.q_nb.toRotationMatrix();
-    const Vector3d w_in = earth::earth_rate_ned(s.lat_rad) +
-                          earth::transport_rate_ned(s.lat_rad, s.h_m, s.vel_ned_mps);
-    const Vector3d g_true = gravity.gravity_ned(s.lat_rad, s.lon_rad, s.h_m);
-    if (tau < 0.0) {  // parked: at rest on the ground (3000 m plateau)
-      f_b = c_bn.transpose() * (-g_true);
-      w_ib = c_bn.transpose() * earth::earth_rate_ned(s.lat_rad);
-    } else {
-      // Survey profile: a line north, a 180° flat turn of 90 s at turn_at_s,
-      // a line south; turbulence on the speed, the height and the attitude.
-      const double ramp = o.parked_s > 0.0 ? std::min(1.0, tau / 60.0) : 1.0;
-      const double a_along = (o.parked_s > 0.0 && tau < 60.0)
-                                 ? v0 / 60.0
-                                 : 0.15 * std::sin(2.0 * M_PI * tau / 37.0) +
-                                       0.05 * std::sin(2.0 * M_PI * tau / 11.0);
-      const double in_turn = tau - o.turn_at_s;
-      const double r_cmd = (in_turn >= 0.0 && in_turn < 90.0) ? M_PI / 90.0 : 0.0;
-      const double speed = s.vel_ned_mps.head<2>().norm();
-      const double a_d = -0.002 * (3000.0 - s.h_m) - 0.1 * s.vel_ned_mps.z() +  // altitude hold
-                         ramp * (0.3 * std::sin(2.0 * M_PI * tau / 23.0) +
-                                 0.2 * std::sin(2.0 * M_PI * tau / 7.0));
-      const Vector3d a_n(a_along * std::cos(chi) - speed * r_cmd * std::sin(chi),
-                         a_along * std::sin(chi) + speed * r_cmd * std::cos(chi), a_d);
-      const Vector3d f_n = a_n - g_true +
-                           (2.0 * earth::earth_rate_ned(s.lat_rad) +
-                            earth::transport_rate_ned(s.lat_rad, s.h_m, s.vel_ned_mps))
-                               .cross(s.vel_ned_mps);
-      f_b = c_bn.transpose() * f_n;
-      const Vector3d e = earth::quaternion_to_euler(s.q_nb);
-      const double roll_c = ramp * 0.03 * std::sin(2.0 * M_PI * tau / 17.0);
-      const double pitch_c = ramp * 0.02 * std::sin(2.0 * M_PI * tau / 29.0);
-      double dyaw = chi - e.z();
-      dyaw = std::remainder(dyaw, 2.0 * M_PI);
-      const double phid = (roll_c - e.x()) * 2.0;  // follow the commands
-      const double thd = (pitch_c - e.y()) * 2.0;
-      const double psid = r_cmd + 2.0 * dyaw;
-      const double sp = std::sin(e.x()), cp = std::cos(e.x());
-      const double st = std::sin(e.y()), ct = std::cos(e.y());
-      const Vector3d w_nb(phid - psid * st, thd * cp + psid * sp * ct, -thd * sp + psid * cp * ct);
-      w_ib = w_nb + c_bn.transpose() * w_in;
-      chi += r_cmd * dt;
-    }
+    const Kinematics kin = commanded_kinematics(s, tau, dt, v0, o, gravity, chi);
+    const Vector3d& f_b = kin.f_b;
+    const Vector3d& w_ib = kin.w_ib;
     ImuSample tru;
     tru.time_s = t_end;
     tru.dv_mps = f_b * dt;
@@ -169,20 +206,7 @@ Sim simulate(const SimOptions& o) {
     ImuSample rest = tru;
     double t_cur = s.time_s;
     auto emit_fix = [&](const NavState& at, const Vector3d& omega) {
-      const Vector3d l_n = at.q_nb * o.lever_b;
-      const auto ant = earth::offset_by_ned({at.lat_rad, at.lon_rad, at.h_m}, l_n);
-      const Vector3d noise_n(g(rng) * o.gnss_sigma_h, g(rng) * o.gnss_sigma_h, g(rng) * o.gnss_sigma_v);
-      const auto ant_noisy = earth::offset_by_ned(ant, noise_n);
-      GnssFix fx;
-      fx.time_s = at.time_s;
-      fx.lat_rad = ant_noisy.lat_rad;
-      fx.lon_rad = ant_noisy.lon_rad;
-      fx.h_m = ant_noisy.h_m;
-      fx.vel_ned_mps = antenna_velocity(at, omega, o.lever_b) +
-                       Vector3d(g(rng), g(rng), g(rng)) * o.gnss_sigma_vel;
-      fx.sigma_pos_ned_m = Vector3d(o.gnss_sigma_h, o.gnss_sigma_h, o.gnss_sigma_v);
-      fx.sigma_vel_ned_mps = Vector3d::Constant(o.gnss_sigma_vel);
-      sim.gnss.push_back(fx);
+      sim.gnss.push_back(antenna_fix(at, omega, o, rng, g));
     };
     while (next_fix < t_end - 1e-6) {
       const double a = (next_fix - t_cur) / (t_end - t_cur);
