@@ -8,6 +8,7 @@
 
 #include "engine/core/error.hpp"
 #include "engine/core/units.hpp"
+#include "engine/formats/gps_time.hpp"
 #include "engine/formats/imr.hpp"
 #include "engine/formats/series_io.hpp"
 #include "engine/formats/sgb.hpp"
@@ -136,6 +137,10 @@ GnssFormat detect_gnss_format(std::string_view head, const std::string& name) {
                           "RTKLIB .pos): " + describe_content(head));
 }
 
+ImuFormat imu_format_of_file(const std::string& path) { return detect_imu_format(file_head(path), path); }
+
+GnssFormat gnss_format_of_file(const std::string& path) { return detect_gnss_format(file_head(path), path); }
+
 std::vector<ImuSample> read_imu_file(const std::string& path, ImuFormat* format) {
   const ImuFormat f = detect_imu_format(file_head(path), path);
   if (format) *format = f;
@@ -195,12 +200,17 @@ void write_imu_file(const std::string& path, ImuFormat format, const std::vector
       return;
     }
     case ImuFormat::kImr: {
+      // IMR time tags are GPS seconds of the week (of the first sample).
+      const double week_start_s =
+          samples.empty() ? 0.0 : std::floor(samples.front().time_s / kGpsWeek_s) * kGpsWeek_s;
+      std::vector<ImuSample> sow = samples;
+      for (ImuSample& s : sow) s.time_s -= week_start_s;
       ImrHeader h;
       h.rate_hz = rate_hz > 0.0 ? rate_hz : 1.0;
       h.gyro_scale = std::ldexp(1.0, -33) / kDeg_rad;
       h.accel_scale = std::ldexp(1.0, -27);
       h.program_name = "strapgrav convert";
-      write_imr(h, samples, path);
+      write_imr(h, sow, path);
       return;
     }
   }

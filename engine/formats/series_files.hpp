@@ -52,6 +52,11 @@ inline constexpr std::size_t kDetectBytes = 4096;
 /// The GNSS format of a file starting with `head`; InputError naming `name` when none matches.
 [[nodiscard]] GnssFormat detect_gnss_format(std::string_view head, const std::string& name);
 
+/// The IMU format of a file, from its first bytes; InputError naming the file when none matches.
+[[nodiscard]] ImuFormat imu_format_of_file(const std::string& path);
+/// The GNSS format of a file, from its first bytes; InputError naming the file when none matches.
+[[nodiscard]] GnssFormat gnss_format_of_file(const std::string& path);
+
 /// Reads an IMU file of any format; `format` (if given) gets the one found.
 [[nodiscard]] std::vector<ImuSample> read_imu_file(const std::string& path, ImuFormat* format = nullptr);
 /// Reads IMU bytes held in memory (an upload); errors name `name`.
@@ -67,8 +72,8 @@ inline constexpr std::size_t kDetectBytes = 4096;
 /**
  * @brief Writes IMU samples in a format: CSV (with temp_c when any sample
  *        has a temperature), SGB, or IMR with scale factors fine enough for
- *        navigation-grade data (2⁻³³ rad and 2⁻²⁷ m/s per count) and the
- *        rate of the samples.
+ *        navigation-grade data (2⁻³³ rad and 2⁻²⁷ m/s per count), the
+ *        rate of the samples and their times as GPS seconds of the week.
  */
 void write_imu_file(const std::string& path, ImuFormat format, const std::vector<ImuSample>& samples);
 

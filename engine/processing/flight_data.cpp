@@ -7,6 +7,8 @@
 
 #include "engine/earth/earth.hpp"
 #include "engine/formats/json_reader.hpp"
+#include "engine/formats/gps_time.hpp"
+#include "engine/formats/series_files.hpp"
 #include "engine/formats/series_io.hpp"
 
 namespace strapgrav {
@@ -37,11 +39,26 @@ std::vector<GnssFix> with_track_velocity(const std::vector<GnssFix>& gnss) {
   return out;
 }
 
+void reduce_to_imu_week(std::vector<GnssFix>& gnss, double imu_t0_s) {
+  // IMU times in seconds of week (IMR always; a CSV below one week) and
+  // GNSS in full GPS seconds: the GNSS goes to the week the IMU starts in,
+  // which is the GNSS week or, for a flight that the week boundary cuts
+  // between the two first epochs, its neighbour.
+  if (gnss.empty() || !(imu_t0_s < kGpsWeek_s) || gnss.front().time_s < kGpsWeek_s) return;
+  double week_start_s = std::floor(gnss.front().time_s / kGpsWeek_s) * kGpsWeek_s;
+  const double d = gnss.front().time_s - week_start_s - imu_t0_s;
+  if (d > 0.5 * kGpsWeek_s) week_start_s += kGpsWeek_s;
+  if (d < -0.5 * kGpsWeek_s) week_start_s -= kGpsWeek_s;
+  for (GnssFix& f : gnss) f.time_s -= week_start_s;
+}
+
 FlightData load_flight_data(const std::string& imu_path, const std::string& gnss_path,
                             const FlightDataLimits& limits) {
   FlightData d;
+  // Where a sample is, for messages: the CSV line, or the binary record.
   std::vector<long> lines;
-  {
+  const ImuFormat imu_format = imu_format_of_file(imu_path);
+  if (imu_format == ImuFormat::kCsv) {
     ImuCsvReader r(imu_path);
     d.has_temperature = r.has_temperature();
     ImuSample s;
@@ -49,7 +66,14 @@ FlightData load_flight_data(const std::string& imu_path, const std::string& gnss
       d.imu.push_back(s);
       lines.push_back(r.line());
     }
+  } else {
+    d.imu = read_imu_file(imu_path);
+    d.has_temperature = std::any_of(d.imu.begin(), d.imu.end(), [](const ImuSample& x) { return std::isfinite(x.temp_c); });
+    for (std::size_t i = 0; i < d.imu.size(); ++i) lines.push_back(static_cast<long>(i + 1));
   }
+  auto where = [&](std::size_t i) {
+    return imu_path + (imu_format == ImuFormat::kCsv ? ":" : ": record ") + std::to_string(lines[i]);
+  };
   if (d.imu.size() < 100) throw InputError(imu_path + ": too few IMU samples (" + std::to_string(d.imu.size()) + ")");
   // Nominal interval: the median of a sample of intervals.
   std::vector<double> dts;
@@ -67,23 +91,22 @@ FlightData load_flight_data(const std::string& imu_path, const std::string& gnss
     const double dt = d.imu[i].time_s - d.imu[i - 1].time_s;
     if (dt > limits.max_gap_factor * d.imu_dt_s) {
       std::ostringstream os;
-      os << imu_path << ":" << lines[i] << ": gap of " << dt << " s in the IMU data (nominal "
+      os << where(i) << ": gap of " << dt << " s in the IMU data (nominal "
          << d.imu_dt_s << " s) after t = " << std::setprecision(15) << d.imu[i - 1].time_s;
       throw InputError(os.str());
     }
   }
-  {
-    GnssCsvReader r(gnss_path);
-    GnssFix f;
-    const double t0 = d.imu.front().time_s, t1 = d.imu.back().time_s;
-    while (r.next(f)) {
-      if (f.time_s < t0 || f.time_s > t1) {
-        ++d.gnss_outside;
-        continue;
-      }
-      d.gnss.push_back(f);
+  const double t0 = d.imu.front().time_s, t1 = d.imu.back().time_s;
+  auto keep = [&](const GnssFix& f) {
+    if (f.time_s < t0 || f.time_s > t1) {
+      ++d.gnss_outside;
+      return;
     }
-  }
+    d.gnss.push_back(f);
+  };
+  std::vector<GnssFix> fixes = read_gnss_file(gnss_path);
+  reduce_to_imu_week(fixes, t0);
+  for (const GnssFix& f : fixes) keep(f);
   const double overlap = d.gnss.empty() ? 0.0 : d.gnss.back().time_s - d.gnss.front().time_s;
   if (overlap < limits.min_overlap_s) {
     std::ostringstream os;

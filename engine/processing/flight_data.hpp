@@ -33,6 +33,14 @@ struct FlightData {
   long gnss_outside = 0;         ///< fixes outside the IMU span, dropped
 };
 
+/**
+ * @brief The time base of DESIGN.md: when the IMU carries GPS seconds of
+ *        week (its first time below 604800 s) and the GNSS full GPS seconds,
+ *        the GNSS times become seconds of the IMU's week (a product's
+ *        time_s is in the IMU file's time base). Otherwise unchanged.
+ */
+void reduce_to_imu_week(std::vector<GnssFix>& gnss, double imu_t0_s);
+
 /// Longest interval between consecutive fixes that with_track_velocity() differences across, s.
 inline constexpr double kTrackVelocityMaxGap_s = 10.0;
 /// Half the baseline of with_track_velocity()'s differences, s: PPK noise
