@@ -59,13 +59,17 @@ TEST(FieldFormatProcessing, SgbImrAndPosRoutesGiveTheCsvProduct) {
   };
   const auto csv = process(sim + "/imu.csv", sim + "/gnss.csv", "csv");
   ASSERT_GT(csv.size(), 3000u);
+  // Rows with a product (δg_D is empty where the filter has no support).
+  std::size_t with_product = 0;
+  for (const ProductRow& r : csv) with_product += std::isfinite(r.dg_mgal.z()) ? 1 : 0;
+  ASSERT_GT(with_product, csv.size() / 2);
 
   // IMU as SGB: bit-exact samples, the identical product.
   cli("convert --in " + sim + "/imu.csv --out " + (d / "imu.sgb").string());
   const auto sgb = process((d / "imu.sgb").string(), sim + "/gnss.csv", "sgb");
   std::size_t n = 0;
   EXPECT_EQ(max_dgd_difference(csv, sgb, 0.0, &n), 0.0);
-  EXPECT_GT(n, csv.size() * 9 / 10);
+  EXPECT_GE(n, with_product * 99 / 100);
   EXPECT_EQ(sgb.size(), csv.size());
 
   // IMU as IMR (int32 counts of 2^-33 rad and 2^-27 m/s, seconds of week):
@@ -75,7 +79,7 @@ TEST(FieldFormatProcessing, SgbImrAndPosRoutesGiveTheCsvProduct) {
   const double week_start_s = std::floor(csv.front().time_s / kGpsWeek_s) * kGpsWeek_s;
   EXPECT_LT(imr.front().time_s, kGpsWeek_s);
   const double imr_diff = max_dgd_difference(csv, imr, week_start_s, &n);
-  EXPECT_GT(n, csv.size() * 9 / 10);
+  EXPECT_GE(n, with_product * 99 / 100);
   EXPECT_LT(imr_diff, 0.01) << "IMR route, mGal";
 
   // GNSS as RTKLIB .pos (calendar GPST, σ, with and without outvel): within
@@ -84,7 +88,7 @@ TEST(FieldFormatProcessing, SgbImrAndPosRoutesGiveTheCsvProduct) {
   write_rtklib_pos(fixes, true, (d / "vel.pos").string());
   const auto pos_vel = process(sim + "/imu.csv", (d / "vel.pos").string(), "pos-vel");
   const double pos_vel_diff = max_dgd_difference(csv, pos_vel, 0.0, &n);
-  EXPECT_GT(n, csv.size() * 9 / 10);
+  EXPECT_GE(n, with_product * 99 / 100);
   EXPECT_LT(pos_vel_diff, 0.05) << ".pos with velocities, mGal";
 
   std::vector<GnssFix> no_vel = fixes;
@@ -98,7 +102,7 @@ TEST(FieldFormatProcessing, SgbImrAndPosRoutesGiveTheCsvProduct) {
   const auto csv_novel = process(sim + "/imu.csv", (d / "novel.csv").string(), "csv-novel");
   const auto pos_novel = process(sim + "/imu.csv", (d / "novel.pos").string(), "pos-novel");
   const double pos_novel_diff = max_dgd_difference(csv_novel, pos_novel, 0.0, &n);
-  EXPECT_GT(n, csv.size() * 9 / 10);
+  EXPECT_GE(n, with_product * 99 / 100);
   EXPECT_LT(pos_novel_diff, 0.05) << ".pos without velocities, mGal";
   std::printf("[ measure ] largest dgd difference to the CSV route: SGB 0, IMR %.2e, .pos %.2e (with velocities), "
               "%.2e (positions only) mGal\n",
