@@ -3,11 +3,13 @@
 #include <CLI/CLI.hpp>
 #include <exception>
 #include <iostream>
+#include <string>
 
 #include "server/cli/commands.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"strapgrav: strapdown airborne gravimetry processing"};
+  app.set_version_flag("--version", std::string("strapgrav ") + STRAPGRAV_VERSION);
   app.require_subcommand(1);
   strapgrav::cli::register_commands(app);
   try {
