@@ -1,10 +1,15 @@
-// `strapgrav process`: one flight's imu.csv and gnss.csv to gravity.csv,
-// closure.json, lines.json and report.json, with a summary on stdout.
+// `strapgrav process`: one flight's IMU and GNSS files to gravity.csv,
+// closure.json, lines.json and report.json (with the software version and
+// the SHA-256 of every input), with a summary on stdout.
 #include <chrono>
+#include <fstream>
 #include <iostream>
 #include <optional>
 
+#include "api/crypto.hpp"
 #include "engine/calibration/calibration.hpp"
+#include "engine/core/error.hpp"
+#include "engine/formats/series_files.hpp"
 #include "engine/processing/process.hpp"
 #include "engine/processing/process_outputs.hpp"
 #include "server/cli/commands.hpp"
@@ -12,15 +17,48 @@
 
 namespace strapgrav::cli {
 
-void add_process(CLI::App& app, Registry& reg) {
-  struct Opts {
-    std::string imu, gnss, config, calibration, out;
-    bool quiet = false;
+namespace {
+
+struct ProcessOpts {
+  std::string imu, gnss, config, calibration, out;
+  bool quiet = false;
+};
+
+/// SHA-256 of a file, read in 1-MiB blocks.
+std::string file_sha256(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path + ": cannot open");
+  api::Sha256 h;
+  std::vector<char> buf(1 << 20);
+  while (in) {
+    in.read(buf.data(), static_cast<std::streamsize>(buf.size()));
+    h.update(buf.data(), static_cast<std::size_t>(in.gcount()));
+  }
+  return h.hex();
+}
+
+/// report.json's record of what made the product: the software and version,
+/// and every input file with its format and SHA-256 (DESIGN.md "Products").
+nlohmann::json report_provenance(const ProcessOpts& o) {
+  nlohmann::json inputs = nlohmann::json::array();
+  auto add = [&](const char* role, const std::string& path, const std::string& format) {
+    if (!path.empty()) inputs.push_back({{"role", role}, {"file", path}, {"format", format}, {"sha256", file_sha256(path)}});
   };
+  add("imu", o.imu, to_string(imu_format_of_file(o.imu)));
+  add("gnss", o.gnss, to_string(gnss_format_of_file(o.gnss)));
+  add("config", o.config, "json");
+  add("calibration", o.calibration, "json");
+  return {{"software", {{"name", "strapgrav"}, {"version", STRAPGRAV_VERSION}}}, {"inputs", inputs}};
+}
+
+}  // namespace
+
+void add_process(CLI::App& app, Registry& reg) {
+  using Opts = ProcessOpts;
   auto o = std::make_shared<Opts>();
   CLI::App* c = app.add_subcommand("process", "Process one flight: gravity.csv closure.json lines.json report.json");
-  c->add_option("--imu", o->imu, "imu.csv")->required();
-  c->add_option("--gnss", o->gnss, "gnss.csv")->required();
+  c->add_option("--imu", o->imu, "IMU file: imu.csv, Waypoint IMR or SGB (found by its content)")->required();
+  c->add_option("--gnss", o->gnss, "GNSS file: gnss.csv or RTKLIB .pos (found by its content)")->required();
   c->add_option("--config", o->config, "processing config JSON (engine/processing_config.hpp)");
   c->add_option("--calibration", o->calibration, "calibration document (strapgrav calibrate)");
   c->add_option("--out", o->out, "output directory")->required();
@@ -48,7 +86,9 @@ void add_process(CLI::App& app, Registry& reg) {
       applied = calibration_summary(*hook);
       applied["file"] = o->calibration;
     }
-    write_process_outputs(r, cfg, o->out, hook ? nlohmann::json{{"calibration", applied}} : nlohmann::json::object());
+    nlohmann::json extra = report_provenance(*o);
+    if (hook) extra["calibration"] = applied;
+    write_process_outputs(r, cfg, o->out, extra);
     if (!o->quiet) {
       const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       if (hook)

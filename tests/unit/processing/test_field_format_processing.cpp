@@ -6,6 +6,10 @@
 
 #include <cmath>
 #include <filesystem>
+#include <cstdio>
+#include <fstream>
+#include <memory>
+#include <nlohmann/json.hpp>
 #include <unistd.h>
 
 #include "engine/formats/gps_time.hpp"
@@ -104,6 +108,29 @@ TEST(FieldFormatProcessing, SgbImrAndPosRoutesGiveTheCsvProduct) {
   const double pos_novel_diff = max_dgd_difference(csv_novel, pos_novel, 0.0, &n);
   EXPECT_GE(n, with_product * 99 / 100);
   EXPECT_LT(pos_novel_diff, 0.05) << ".pos without velocities, mGal";
+  // report.json names the software and every input with its format and SHA-256.
+  auto inputs = [&](const std::string& out) {
+    std::ifstream in(d / out / "report.json");
+    const nlohmann::json r = nlohmann::json::parse(in);
+    EXPECT_EQ(r.at("software").at("name"), "strapgrav");
+    EXPECT_FALSE(r.at("software").at("version").get<std::string>().empty());
+    return r.at("inputs");
+  };
+  const nlohmann::json in_csv = inputs("csv"), in_sgb = inputs("sgb"), in_pos = inputs("pos-vel");
+  ASSERT_EQ(in_csv.size(), 3u);  // imu, gnss, config
+  EXPECT_EQ(in_csv[0].at("format"), "csv");
+  EXPECT_EQ(in_sgb[0].at("format"), "sgb");
+  EXPECT_EQ(in_pos[1].at("format"), "pos");
+  EXPECT_EQ(in_csv[0].at("sha256").get<std::string>().size(), 64u);
+  EXPECT_NE(in_csv[0].at("sha256"), in_sgb[0].at("sha256"));
+  EXPECT_EQ(in_csv[1].at("sha256"), in_sgb[1].at("sha256"));
+  {
+    // The digest agrees with coreutils' sha256sum.
+    std::unique_ptr<FILE, int (*)(FILE*)> p(popen(("sha256sum " + sim + "/imu.csv").c_str(), "r"), pclose);
+    char digest[65] = {};
+    ASSERT_EQ(std::fread(digest, 1, 64, p.get()), 64u);
+    EXPECT_EQ(std::string(digest), in_csv[0].at("sha256").get<std::string>());
+  }
   std::printf("[ measure ] largest dgd difference to the CSV route: SGB 0, IMR %.2e, .pos %.2e (with velocities), "
               "%.2e (positions only) mGal\n",
               imr_diff, pos_vel_diff, pos_novel_diff);
