@@ -17,12 +17,13 @@ trap 'rm -rf "$work"' EXIT
 cd "$work"
 
 sum() { (cd "$1" && for f in "${@:2}"; do [ -f "$f" ] && sha256sum "$f"; done) | sed "s#  #  $1/#"; }
-# A JSON document without the fields that name this run (paths, times).
+# A JSON document without the fields that name this run (paths, times, the
+# software version and the inputs' digests: provenance, not results).
 json_sum() {
   python3 -c 'import json,sys,hashlib
 d=json.load(open(sys.argv[1]))
 def strip(o):
-    if isinstance(o,dict): return {k:strip(v) for k,v in o.items() if k not in ("elapsed_s","file","files","inputs","path","version","started","finished","created_utc","times_s")}
+    if isinstance(o,dict): return {k:strip(v) for k,v in o.items() if k not in ("elapsed_s","file","files","inputs","path","version","started","finished","created_utc","times_s","software")}
     if isinstance(o,list): return [strip(v) for v in o]
     return o
 print(hashlib.sha256(json.dumps(strip(d),sort_keys=True).encode()).hexdigest()+"  "+sys.argv[2])' "$1" "$2"
