@@ -70,8 +70,13 @@ ReferenceGravity reference_from_json(JsonObject& r) {
     // Absolute gravity: disturbance = g − γ at the point (magnitudes; the
     // deflection changes the magnitude only at second order).
     const double g_mgal = r.number("g_mgal", 9.7e5, 9.9e5);
-    const double gamma = -earth::normal_gravity_ned(g.lat_deg * M_PI / 180.0, g.h_m).z();
-    g.dg_mgal = g_mgal - gamma / kMgal_mps2;
+    // The down component of the normal gravity vector is |γ| (positive):
+    // the disturbance is g − γ (DESIGN.md), at the point and its height.
+    const double gamma_mps2 = earth::normal_gravity_ned(g.lat_deg * M_PI / 180.0, g.h_m).z();
+    g.dg_mgal = g_mgal - gamma_mps2 / kMgal_mps2;
+    if (!(std::abs(g.dg_mgal) <= 2000.0))
+      r.fail("g_mgal", std::to_string(g_mgal) + " mGal is " + std::to_string(g.dg_mgal) +
+                           " mGal from normal gravity at the position (more than 2000): a wrong value, height or position");
   }
   if (r.has("dgn_mgal")) g.dgn_mgal = r.number("dgn_mgal", -2000.0, 2000.0);
   if (r.has("dge_mgal")) g.dge_mgal = r.number("dge_mgal", -2000.0, 2000.0);

@@ -508,3 +508,26 @@ TEST(Process, BadInputIsRefusedNamingFileAndLine) {
   expect_input_error(write_file("ok2.csv", imu_text(30000, 0.0033)), write_file("g_nan.csv", "time_s,lat_deg,lon_deg,h_m\n1000,50,x,300\n"),
                      "g_nan.csv:2: column 'lon_deg': not a number");
 }
+
+// Issue 13, defect 1: an absolute reference (g_mgal, a gravimeter tie) is
+// turned into the disturbance g − γ; it was g + γ (≈ 1.96e6 mGal).
+TEST(ProcessingConfig, AbsoluteReferenceGravityBecomesTheDisturbance) {
+  const double lat_deg = 50.0345, h_m = 111.2;
+  const double gamma_mgal = earth::normal_gravity_ned(lat_deg * kDeg_rad, h_m).z() / kMgal_mps2;
+  ASSERT_GT(gamma_mgal, 9.8e5);
+  auto config_with = [&](double g_mgal) {
+    return processing_config_from_json(nlohmann::json::parse(
+        R"({"reference":[{"lat_deg":50.0345,"lon_deg":8.57,"h_m":111.2,"g_mgal":)" + std::to_string(g_mgal) + "}]}"));
+  };
+  const ProcessingConfig c = config_with(gamma_mgal + 12.5);
+  ASSERT_EQ(c.reference.size(), 1u);
+  EXPECT_NEAR(c.reference[0].dg_mgal, 12.5, 1e-6);
+  // A value thousands of mGal from normal gravity is refused naming the field.
+  try {
+    (void)config_with(gamma_mgal + 5000.0);
+    FAIL() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("reference[0].g_mgal"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("from normal gravity"), std::string::npos) << e.what();
+  }
+}
