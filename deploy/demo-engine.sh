@@ -11,7 +11,7 @@ mkdir -p "$out"
 echo "== simulate: tests/data/short_survey.json (error-free) -> $out/ideal"
 ./build/strapgrav simulate --scenario tests/data/short_survey.json --ideal --out "$out/ideal"
 echo "== navigation check: 600 s free-inertial from the true state after take-off"
-./build/strapgrav navcheck --dir "$out/ideal" --duration 600
+./build/strapgrav navcheck --dir "$out/ideal" --duration-s 600
 echo "== simulate: the same flight with a navigation-grade IMU and PPK GNSS -> $out/navgrade"
 ./build/strapgrav simulate --scenario tests/data/short_survey.json --out "$out/navgrade"
 echo "== process the navigation-grade flight -> $out/navgrade/product"

@@ -14,12 +14,12 @@ spec:
     metadata:
       labels: {app: strapgrav, component: worker}
     spec:
-      # SIGTERM: running jobs get --grace 30 s to finish, then are handed back.
+      # SIGTERM: running jobs get --grace-s 30 s to finish, then are handed back.
       terminationGracePeriodSeconds: 60
       containers:
         - name: worker
           image: strapgrav:0.1.0
-          args: ["worker", "--workers", "1", "--grace", "30"]
+          args: ["worker", "--workers", "1", "--grace-s", "30"]
           envFrom:
             - secretRef: {name: strapgrav-db}
           env:

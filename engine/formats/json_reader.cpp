@@ -19,20 +19,25 @@ void JsonObject::fail(const std::string& key, const std::string& reason) const {
   throw InputError(path_of(key), reason);
 }
 
+bool JsonObject::contains(const std::string& key) {
+  if (std::find(asked_.begin(), asked_.end(), key) == asked_.end()) asked_.push_back(key);
+  return j_.contains(key);
+}
+
 bool JsonObject::has(const std::string& key) {
-  if (!j_.contains(key)) return false;
+  if (!contains(key)) return false;
   known_.push_back(key);
   return true;
 }
 
 const nlohmann::json& JsonObject::get(const std::string& key) {
-  if (!j_.contains(key)) fail(key, "missing required field");
+  if (!contains(key)) fail(key, "missing required field");
   known_.push_back(key);
   return j_.at(key);
 }
 
 const nlohmann::json* JsonObject::raw(const std::string& key) {
-  if (!j_.contains(key)) return nullptr;
+  if (!contains(key)) return nullptr;
   known_.push_back(key);
   return &j_.at(key);
 }
@@ -62,7 +67,7 @@ double JsonObject::number(const std::string& key, std::optional<double> min,
 
 double JsonObject::number_or(const std::string& key, double def, std::optional<double> min,
                              std::optional<double> max) {
-  if (!j_.contains(key)) return def;
+  if (!contains(key)) return def;
   return number(key, min, max);
 }
 
@@ -77,12 +82,12 @@ long JsonObject::integer(const std::string& key, std::optional<long> min, std::o
 
 long JsonObject::integer_or(const std::string& key, long def, std::optional<long> min,
                             std::optional<long> max) {
-  if (!j_.contains(key)) return def;
+  if (!contains(key)) return def;
   return integer(key, min, max);
 }
 
 bool JsonObject::boolean_or(const std::string& key, bool def) {
-  if (!j_.contains(key)) return def;
+  if (!contains(key)) return def;
   const auto& v = get(key);
   if (!v.is_boolean()) fail(key, "expected true or false");
   return v.get<bool>();
@@ -96,7 +101,7 @@ std::string JsonObject::string(const std::string& key) {
 
 std::string JsonObject::string_or(const std::string& key, const std::string& def,
                                   const std::vector<std::string>& allowed) {
-  const std::string s = j_.contains(key) ? string(key) : def;
+  const std::string s = contains(key) ? string(key) : def;
   if (!allowed.empty() && std::find(allowed.begin(), allowed.end(), s) == allowed.end()) {
     std::string list;
     for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
@@ -146,7 +151,7 @@ std::vector<double> JsonObject::numbers(const std::string& key, std::size_t n) {
 }
 
 std::vector<double> JsonObject::numbers_or(const std::string& key, std::vector<double> def) {
-  if (!j_.contains(key)) return def;
+  if (!contains(key)) return def;
   return numbers(key, def.size());
 }
 
@@ -164,10 +169,45 @@ std::vector<JsonObject> JsonObject::objects(const std::string& key) {
   return out;
 }
 
+namespace {
+
+/// Optimal-string-alignment distance (Levenshtein with adjacent
+/// transpositions, Damerau 1964): the edits a misspelt key is made of.
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  const std::size_t n = a.size(), m = b.size();
+  std::vector<std::vector<std::size_t>> d(n + 1, std::vector<std::size_t>(m + 1));
+  for (std::size_t i = 0; i <= n; ++i) d[i][0] = i;
+  for (std::size_t j = 0; j <= m; ++j) d[0][j] = j;
+  for (std::size_t i = 1; i <= n; ++i)
+    for (std::size_t j = 1; j <= m; ++j) {
+      const std::size_t cost = a[i - 1] == b[j - 1] ? 0 : 1;
+      d[i][j] = std::min({d[i - 1][j] + 1, d[i][j - 1] + 1, d[i - 1][j - 1] + cost});
+      if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1])
+        d[i][j] = std::min(d[i][j], d[i - 2][j - 2] + 1);
+    }
+  return d[n][m];
+}
+
+/// The asked-for key nearest to `key`, when it is near enough to be a
+/// misspelling: at most a third of the key's length in edits (at least one).
+std::string nearest_key(const std::string& key, const std::vector<std::string>& candidates) {
+  std::string best;
+  std::size_t best_d = std::max<std::size_t>(1, key.size() / 3) + 1;
+  for (const std::string& c : candidates) {
+    const std::size_t dist = edit_distance(key, c);
+    if (dist < best_d) best_d = dist, best = c;
+  }
+  return best;
+}
+
+}  // namespace
+
 void JsonObject::finish() const {
   for (auto it = j_.begin(); it != j_.end(); ++it) {
-    if (std::find(known_.begin(), known_.end(), it.key()) == known_.end())
-      throw InputError(path_of(it.key()), "unknown field");
+    if (std::find(known_.begin(), known_.end(), it.key()) != known_.end()) continue;
+    const std::string near = nearest_key(it.key(), asked_);
+    throw InputError(path_of(it.key()),
+                     near.empty() ? "unknown field" : "unknown field (did you mean \"" + near + "\"?)");
   }
 }
 

@@ -67,7 +67,9 @@ class JsonObject {
   /// Raw member (marks it known); nullptr if absent.
   const nlohmann::json* raw(const std::string& key);
 
-  /// Throws InputError naming the first key that was never read.
+  /// Throws InputError naming the first key that was never read; when a key
+  /// this object was asked for is within a small edit distance, the message
+  /// says "did you mean" it (a misspelt key is the usual cause).
   void finish() const;
 
   /// Throws InputError "path.key: reason".
@@ -80,6 +82,9 @@ class JsonObject {
   const nlohmann::json& j_;
   std::string path_;
   std::vector<std::string> known_;
+  std::vector<std::string> asked_;  ///< every key looked up, present or not
+  /// Records that `key` is one this object knows; true when it is present.
+  bool contains(const std::string& key);
   const nlohmann::json& get(const std::string& key);
   double check_range(const std::string& key, double v, std::optional<double> min,
                      std::optional<double> max) const;

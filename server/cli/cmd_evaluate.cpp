@@ -20,7 +20,8 @@ void add_evaluate(CLI::App& app, Registry& reg) {
   CLI::App* c = app.add_subcommand("evaluate", "Accuracy of gravity.csv against a simulation's truth.csv on the lines");
   c->add_option("--product", o->product, "gravity.csv written by process")->required();
   c->add_option("--truth", o->truth, "truth.csv written by simulate")->required();
-  c->add_option("--length", o->length_s, "filter length applied to the truth, s (0 = none; default 120)");
+  c->add_option("--length-s", o->length_s, "filter length applied to the truth, s (0 = none; default 120)");
+  add_former_name(c, "--length", o->length_s);
   c->add_flag("--json", o->json, "print JSON");
   reg.push_back({c, [o]() {
     const auto rows = read_gravity_csv(o->product);

@@ -22,9 +22,11 @@ void add_navcheck(CLI::App& app, Registry& reg) {
   CLI::App* c = app.add_subcommand(
       "navcheck", "Mechanize a simulated flight's imu.csv from the true state and compare with truth.csv");
   c->add_option("--dir", o->dir, "directory written by `strapgrav simulate`")->required();
-  c->add_option("--start", o->start_s,
+  c->add_option("--start-s", o->start_s,
                 "seconds after the first truth epoch to start (default: when 100 m above the runway)");
-  c->add_option("--duration", o->duration_s, "seconds to mechanize (default 600)");
+  add_former_name(c, "--start", o->start_s);
+  c->add_option("--duration-s", o->duration_s, "seconds to mechanize (default 600)");
+  add_former_name(c, "--duration", o->duration_s);
   reg.push_back({c, [o]() {
     const nlohmann::json sj = read_json_file(o->dir + "/scenario.json");
     JsonObject gf(sj.at("gravity_field"), "scenario.json:gravity_field");

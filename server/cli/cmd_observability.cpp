@@ -120,7 +120,7 @@ json table_json(const StudyTable& t) {
           {"rows", rows}};
 }
 
-/// Applies --observe and --lever-arm to the options.
+/// Applies --observe and --lever-arm-m to the options.
 void apply_observations(ObservabilityCliOptions& o) {
   o.options.observe_position = o.options.observe_velocity = false;
   std::stringstream list(o.observe);
@@ -135,9 +135,9 @@ void apply_observations(ObservabilityCliOptions& o) {
                        "': expected a comma-separated list of pos, vel");
   }
   if (o.lever_arm.size() != 3)
-    throw InputError("observability: --lever-arm takes three numbers x y z (m, body FRD)");
+    throw InputError("observability: --lever-arm-m takes three numbers x y z (m, body FRD)");
   o.options.lever_arm_b_m = Eigen::Vector3d(o.lever_arm[0], o.lever_arm[1], o.lever_arm[2]);
-  if (!(o.rate_hz > 0.0)) throw InputError("observability: --rate must be > 0");
+  if (!(o.rate_hz > 0.0)) throw InputError("observability: --rate-hz must be > 0");
   o.setup.dt_s = 1.0 / o.rate_hz;
 }
 
@@ -203,41 +203,55 @@ void add_observability(CLI::App& app, Registry& reg) {
   c->add_flag("--table", o->table,
               "the whole study: 33 state sets x S1-S4 x both models (JSON, or --format md)");
   c->add_option("--format", o->format, "output of --table: json or md")->capture_default_str();
-  c->add_option("--window", o->setup.window_s, "window length, s")->capture_default_str();
-  c->add_option("--rate", o->rate_hz, "epoch rate of F re-evaluation and observations, Hz")
+  c->add_option("--window-s", o->setup.window_s, "window length, s")->capture_default_str();
+  add_former_name(c, "--window", o->setup.window_s);
+  c->add_option("--rate-hz", o->rate_hz, "epoch rate of F re-evaluation and observations, Hz")
       ->capture_default_str();
-  c->add_option("--lat", o->setup.lat_deg, "start latitude, degrees")->capture_default_str();
-  c->add_option("--height", o->setup.h_m, "height, m")->capture_default_str();
-  c->add_option("--speed", o->setup.speed_mps, "initial northward speed, m/s")
+  add_former_name(c, "--rate", o->rate_hz);
+  c->add_option("--lat-deg", o->setup.lat_deg, "start latitude, degrees")->capture_default_str();
+  add_former_name(c, "--lat", o->setup.lat_deg);
+  c->add_option("--height-m", o->setup.h_m, "height, m")->capture_default_str();
+  add_former_name(c, "--height", o->setup.h_m);
+  c->add_option("--speed-mps", o->setup.speed_mps, "initial northward speed, m/s")
       ->capture_default_str();
-  c->add_option("--attitude-amplitude", o->setup.attitude_amplitude_deg,
+  add_former_name(c, "--speed", o->setup.speed_mps);
+  c->add_option("--attitude-amplitude-deg", o->setup.attitude_amplitude_deg,
                 "roll/pitch/heading amplitude of S2/S4, degrees")
       ->capture_default_str();
-  c->add_option("--final-force", o->setup.final_force_mps2,
+  add_former_name(c, "--attitude-amplitude", o->setup.attitude_amplitude_deg);
+  c->add_option("--final-force-mps2", o->setup.final_force_mps2,
                 "along-track specific force at the end of the window (S3/S4), m/s^2")
       ->capture_default_str();
+  add_former_name(c, "--final-force", o->setup.final_force_mps2);
   c->add_option("--threshold", o->options.relative_threshold,
                 "practical rank: singular values counted above this fraction of the largest")
       ->capture_default_str();
-  c->add_option("--sigma-pos", o->options.scaling.position_m, "scaling sigma of dr, m")
+  c->add_option("--sigma-pos-m", o->options.scaling.position_m, "scaling sigma of dr, m")
       ->capture_default_str();
-  c->add_option("--sigma-vel", o->options.scaling.velocity_mps, "scaling sigma of dv, m/s")
+  add_former_name(c, "--sigma-pos", o->options.scaling.position_m);
+  c->add_option("--sigma-vel-mps", o->options.scaling.velocity_mps, "scaling sigma of dv, m/s")
       ->capture_default_str();
-  c->add_option("--sigma-att", o->options.scaling.attitude_rad, "scaling sigma of psi, rad")
+  add_former_name(c, "--sigma-vel", o->options.scaling.velocity_mps);
+  c->add_option("--sigma-att-rad", o->options.scaling.attitude_rad, "scaling sigma of psi, rad")
       ->capture_default_str();
-  c->add_option("--sigma-ba", o->options.scaling.accel_bias_mps2,
+  add_former_name(c, "--sigma-att", o->options.scaling.attitude_rad);
+  c->add_option("--sigma-ba-mps2", o->options.scaling.accel_bias_mps2,
                 "scaling sigma of the accelerometer bias, m/s^2")
       ->capture_default_str();
-  c->add_option("--sigma-bg", o->options.scaling.gyro_bias_radps,
+  add_former_name(c, "--sigma-ba", o->options.scaling.accel_bias_mps2);
+  c->add_option("--sigma-bg-radps", o->options.scaling.gyro_bias_radps,
                 "scaling sigma of the gyro bias, rad/s")
       ->capture_default_str();
-  c->add_option("--sigma-dg", o->options.scaling.gravity_mps2,
+  add_former_name(c, "--sigma-bg", o->options.scaling.gyro_bias_radps);
+  c->add_option("--sigma-dg-mps2", o->options.scaling.gravity_mps2,
                 "scaling sigma of the gravity disturbance, m/s^2")
       ->capture_default_str();
+  add_former_name(c, "--sigma-dg", o->options.scaling.gravity_mps2);
   c->add_option("--observe", o->observe, "observations every epoch: pos, vel or pos,vel")
       ->capture_default_str();
-  c->add_option("--lever-arm", o->lever_arm, "IMU -> antenna lever arm x y z, m, body FRD")
+  c->add_option("--lever-arm-m", o->lever_arm, "IMU -> antenna lever arm x y z, m, body FRD")
       ->expected(3);
+  add_former_name(c, "--lever-arm", o->lever_arm)->expected(3);
   reg.push_back({c, [o]() { return run(*o); }});
 }
 

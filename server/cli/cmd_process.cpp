@@ -12,6 +12,7 @@
 #include "engine/formats/series_files.hpp"
 #include "engine/processing/process.hpp"
 #include "engine/processing/process_outputs.hpp"
+#include "engine/processing/processing_config_example.hpp"
 #include "server/cli/commands.hpp"
 #include "server/cli/progress_bar.hpp"
 
@@ -21,7 +22,7 @@ namespace {
 
 struct ProcessOpts {
   std::string imu, gnss, config, calibration, out;
-  bool quiet = false;
+  bool quiet = false, example_config = false;
 };
 
 /// SHA-256 of a file, read in 1-MiB blocks.
@@ -57,13 +58,22 @@ void add_process(CLI::App& app, Registry& reg) {
   using Opts = ProcessOpts;
   auto o = std::make_shared<Opts>();
   CLI::App* c = app.add_subcommand("process", "Process one flight: gravity.csv closure.json lines.json report.json");
-  c->add_option("--imu", o->imu, "IMU file: imu.csv, Waypoint IMR or SGB (found by its content)")->required();
-  c->add_option("--gnss", o->gnss, "GNSS file: gnss.csv or RTKLIB .pos (found by its content)")->required();
-  c->add_option("--config", o->config, "processing config JSON (engine/processing_config.hpp)");
-  c->add_option("--calibration", o->calibration, "calibration document (strapgrav calibrate)");
-  c->add_option("--out", o->out, "output directory")->required();
+  c->add_option("--imu", o->imu, "IMU file: imu.csv, Waypoint IMR or SGB (found by its content); required");
+  c->add_option("--gnss", o->gnss, "GNSS file: gnss.csv or RTKLIB .pos (found by its content); required");
+  c->add_option("--config", o->config, "processing config JSON (default: the defaults; see --example-config)");
+  c->add_option("--calibration", o->calibration, "calibration document (strapgrav calibrate; default: none)");
+  c->add_option("--out", o->out, "output directory; required");
   c->add_flag("--quiet", o->quiet, "no progress bar and no summary");
+  c->add_flag("--example-config", o->example_config,
+              "print a complete, commented processing config (every key, its default and unit) and exit");
   reg.push_back({c, [o]() {
+    if (o->example_config) {
+      std::cout << processing_config_example_text();
+      return 0;
+    }
+    using Required = std::pair<const char*, const std::string*>;
+    for (const auto& [flag, value] : {Required{"--imu", &o->imu}, Required{"--gnss", &o->gnss}, Required{"--out", &o->out}})
+      if (value->empty()) throw InputError(std::string("process: ") + flag + " is required (or --example-config)");
     const auto t0 = std::chrono::steady_clock::now();
     const ProcessingConfig cfg = o->config.empty() ? default_processing_config() : read_processing_config(o->config);
     // The calibration is read before the (long) data so that a bad document fails at once.

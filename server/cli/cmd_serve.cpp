@@ -66,13 +66,16 @@ void add_serve(CLI::App& app, Registry& reg) {
       ->envname("STRAPGRAV_MAX_UPLOAD_MB")->check(CLI::PositiveNumber)->capture_default_str();
   c->add_option("--max-connections", o->max_connections, "open HTTP connections (503 above)")
       ->envname("STRAPGRAV_MAX_CONNECTIONS")->capture_default_str();
-  c->add_option("--timeout", o->timeout_s, "seconds for a request head or each body read")
+  c->add_option("--timeout-s", o->timeout_s, "seconds for a request head or each body read")
       ->envname("STRAPGRAV_TIMEOUT")->check(CLI::PositiveNumber)->capture_default_str();
+  add_former_name(c, "--timeout", o->timeout_s);
   c->add_option("--http-threads", o->http_threads, "threads running request handlers")
       ->check(CLI::Range(1, 256))->capture_default_str();
-  c->add_option("--lease", o->lease_s, "job lease, seconds")->check(CLI::PositiveNumber)->capture_default_str();
-  c->add_option("--heartbeat", o->heartbeat_s, "job heartbeat period, seconds (< lease/2)")
+  c->add_option("--lease-s", o->lease_s, "job lease, seconds")->check(CLI::PositiveNumber)->capture_default_str();
+  add_former_name(c, "--lease", o->lease_s);
+  c->add_option("--heartbeat-s", o->heartbeat_s, "job heartbeat period, seconds (< lease/2)")
       ->check(CLI::PositiveNumber)->capture_default_str();
+  add_former_name(c, "--heartbeat", o->heartbeat_s);
   c->add_option("--port-file", o->port_file, "write the bound port to this file once listening");
   c->add_flag("--quiet", o->quiet, "log errors only");
   reg.push_back({c, [o]() {

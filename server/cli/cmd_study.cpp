@@ -102,8 +102,9 @@ void add_study(CLI::App& app, Registry& reg) {
   c->add_option("--out", o->out, "output directory (bias_changes.json, .md, .svg)")->required();
   c->add_option("--config", o->config,
                 "processing config JSON (default: the simulation's matching config)");
-  c->add_option("--amplitude", o->amplitude_mgal, "size of the change (step height, ramp end), mGal")
+  c->add_option("--amplitude-mgal", o->amplitude_mgal, "size of the change (step height, ramp end), mGal")
       ->capture_default_str();
+  add_former_name(c, "--amplitude", o->amplitude_mgal);
   c->add_option("--axis", o->axis, "accelerometer changed: x, y or z (body FRD)")
       ->capture_default_str();
   c->add_option("--lines", o->lines, "comma-separated line ids (default: every flown line)");

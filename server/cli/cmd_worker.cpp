@@ -29,11 +29,14 @@ void add_worker(CLI::App& app, Registry& reg) {
       ->envname("STRAPGRAV_DATA");
   c->add_option("--workers", o->workers, "concurrent jobs")->envname("STRAPGRAV_WORKERS")
       ->check(CLI::Range(1, 256))->capture_default_str();
-  c->add_option("--lease", o->lease_s, "job lease, seconds")->check(CLI::PositiveNumber)->capture_default_str();
-  c->add_option("--heartbeat", o->heartbeat_s, "heartbeat period, seconds (< lease/2)")
+  c->add_option("--lease-s", o->lease_s, "job lease, seconds")->check(CLI::PositiveNumber)->capture_default_str();
+  add_former_name(c, "--lease", o->lease_s);
+  c->add_option("--heartbeat-s", o->heartbeat_s, "heartbeat period, seconds (< lease/2)")
       ->check(CLI::PositiveNumber)->capture_default_str();
-  c->add_option("--grace", o->grace_s, "on SIGTERM, seconds running jobs may finish before they are handed back")
+  add_former_name(c, "--heartbeat", o->heartbeat_s);
+  c->add_option("--grace-s", o->grace_s, "on SIGTERM, seconds running jobs may finish before they are handed back")
       ->check(CLI::NonNegativeNumber)->capture_default_str();
+  add_former_name(c, "--grace", o->grace_s);
   c->add_flag("--quiet", o->quiet, "log errors only");
   reg.push_back({c, [o]() {
     if (o->db.empty() && o->data.empty())

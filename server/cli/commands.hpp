@@ -30,6 +30,17 @@ void register_commands(CLI::App& app);
 /// Runs the subcommand that was parsed.
 int run_selected(CLI::App& app);
 
+/**
+ * @brief Accepts an option's former name (from before every flag carried its
+ *        unit, e.g. `--lat` for `--lat-deg`), bound to the same value and
+ *        hidden from --help, so that scripts written for it keep working.
+ * @return the option, for `expected(n)` and checks
+ */
+template <class T>
+CLI::Option* add_former_name(CLI::App* c, const std::string& former, T& value) {
+  return c->add_option(former, value, "former name")->group("");
+}
+
 /// `serve`, `worker`, `token create` (server/cli/cmd_serve.cpp, cmd_worker.cpp, cmd_token.cpp).
 void add_serve(CLI::App& app, Registry& reg);
 void add_worker(CLI::App& app, Registry& reg);

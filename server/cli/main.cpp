@@ -11,6 +11,9 @@ int main(int argc, char** argv) {
   CLI::App app{"strapgrav: strapdown airborne gravimetry processing"};
   app.set_version_flag("--version", std::string("strapgrav ") + STRAPGRAV_VERSION);
   app.require_subcommand(1);
+  // Every option shows its default in --help (inherited by the subcommands
+  // registered below): the command line speaks one dialect.
+  app.option_defaults()->always_capture_default();
   strapgrav::cli::register_commands(app);
   try {
     app.parse(argc, argv);

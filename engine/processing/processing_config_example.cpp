@@ -1,0 +1,84 @@
+#include "engine/processing/processing_config_example.hpp"
+
+namespace strapgrav {
+
+const std::string& processing_config_example_text() {
+  static const std::string text = R"(// strapgrav processing config: every key with its default. Delete what you
+// do not change; unknown keys are an error. Units are in the key names.
+{
+  // IMU reference point -> GNSS antenna phase centre, body frame FRD
+  // (x forward, y right, z down), metres.
+  "lever_arm_m": [0.0, 0.0, 0.0],
+
+  // The filter's sensor model: a documented profile (navigation-grade,
+  // tactical-grade, ideal), optionally with its values overridden:
+  //   "vrw_ug_per_rthz"             accelerometer white noise, µg/√Hz
+  //   "arw_deg_per_rth"             gyro white noise, °/√h
+  //   "accel_bias_ug"               a-priori 1-σ of the accelerometer biases, µg
+  //   "accel_bias_rw_ug_per_rth"    accelerometer bias random walk, µg/√h
+  //   "gyro_bias_deg_per_h"         a-priori 1-σ of the gyro biases, °/h
+  //   "gyro_bias_rw_deg_per_h_rth"  gyro bias random walk, °/h/√h
+  "imu": {"profile": "navigation-grade"},
+
+  "filter": {
+    "length_s": 120,   // product low-pass: the period passed at half amplitude, s
+    "raw": false       // true: write the unfiltered smoother output instead
+  },
+
+  // Gravity at the parking positions, each element
+  //   {"lat_deg": -33.39, "lon_deg": -70.79, "h_m": 480.0, "dg_mgal": 12.3}
+  // with the disturbance "dg_mgal" (g − γ, mGal) or instead the absolute
+  // "g_mgal" of a gravimeter tie, and optionally the horizontal components
+  // "dgn_mgal", "dge_mgal" (deflection of the vertical). Without a reference
+  // the closure is relative when the aircraft parks at one position.
+  "reference": [],
+  "reference_sigma_mgal": 0.1,   // 1-σ of the reference values in the filter, mGal
+
+  // The gravity disturbance as a third-order Gauss–Markov process [N, E, D].
+  "gravity": {
+    "sigma_mgal": [30, 30, 30],        // a-priori 1-σ (RMS of a typical field at flight level)
+    "correlation_km": [5, 5, 5],       // correlation distance
+    "near_ground_band_m": 1000,        // below this height above the parking positions the rougher
+                                       // near-ground process applies (0: off)
+    "near_ground_correlation_km": 1    // its correlation distance along the 3-D path
+  },
+
+  "gnss": {
+    "sigma_pos_m": [0.02, 0.02, 0.04],   // position 1-σ [N, E, D] where the file has none
+    "sigma_vel_mps": [0.01, 0.01, 0.02], // velocity 1-σ [N, E, D] where the file has none
+    "use_velocity": true,                // also update with the GNSS velocity
+    "gate_chi2": 21.108                  // innovation gate, χ² with 3 dof (p = 0.9999)
+  },
+
+  "covariance_rate_hz": 10,   // covariance propagation rate (mechanization runs at the IMU rate)
+  "store_interval_s": 1,      // a smoother epoch at least this often (0: every covariance epoch)
+
+  // Parked periods: zero-velocity updates and the errors of closure.
+  "static": {
+    "max_speed_mps": 0.05,   // GNSS speed below which the aircraft is parked
+    "min_duration_s": 60,    // shortest parked period used
+    "zupt_sigma_mps": 0.001  // zero-velocity update 1-σ
+  },
+
+  // Survey-line detection from the track.
+  "lines": {
+    "min_speed_mps": 30,           // slower is ground or a turn
+    "max_track_rate_deg_s": 0.3,   // straight
+    "max_vertical_speed_mps": 2,   // level (mean over the window)
+    "window_s": 40,                // smoothing window of the rates
+    "min_duration_s": 120,         // shortest line kept
+    "trim_s": 10,                  // trimmed at both ends
+    "max_track_dev_deg": 5         // deviation from the line's mean track
+  },
+
+  "drift_correction": false,    // remove the closure's drift linearly from the product
+  "tie_to_reference": true,     // shift dgd so the pre-flight parked estimate equals its reference
+  "hold_vertical_bias": true,   // hold the vertical accelerometer bias at its pre-flight parked value
+
+  "output": {"rate_hz": 1}      // rate of gravity.csv, Hz
+}
+)";
+  return text;
+}
+
+}  // namespace strapgrav

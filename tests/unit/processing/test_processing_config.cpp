@@ -1,0 +1,73 @@
+// The processing config's documentation as the program prints it
+// (process --example-config) and the strict reader's messages.
+#include <gtest/gtest.h>
+
+#include <functional>
+#include <string>
+
+#include "engine/core/error.hpp"
+#include "engine/formats/json_reader.hpp"
+#include "engine/processing/processing_config.hpp"
+#include "engine/processing/processing_config_example.hpp"
+
+namespace strapgrav {
+namespace {
+
+// The example parses (with its comments) to exactly the defaults: a crew that
+// copies it and changes one value changes only that value.
+TEST(ProcessingConfigExample, ParsesToTheDefaults) {
+  const nlohmann::json j = parse_json_text(processing_config_example_text(), "example");
+  const ProcessingConfig c = processing_config_from_json(j);
+  EXPECT_EQ(to_json(c).dump(), to_json(default_processing_config()).dump());
+}
+
+// Every key the config knows appears in the example, as a key or in the
+// comment of the object it belongs to (the imu overrides, the reference
+// element): a key added to the reader without a line here fails.
+TEST(ProcessingConfigExample, NamesEveryKey) {
+  ProcessingConfig full = default_processing_config();
+  full.reference.push_back({});
+  full.reference.back().dgn_mgal = 0.0;
+  full.reference.back().dge_mgal = 0.0;
+  const std::string& text = processing_config_example_text();
+  std::function<void(const nlohmann::json&, const std::string&)> walk = [&](const nlohmann::json& j,
+                                                                            const std::string& path) {
+    if (j.is_array()) {
+      for (const auto& e : j) walk(e, path + "[]");
+      return;
+    }
+    if (!j.is_object()) return;
+    for (auto it = j.begin(); it != j.end(); ++it) {
+      EXPECT_NE(text.find('"' + it.key() + '"'), std::string::npos) << path << "." << it.key();
+      walk(it.value(), path + "." + it.key());
+    }
+  };
+  walk(to_json(full), "config");
+}
+
+TEST(ProcessingConfig, MisspeltKeyIsNamedWithTheKeyMeant) {
+  try {
+    (void)processing_config_from_json(nlohmann::json::parse(R"({"filter":{"lenght_s":100}})"));
+    FAIL() << "a misspelt key was accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.field(), "config.filter.lenght_s");
+    EXPECT_NE(std::string(e.what()).find("did you mean \"length_s\""), std::string::npos) << e.what();
+  }
+  try {
+    (void)processing_config_from_json(nlohmann::json::parse(R"({"lever_arm":[0,0,1]})"));
+    FAIL() << "a misspelt key was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("did you mean \"lever_arm_m\""), std::string::npos) << e.what();
+  }
+  // Nothing near: no suggestion.
+  try {
+    (void)processing_config_from_json(nlohmann::json::parse(R"({"aircraft":"C208"})"));
+    FAIL() << "an unknown key was accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()).find("did you mean"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("unknown field"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace strapgrav
