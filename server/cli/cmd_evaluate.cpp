@@ -1,7 +1,9 @@
 // `strapgrav evaluate`: accuracy of a gravity product against a simulation's
 // truth, on the lines, with the product's filter applied to the truth.
+#include <filesystem>
 #include <iomanip>
 #include <iostream>
+#include <optional>
 
 #include "engine/formats/gravity_csv.hpp"
 #include "engine/formats/json_reader.hpp"
@@ -10,20 +12,44 @@
 
 namespace strapgrav::cli {
 
+namespace {
+
+/// The filter length the product was made with: report.json beside
+/// gravity.csv (config.filter: length_s, or 0 for a raw product); none when
+/// the product has no report (a file from elsewhere).
+std::optional<double> product_filter_length_s(const std::string& product) {
+  const std::filesystem::path report = std::filesystem::path(product).parent_path() / "report.json";
+  if (!std::filesystem::exists(report)) return std::nullopt;
+  const nlohmann::json j = read_json_file(report.string());
+  const nlohmann::json* f = j.contains("config") && j["config"].contains("filter") ? &j["config"]["filter"] : nullptr;
+  if (f == nullptr || !f->contains("length_s") || !(*f)["length_s"].is_number())
+    throw InputError(report.string() + ": config.filter.length_s: missing (not a report written by process)");
+  if (f->value("raw", false)) return 0.0;
+  return (*f)["length_s"].get<double>();
+}
+
+}  // namespace
+
 void add_evaluate(CLI::App& app, Registry& reg) {
   struct Opts {
     std::string product, truth;
-    double length_s = 120;
+    double length_s = -1;  // < 0: the product's
     bool json = false;
   };
   auto o = std::make_shared<Opts>();
   CLI::App* c = app.add_subcommand("evaluate", "Accuracy of gravity.csv against a simulation's truth.csv on the lines");
   c->add_option("--product", o->product, "gravity.csv written by process")->required();
   c->add_option("--truth", o->truth, "truth.csv written by simulate")->required();
-  c->add_option("--length-s", o->length_s, "filter length applied to the truth, s (0 = none; default 120)");
+  c->add_option("--length-s", o->length_s,
+                "filter length applied to the truth, s (0 = none; -1: the product's, from its report.json, else 120)");
   add_former_name(c, "--length", o->length_s);
   c->add_flag("--json", o->json, "print JSON");
   reg.push_back({c, [o]() {
+    const std::optional<double> made_with = product_filter_length_s(o->product);
+    if (o->length_s < 0) o->length_s = made_with.value_or(120.0);
+    else if (made_with && *made_with != o->length_s)
+      std::cerr << "evaluate: warning: the truth is filtered with L = " << o->length_s << " s but the product was made with "
+                << *made_with << " s: the comparison mixes resolutions\n";
     const auto rows = read_gravity_csv(o->product);
     const auto truth = read_truth_csv(o->truth);
     const ProductAccuracy a = evaluate_product(rows, truth, o->length_s, truth_static_periods(truth));
