@@ -99,7 +99,8 @@ ImrHeader parse_header(const char* h, const std::string& name) {
 /// Decodes records from a byte source into samples.
 class RecordDecoder {
  public:
-  RecordDecoder(const ImrHeader& h, std::string name) : h_(h), name_(std::move(name)) {
+  RecordDecoder(const ImrHeader& h, std::string name, const ImuSampleSink& sink)
+      : h_(h), name_(std::move(name)), sink_(sink) {
     time_offset_s_ = h.time_tag_bias_s + (h.time_type == 1 ? kGpsMinusUtc2017_s : 0.0);
   }
 
@@ -117,13 +118,13 @@ class RecordDecoder {
     const Eigen::Vector3d dth = g * (h_.gyro_scale * kDeg_rad);
     const Eigen::Vector3d dv = a * h_.accel_scale;
     if (h_.gyro_increments && h_.accel_increments) {
-      out.push_back({t, dv, dth, kNaN});
+      sink_({t, dv, dth, kNaN});
     } else if (has_prev_) {
       // A rate at t_k covers [t_k, t_k+1]: the sample ending at t_k+1.
       const double dt = t - prev_t_;
       ImuSample s{t, h_.accel_increments ? dv : Eigen::Vector3d(prev_dv_ * dt),
                   h_.gyro_increments ? dth : Eigen::Vector3d(prev_dth_ * dt), kNaN};
-      out.push_back(s);
+      sink_(s);
     }
     prev_t_ = t;
     prev_dv_ = dv;
@@ -135,8 +136,6 @@ class RecordDecoder {
   /// An error of the record after the last one decoded (a truncated one).
   [[noreturn]] void fail_next(const std::string& what) const { fail_at(index_ + 1, what); }
 
-  std::vector<ImuSample> out;  ///< the samples decoded so far
-
  private:
   [[noreturn]] void fail_at(long index, const std::string& what) const {
     throw InputError(name_ + ": IMR record " + std::to_string(index) + ": " + what);
@@ -144,6 +143,7 @@ class RecordDecoder {
 
   ImrHeader h_;
   std::string name_;
+  const ImuSampleSink& sink_;
   double time_offset_s_ = 0.0;
   long index_ = 0;
   bool has_prev_ = false;
@@ -151,16 +151,16 @@ class RecordDecoder {
   Eigen::Vector3d prev_dv_ = Eigen::Vector3d::Zero(), prev_dth_ = Eigen::Vector3d::Zero();
 };
 
-/// Reads a whole IMR stream from `read(buffer, n)` (returns bytes read).
-ImrFile read_imr_from(const std::function<std::size_t(char*, std::size_t)>& read, const std::string& name) {
+}  // namespace
+
+ImrHeader scan_imr(const ByteSource& read, const std::string& name, const ImuSampleSink& sink) {
   char header[kImrHeaderBytes];
   const std::size_t got = read(header, kImrHeaderBytes);
   if (got < 8 || !looks_like_imr(header, got)) throw InputError(name + ": not an IMR file (no $IMURAW header)");
   if (got < kImrHeaderBytes)
     throw InputError(name + ": IMR header truncated: " + std::to_string(got) + " of 512 bytes");
-  ImrFile f;
-  f.header = parse_header(header, name);
-  RecordDecoder dec(f.header, name);
+  const ImrHeader h = parse_header(header, name);
+  RecordDecoder dec(h, name, sink);
   std::vector<char> block(kBlockRecords * kImrRecordBytes);
   std::size_t carry = 0;
   for (;;) {
@@ -173,7 +173,14 @@ ImrFile read_imr_from(const std::function<std::size_t(char*, std::size_t)>& read
   }
   if (carry != 0)
     dec.fail_next("truncated: the file ends " + std::to_string(carry) + " bytes into a 32-byte record");
-  f.samples = std::move(dec.out);
+  return h;
+}
+
+namespace {
+
+ImrFile read_imr_from(const ByteSource& read, const std::string& name) {
+  ImrFile f;
+  f.header = scan_imr(read, name, [&f](const ImuSample& s) { f.samples.push_back(s); });
   return f;
 }
 
@@ -183,22 +190,10 @@ bool looks_like_imr(const char* data, std::size_t size) {
   return size >= sizeof kMagic && std::memcmp(data, kMagic, sizeof kMagic) == 0;
 }
 
-ImrFile read_imr(const std::string& path) {
-  std::unique_ptr<FILE, int (*)(FILE*)> f(std::fopen(path.c_str(), "rb"), std::fclose);
-  if (!f) throw InputError(path + ": cannot open");
-  return read_imr_from([&](char* p, std::size_t n) { return std::fread(p, 1, n, f.get()); }, path);
-}
+ImrFile read_imr(const std::string& path) { return read_imr_from(file_byte_source(path), path); }
 
 ImrFile read_imr_bytes(const std::string& bytes, const std::string& name) {
-  std::size_t at = 0;
-  return read_imr_from(
-      [&](char* p, std::size_t n) {
-        const std::size_t k = std::min(n, bytes.size() - at);
-        std::memcpy(p, bytes.data() + at, k);
-        at += k;
-        return k;
-      },
-      name);
+  return read_imr_from(memory_byte_source(bytes), name);
 }
 
 void write_imr(const ImrHeader& h, const std::vector<ImuSample>& samples, const std::string& path) {

@@ -52,6 +52,7 @@
 #include <vector>
 
 #include "engine/core/types.hpp"
+#include "engine/formats/byte_source.hpp"
 
 namespace strapgrav {
 
@@ -84,6 +85,18 @@ struct ImrHeader {
 
 /// True when the first bytes are an IMR header (`$IMURAW\0`).
 [[nodiscard]] bool looks_like_imr(const char* data, std::size_t size);
+
+/// Receives each sample a streaming reader decodes.
+using ImuSampleSink = std::function<void(const ImuSample&)>;
+
+/**
+ * @brief Decodes an IMR byte stream record by record, one 4-MiB block in
+ *        memory, handing each sample to `sink`: the one decoding path of
+ *        read_imr, read_imr_bytes and the upload validation. Errors as
+ *        read_imr's, naming `name`.
+ * @return the header
+ */
+ImrHeader scan_imr(const ByteSource& read, const std::string& name, const ImuSampleSink& sink);
 
 /// An IMR file read whole: its header and its samples (FRD, SI, GPS seconds of week).
 struct ImrFile {

@@ -255,6 +255,10 @@ PosFile read_rtklib_pos(const std::string& path, const PosReadOptions& options) 
   return parse(in, path, options);
 }
 
+PosFile read_rtklib_pos(std::istream& in, const std::string& name, const PosReadOptions& options) {
+  return parse(in, name, options);
+}
+
 PosFile read_rtklib_pos_text(const std::string& text, const std::string& name, const PosReadOptions& options) {
   std::istringstream in(text);
   return parse(in, name, options);

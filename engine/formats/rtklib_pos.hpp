@@ -24,6 +24,7 @@
 #pragma once
 
 #include <set>
+#include <istream>
 #include <string>
 #include <vector>
 
@@ -50,6 +51,9 @@ struct PosFile {
 
 /// Reads a .pos file; InputError naming the file and line.
 [[nodiscard]] PosFile read_rtklib_pos(const std::string& path, const PosReadOptions& options = {});
+
+/// Reads .pos text from a stream, line by line; errors name `name` and the line.
+[[nodiscard]] PosFile read_rtklib_pos(std::istream& in, const std::string& name, const PosReadOptions& options = {});
 
 /// Reads .pos text held in memory; errors name `name`.
 [[nodiscard]] PosFile read_rtklib_pos_text(const std::string& text, const std::string& name,

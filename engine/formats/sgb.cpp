@@ -80,21 +80,26 @@ bool looks_like_sgb(const char* data, std::size_t size) {
   return size >= sizeof kMagic && std::memcmp(data, kMagic, sizeof kMagic) == 0;
 }
 
-SgbReader::SgbReader(const std::string& path)
-    : f_(std::fopen(path.c_str(), "rb"), std::fclose), path_(path), buf_(kBlockRecords * kSgbRecordBytes) {
-  if (!f_) throw InputError(path + ": cannot open");
+SgbReader::SgbReader(const std::string& path) : SgbReader(file_byte_source(path), path) {}
+
+SgbReader::SgbReader(ByteSource read, std::string name)
+    : read_(std::move(read)), path_(std::move(name)), buf_(kBlockRecords * kSgbRecordBytes) {
   char h[kSgbHeaderBytes];
-  const std::size_t got = std::fread(h, 1, sizeof h, f_.get());
+  const std::size_t got = read_(h, sizeof h);
   std::size_t header_bytes = 0;
-  header_ = parse_header(h, got, path, &header_bytes);
-  if (header_bytes > kSgbHeaderBytes && std::fseek(f_.get(), static_cast<long>(header_bytes), SEEK_SET) != 0)
-    throw InputError(path + ": SGB header truncated");
+  header_ = parse_header(h, got, path_, &header_bytes);
+  // A later version's longer header: skip what this reader does not know.
+  for (std::size_t skip = header_bytes - kSgbHeaderBytes; skip > 0;) {
+    const std::size_t n = read_(buf_.data(), std::min(skip, buf_.size()));
+    if (n == 0) throw InputError(path_ + ": SGB header truncated");
+    skip -= n;
+  }
 }
 
 bool SgbReader::fill() {
   const std::size_t left = end_ - pos_;
   std::memmove(buf_.data(), buf_.data() + pos_, left);
-  end_ = left + std::fread(buf_.data() + left, 1, buf_.size() - left, f_.get());
+  end_ = left + read_(buf_.data() + left, buf_.size() - left);
   pos_ = 0;
   return end_ >= kSgbRecordBytes;
 }

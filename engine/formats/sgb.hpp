@@ -30,6 +30,7 @@
 #include <vector>
 
 #include "engine/core/types.hpp"
+#include "engine/formats/byte_source.hpp"
 
 namespace strapgrav {
 
@@ -62,6 +63,8 @@ class SgbReader {
  public:
   /// @throws InputError naming the file (cannot open, not SGB, bad header)
   explicit SgbReader(const std::string& path);
+  /// Reads from any byte source (an upload being validated); errors name `name`.
+  SgbReader(ByteSource read, std::string name);
   /// Next sample; false at the end. @throws InputError "file: SGB record N: …"
   bool next(ImuSample& s);
   /// The header.
@@ -69,7 +72,7 @@ class SgbReader {
 
  private:
   bool fill();
-  std::unique_ptr<FILE, int (*)(FILE*)> f_;
+  ByteSource read_;
   std::string path_;
   SgbHeader header_;
   std::vector<char> buf_;
