@@ -17,6 +17,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev googletest
   libbenchmark-dev
   gmt                      # GMT x2sys: the reference crossover implementation the tests compare with
+  python3-jsonschema       # the tests validate the GeoJSON export against an RFC 7946 schema (another JSON library than the writer's)
 )
 
 missing=()

@@ -108,6 +108,13 @@ struct LatitudeSinCos {
  */
 [[nodiscard]] Eigen::Vector3d normal_gravity_ned(double lat_rad, double h_m);
 
+/// The name of the normal-gravity model of normal_gravity_ned, as products
+/// record it (product.json, the XYZ header): the model itself, not a formula
+/// that approximates it (DESIGN.md "Conventions").
+inline constexpr const char* kNormalGravityModelName =
+    "WGS84 normal gravity, closed form at the point's latitude and ellipsoidal height "
+    "(GeographicLib::NormalGravity::WGS84, gravitation plus centrifugal)";
+
 /// Geodetic (lat, lon, h) -> ECEF, m.
 [[nodiscard]] Eigen::Vector3d geodetic_to_ecef(double lat_rad, double lon_rad, double h_m);
 
