@@ -45,7 +45,9 @@ std::vector<LineSummary> summarize_lines(const std::vector<TrackSample>& track, 
 nlohmann::json to_json(const std::vector<LineSummary>& lines) {
   nlohmann::json a = nlohmann::json::array();
   for (const LineSummary& l : lines) {
-    auto v3 = [](const Eigen::Vector3d& v) { return nlohmann::json{v.x(), v.y(), v.z()}; };
+    // Labelled components (issue 12): {"n":…,"e":…,"d":…}, not a bare array
+    // whose order a reader must know.
+    auto v3 = [](const Eigen::Vector3d& v) { return nlohmann::json{{"n", v.x()}, {"e", v.y()}, {"d", v.z()}}; };
     a.push_back({{"id", l.id},
                  {"t_start", l.t_start_s},
                  {"t_end", l.t_end_s},

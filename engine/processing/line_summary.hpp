@@ -39,7 +39,9 @@ struct LineSummary {
                                                        const LineDetectionConfig& config,
                                                        std::vector<ProductRow>& rows);
 
-/// lines.json content.
+/// lines.json content: {"lines":[{"id", "t_start", "t_end", "start":{lat_deg, lon_deg},
+/// "end":{…}, "heading_deg", "length_km", "mean_h_m", "mean_dg_mgal":{"n","e","d"},
+/// "rms_dg_mgal":{…}, "mean_sigma_mgal":{…}}]}.
 [[nodiscard]] nlohmann::json to_json(const std::vector<LineSummary>& lines);
 
 }  // namespace strapgrav

@@ -10,6 +10,7 @@
 #include "engine/formats/gravity_csv.hpp"
 #include "engine/processing/closure.hpp"
 #include "engine/processing/line_summary.hpp"
+#include "engine/processing/product_metadata_of_run.hpp"
 
 namespace strapgrav {
 
@@ -59,6 +60,9 @@ void write_process_outputs(const ProcessResult& r, const ProcessingConfig& confi
   nlohmann::json report = process_report(r, config);
   for (const auto& [key, value] : report_extra.items()) report[key] = value;
   write_json("report.json", report);
+  // product.json: the product's metadata, with the report's software and
+  // inputs (hashed once, by the caller).
+  write_product_metadata(product_metadata_of_run(r, config, report), dir);
 }
 
 std::string process_summary(const ProcessResult& r, const ProcessingConfig& config) {

@@ -1,7 +1,7 @@
 /**
  * @file process_outputs.hpp
  * @brief What a processing run leaves behind: the output directory
- *        (gravity.csv, closure.json, lines.json, report.json), the report
+ *        (gravity.csv, closure.json, lines.json, report.json, product.json), the report
  *        and the human summary of `strapgrav process`.
  */
 #pragma once
@@ -14,8 +14,10 @@
 
 namespace strapgrav {
 
-/// Writes gravity.csv, closure.json, lines.json and report.json into dir;
-/// report_extra: keys added to report.json (e.g. the calibration applied).
+/// Writes gravity.csv, closure.json, lines.json, report.json and
+/// product.json (product_metadata_of_run.hpp) into dir; report_extra: keys
+/// added to report.json (e.g. the calibration applied; its "software" and
+/// "inputs" also go into product.json).
 void write_process_outputs(const ProcessResult& r, const ProcessingConfig& config,
                            const std::string& dir, const nlohmann::json& report_extra = nlohmann::json::object());
 
