@@ -112,4 +112,16 @@ std::vector<ProductRow> adjusted_product(const std::string& flight, std::vector<
   return rows;
 }
 
+ProductMetadata adjusted_product_metadata(ProductMetadata source, const AdjustmentResult& a) {
+  ProductAdjustment adj;
+  adj.applied = true;
+  adj.method = "crossover adjustment";
+  adj.model = to_string(a.options.model);
+  adj.datum = a.options.datum.empty() ? "mean" : a.options.datum;
+  adj.unit = a.options.unit == AdjustmentUnit::kLine ? "line" : "flight";
+  adj.file = "../adjustment.json";
+  source.adjustment = adj;
+  return source;
+}
+
 }  // namespace strapgrav

@@ -13,6 +13,7 @@
 #include "engine/campaign/crossover_adjustment.hpp"
 #include "engine/campaign/crossovers.hpp"
 #include "engine/formats/gravity_csv.hpp"
+#include "engine/formats/product_metadata.hpp"
 
 namespace strapgrav {
 
@@ -45,5 +46,14 @@ void write_crossovers_csv(const std::vector<SurveyLine>& lines, const std::vecto
  */
 [[nodiscard]] std::vector<ProductRow> adjusted_product(const std::string& flight, std::vector<ProductRow> rows,
                                                        const AdjustmentResult& adjustment);
+
+/**
+ * @brief The product.json of an adjusted product: the source product's
+ *        metadata (its software, filter, datum and inputs: what made the
+ *        data) with the adjustment recorded — crossover adjustment, its
+ *        model, datum and unit, and the adjustment document beside the
+ *        product directory (`../adjustment.json`).
+ */
+[[nodiscard]] ProductMetadata adjusted_product_metadata(ProductMetadata source, const AdjustmentResult& adjustment);
 
 }  // namespace strapgrav

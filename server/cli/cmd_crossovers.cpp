@@ -40,6 +40,7 @@ double default_max_gap_s(const std::vector<ProductRow>& rows) {
 int run_crossovers(const CrossoverOpts& o) {
   std::vector<std::string> flights;
   std::vector<std::vector<ProductRow>> products;
+  std::vector<ProductMetadata> metadata;  // read first: a bad product.json fails before anything is written
   std::vector<SurveyLine> lines;
   for (const std::string& dir : o.products) {
     const std::string flight = flight_of(dir);
@@ -47,6 +48,7 @@ int run_crossovers(const CrossoverOpts& o) {
       throw InputError("--products: two product directories are both named '" + flight +
                        "' (the flight is the directory's base name)");
     products.push_back(read_gravity_csv((std::filesystem::path(dir) / "gravity.csv").string()));
+    metadata.push_back(read_product_metadata(dir));
     flights.push_back(flight);
     const double gap = o.max_gap_s > 0.0 ? o.max_gap_s : default_max_gap_s(products.back());
     for (SurveyLine& l : split_into_lines(flight, products.back(), gap)) lines.push_back(std::move(l));
@@ -71,6 +73,9 @@ int run_crossovers(const CrossoverOpts& o) {
   for (std::size_t f = 0; f < flights.size(); ++f) {
     std::filesystem::create_directories(out / flights[f]);
     write_gravity_csv(adjusted_product(flights[f], products[f], r), (out / flights[f] / "gravity.csv").string());
+    // product.json: the source product's metadata (unknown where it has
+    // none) with the adjustment recorded.
+    write_product_metadata(adjusted_product_metadata(metadata[f], r), (out / flights[f]).string());
   }
   if (o.json) {
     std::cout << adj.dump(2) << "\n";
@@ -95,7 +100,7 @@ void add_crossovers(CLI::App& app, Registry& reg) {
   c->add_option("--products", o->products, "product directories (each with gravity.csv; the flight is the name)")
       ->required()
       ->check(CLI::ExistingDirectory);
-  c->add_option("--out", o->out, "directory for crossovers.csv, adjustment.json and FLIGHT/gravity.csv")->required();
+  c->add_option("--out", o->out, "directory for crossovers.csv, adjustment.json and FLIGHT/{gravity.csv,product.json}")->required();
   c->add_option("--model", o->model, "correction per unit: bias | bias-drift")
       ->check(CLI::IsMember({"bias", "bias-drift"}))
       ->capture_default_str();

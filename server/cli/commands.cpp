@@ -28,6 +28,7 @@ void register_commands(CLI::App& app) {
   add_campaign(app, reg);
   add_crossovers(app, reg);
   add_convert(app, reg);
+  add_export(app, reg);
 }
 
 int run_selected(CLI::App& /*app*/) {

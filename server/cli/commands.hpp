@@ -54,6 +54,8 @@ void add_campaign(CLI::App& app, Registry& reg);
 void add_crossovers(CLI::App& app, Registry& reg);
 /// `convert` (server/cli/cmd_convert.cpp): IMU files between csv, sgb and imr.
 void add_convert(CLI::App& app, Registry& reg);
+/// `export` (server/cli/cmd_export.cpp): a product as csv, Geosoft XYZ or GeoJSON.
+void add_export(CLI::App& app, Registry& reg);
 
 
 }  // namespace strapgrav::cli

@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include "engine/campaign/crossover_files.hpp"
+#include "engine/formats/product_metadata.hpp"
 #include "tests/unit/cli_runner.hpp"
 
 using namespace strapgrav;
@@ -102,6 +103,19 @@ TEST(CrossoversCli, WritesCrossoversAdjustmentAndAdjustedProducts) {
       EXPECT_GT(adjusted[i].sdg_mgal.z(), original[i].sdg_mgal.z());
     }
   }
+
+  // product.json of an adjusted product: the adjustment named; the source
+  // had no product.json, so the rest stays unknown.
+  const ProductMetadata meta = read_product_metadata((dir / "x" / "day1").string());
+  ASSERT_TRUE(meta.adjustment.has_value());
+  EXPECT_TRUE(meta.adjustment->applied);
+  EXPECT_EQ(meta.adjustment->method, "crossover adjustment");
+  EXPECT_EQ(meta.adjustment->model, "bias");
+  EXPECT_EQ(meta.adjustment->datum, "mean");
+  EXPECT_EQ(meta.adjustment->unit, "line");
+  EXPECT_EQ(meta.adjustment->file, "../adjustment.json");
+  EXPECT_EQ(unknown_metadata(meta), (std::vector<std::string>{"software", "filter", "normal_gravity", "datum",
+                                                              "drift_correction", "inputs"}));
 
   // Bad input: a datum that is no line, a directory without gravity.csv.
   const std::string bad = test::run_cli("crossovers --products " + (dir / "day1").string() + " " +
