@@ -1,6 +1,6 @@
 // `strapgrav process`: one flight's IMU and GNSS files to gravity.csv,
-// closure.json, lines.json and report.json (with the software version and
-// the SHA-256 of every input), with a summary on stdout.
+// closure.json, lines.json, report.json (with the software version and
+// the SHA-256 of every input) and product.json, with a summary on stdout.
 #include <chrono>
 #include <fstream>
 #include <iostream>
@@ -56,7 +56,7 @@ nlohmann::json report_provenance(const ProcessOpts& o) {
 void add_process(CLI::App& app, Registry& reg) {
   using Opts = ProcessOpts;
   auto o = std::make_shared<Opts>();
-  CLI::App* c = app.add_subcommand("process", "Process one flight: gravity.csv closure.json lines.json report.json");
+  CLI::App* c = app.add_subcommand("process", "Process one flight: gravity.csv closure.json lines.json report.json product.json");
   c->add_option("--imu", o->imu, "IMU file: imu.csv, Waypoint IMR or SGB (found by its content)")->required();
   c->add_option("--gnss", o->gnss, "GNSS file: gnss.csv or RTKLIB .pos (found by its content)")->required();
   c->add_option("--config", o->config, "processing config JSON (engine/processing_config.hpp)");
@@ -96,7 +96,7 @@ void add_process(CLI::App& app, Registry& reg) {
                   << applied["imu_serial"].get<std::string>() << "\" (" << o->calibration << "), "
                   << applied["samples_corrected"].get<long>() << " samples corrected, "
                   << applied["samples_temperature_clamped"].get<long>() << " outside its temperature range\n";
-      std::cout << process_summary(r, cfg) << "wrote " << o->out << "/{gravity.csv,closure.json,lines.json,report.json} in "
+      std::cout << process_summary(r, cfg) << "wrote " << o->out << "/{gravity.csv,closure.json,lines.json,report.json,product.json} in "
                 << el << " s\n";
     }
     return 0;
