@@ -180,3 +180,48 @@ TEST(ExportCli, BadInputIsRefusedInOneLineWithoutOutput) {
   EXPECT_EQ(slurp(d / "keep.txt"), "earlier export");
   EXPECT_EQ(files_in(d), before);
 }
+
+TEST(ExportCli, ProcessedFlightExportsWithItsProductJson) {
+  // A simulated flight through `process` and `export`: product.json beside
+  // gravity.csv names the run's software and inputs, and both exports of the
+  // real product pass the independent readers (≈ 8 s: simulation and processing).
+  const fs::path d = temp_dir("flight");
+  int status = 0;
+  std::string out = test::run_cli("simulate --scenario " + std::string(STRAPGRAV_SOURCE_DIR) +
+                                      "/tests/data/short_survey.json --out " + (d / "sim").string() + " --quiet",
+                                  &status);
+  ASSERT_EQ(status, 0) << out;
+  const fs::path p = d / "flight1";
+  out = test::run_cli("process --imu " + (d / "sim" / "imu.csv").string() + " --gnss " + (d / "sim" / "gnss.csv").string() +
+                          " --config " + (d / "sim" / "config.json").string() + " --quiet --out " + p.string(),
+                      &status);
+  ASSERT_EQ(status, 0) << out;
+  const nlohmann::json product = nlohmann::json::parse(slurp(p / "product.json"));
+  const nlohmann::json report = nlohmann::json::parse(slurp(p / "report.json"));
+  EXPECT_EQ(product.at("software"), report.at("software"));
+  EXPECT_EQ(product.at("inputs"), report.at("inputs"));
+  EXPECT_EQ(product.at("filter").at("length_s"), report.at("config").at("filter").at("length_s"));
+  EXPECT_TRUE(product.at("drift_correction").is_object());
+  EXPECT_EQ(product.at("adjustment").at("applied"), false);
+
+  out = test::run_cli("export --product " + p.string() + " --format xyz", &status);
+  ASSERT_EQ(status, 0) << out;
+  std::string parsed =
+      test::run_python(test::kXyzReaderPy, (p / "gravity.xyz").string() + " " + (p / "gravity.csv").string(), &status);
+  ASSERT_EQ(status, 0) << parsed;
+  const nlohmann::json r = nlohmann::json::parse(parsed);
+  EXPECT_EQ(r.at("sections").size(), nlohmann::json::parse(slurp(p / "lines.json")).at("lines").size());
+  EXPECT_GT(r.at("rows").get<int>(), 1000);
+  EXPECT_EQ(r.at("meta").at("software")[0], "strapgrav " + report.at("software").at("version").get<std::string>());
+
+  out = test::run_cli("export --product " + p.string() + " --format geojson", &status);
+  ASSERT_EQ(status, 0) << out;
+  parsed = test::run_python(test::kGeoJsonValidatorPy,
+                            test::geojson_schema_path() + " " + (p / "gravity.geojson").string(), &status);
+  EXPECT_EQ(status, 0) << parsed;
+  const nlohmann::json g = nlohmann::json::parse(slurp(p / "gravity.geojson"));
+  const nlohmann::json lines = nlohmann::json::parse(slurp(p / "lines.json")).at("lines");
+  ASSERT_EQ(g.at("features").size(), lines.size());
+  EXPECT_EQ(g.at("features")[0].at("properties").at("statistics"), lines[0]);
+  fs::remove_all(d);
+}
