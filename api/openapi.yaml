@@ -463,7 +463,7 @@ paths:
       summary: lines.json of the latest successful job
       responses:
         "200":
-          description: the lines document
+          description: 'the lines document: {"lines": [{"id", "t_start", "t_end", "start", "end", "heading_deg", "length_km", "mean_h_m", "mean_dg_mgal": {"n", "e", "d"}, "rms_dg_mgal": {"n", "e", "d"}, "mean_sigma_mgal": {"n", "e", "d"}}]}'
           content:
             application/json:
               schema: {type: object}

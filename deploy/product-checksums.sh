@@ -2,7 +2,7 @@
 # SHA-256 of everything `strapgrav` writes for the test flights and the bench
 # flight: the simulations (imu, gnss, truth), the lab session and its BSC, and
 # the products of `process` (gravity.csv, closure.json, lines.json, the
-# report without its run-time fields) without and with a calibration.
+# report and product.json without their run-time fields) without and with a calibration.
 #
 #   bash deploy/product-checksums.sh [EXE] > sums.txt
 #   diff sums-before.txt sums-after.txt     # a refactoring changes nothing
@@ -47,5 +47,6 @@ for f in "${flights[@]}"; do
       "${args[@]}" --out "$out" --quiet
     sum "$out" gravity.csv closure.json lines.json
     json_sum "$out/report.json" "$out/report.json(stripped)"
+    json_sum "$out/product.json" "$out/product.json(stripped)"
   done
 done
