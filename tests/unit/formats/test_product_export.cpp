@@ -7,7 +7,10 @@
 
 #include <cmath>
 #include <filesystem>
+#include <cstdlib>
 #include <fstream>
+#include <iterator>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <unistd.h>
@@ -291,4 +294,43 @@ TEST(AtomicFile, WritesWholeAndLeavesNoTemporary) {
   EXPECT_EQ(files, 1u);
   EXPECT_THROW(write_file_atomically((d / "no-such-dir" / "x").string(), "x"), InputError);
   EXPECT_FALSE(fs::exists(d / "no-such-dir"));
+}
+
+TEST(ProductExport, XyzOfLNumberedLinesReadsInGmt) {
+  // GMT as a second independent reader (Debian gmt, deploy/install-deps.sh):
+  // `/` as its header marker and the L of "LINE" as its segment marker (it
+  // writes the headers back with it, "L INE L1"), so each LINE section is one
+  // segment. Ties would need T as the marker, and GMT knows no `*` dummy: a
+  // product of L lines without missing values.
+  ASSERT_EQ(std::system("command -v gmt >/dev/null 2>&1"), 0) << "GMT is missing (deploy/install-deps.sh)";
+  const fs::path d = temp_dir("gmt");
+  auto rows = product_rows({"L1", "L2", "L3"}, 20);
+  for (ProductRow& r : rows)
+    if (!std::isfinite(r.dg_mgal.z())) r.dg_mgal.z() = 1.0;
+  const std::string xyz = write_text(d / "g.xyz", product_xyz(rows, sample_metadata(), "f"));
+  const std::string cmd = "gmt convert " + xyz + " --IO_HEADER_MARKER=/ --IO_SEGMENT_MARKER=L --FORMAT_FLOAT_OUT=%.10f";
+  std::unique_ptr<FILE, int (*)(FILE*)> pipe(popen(cmd.c_str(), "r"), pclose);
+  std::vector<std::vector<double>> got;
+  int segments = 0;
+  char buf[1024];
+  while (std::fgets(buf, sizeof buf, pipe.get())) {
+    if (buf[0] == 'L') {
+      ++segments;
+      continue;
+    }
+    std::istringstream in(buf);
+    got.emplace_back(std::istream_iterator<double>(in), std::istream_iterator<double>());
+  }
+  EXPECT_EQ(pclose(pipe.release()), 0);
+  EXPECT_EQ(segments, 3);
+  std::vector<const ProductRow*> on_lines;
+  for (const ProductRow& r : rows)
+    if (!r.line.empty()) on_lines.push_back(&r);
+  ASSERT_EQ(got.size(), on_lines.size());
+  for (std::size_t i = 0; i < got.size(); ++i) {
+    ASSERT_EQ(got[i].size(), 10u) << i;
+    EXPECT_NEAR(got[i][1], on_lines[i]->lat_deg, 5e-10);
+    EXPECT_NEAR(got[i][2], on_lines[i]->lon_deg, 5e-10);
+    EXPECT_NEAR(got[i][6], on_lines[i]->dg_mgal.z(), 5e-5);
+  }
 }
