@@ -7,13 +7,19 @@
 #   bash deploy/product-checksums.sh [EXE] > sums.txt
 #   diff sums-before.txt sums-after.txt     # a refactoring changes nothing
 #
-# STRAPGRAV_QUICK=1 leaves out the 6-hour bench flight.
+# STRAPGRAV_QUICK=1 leaves out the 6-hour bench flight; STRAPGRAV_KEEP=DIR
+# writes everything into DIR (kept) instead of a temporary directory.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 exe=$(realpath "${1:-build/strapgrav}")
 data=$(realpath tests/data)
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
+if [ -n "${STRAPGRAV_KEEP:-}" ]; then
+  mkdir -p "$STRAPGRAV_KEEP"
+  work=$(realpath "$STRAPGRAV_KEEP")
+else
+  work=$(mktemp -d)
+  trap 'rm -rf "$work"' EXIT
+fi
 cd "$work"
 
 sum() { (cd "$1" && for f in "${@:2}"; do [ -f "$f" ] && sha256sum "$f"; done) | sed "s#  #  $1/#"; }

@@ -49,6 +49,9 @@
 #include "engine/simulation/lab_scenario.hpp"
 #include "engine/simulation/lab_simulation.hpp"
 #include "engine/simulation/simulator.hpp"
+#include "tests/unit/test_support.hpp"
+
+using strapgrav::test::file_bytes;
 
 using namespace strapgrav;
 
@@ -321,12 +324,6 @@ TEST(Campaign, ChileLikeClosuresWithLookUpTable) {
 
 namespace {
 
-std::string slurp(const std::filesystem::path& p) {
-  std::ifstream in(p);
-  std::ostringstream os;
-  os << in.rdbuf();
-  return os.str();
-}
 
 /// The campaign sensor of the command-line test: navigation-grade with a
 /// small in-run wander and a Z thermal bias.
@@ -355,10 +352,10 @@ TEST(Campaign, CommandLineProcessWithCalibrationAndCampaignTable) {
       << kCliImu << "}\n";
   }
   ASSERT_EQ(run("simulate-lab --quiet --scenario " + (dir / "lab.json").string() + " --out " + (dir / "lab").string()), 0)
-      << slurp(dir / "err.txt");
+      << file_bytes(dir / "err.txt");
   const std::string k = (dir / "k.json").string();
   ASSERT_EQ(run("calibrate --quiet --method thermal --model zbias --input " + (dir / "lab").string() + " --out " + k), 0)
-      << slurp(dir / "err.txt");
+      << file_bytes(dir / "err.txt");
   for (const char* name : {"A", "B"}) {
     std::ofstream f(dir / (std::string(name) + ".json"));
     f << R"({"name": "cli flight", "seed": )" << (name[0] == 'A' ? 9 : 10) << R"(, "imu_rate_hz": 50,
@@ -372,25 +369,25 @@ TEST(Campaign, CommandLineProcessWithCalibrationAndCampaignTable) {
     ASSERT_EQ(run("simulate --quiet --scenario " + (dir / (std::string(name) + ".json")).string() + " --out " +
                   (dir / name).string()),
               0)
-        << slurp(dir / "err.txt");
+        << file_bytes(dir / "err.txt");
   const fs::path a = dir / "A";
   const std::string inputs =
       " --imu " + (a / "imu.csv").string() + " --gnss " + (a / "gnss.csv").string() + " --config " + (a / "config.json").string();
-  ASSERT_EQ(run("process --quiet" + inputs + " --out " + (dir / "pa0").string()), 0) << slurp(dir / "err.txt");
+  ASSERT_EQ(run("process --quiet" + inputs + " --out " + (dir / "pa0").string()), 0) << file_bytes(dir / "err.txt");
   ASSERT_EQ(run("process --quiet" + inputs + " --calibration " + k + " --out " + (dir / "pa").string()), 0)
-      << slurp(dir / "err.txt");
+      << file_bytes(dir / "err.txt");
   // report.json names the calibration applied; every sample was corrected.
-  const nlohmann::json rep = nlohmann::json::parse(slurp(dir / "pa" / "report.json"));
+  const nlohmann::json rep = nlohmann::json::parse(file_bytes(dir / "pa" / "report.json"));
   ASSERT_TRUE(rep.contains("calibration"));
   EXPECT_EQ(rep["calibration"]["method"], "thermal (zbias)");
   EXPECT_EQ(rep["calibration"]["imu_serial"], "SIM-CLI");
   EXPECT_EQ(rep["calibration"]["file"], k);
   EXPECT_EQ(rep["calibration"]["samples_corrected"].get<long>(), rep["imu_samples"].get<long>());
   EXPECT_EQ(rep["calibration"]["samples_without_temperature"].get<long>(), 0);
-  EXPECT_FALSE(nlohmann::json::parse(slurp(dir / "pa0" / "report.json")).contains("calibration"));
+  EXPECT_FALSE(nlohmann::json::parse(file_bytes(dir / "pa0" / "report.json")).contains("calibration"));
   // The correction removes most of the thermal closure (20 → 35 °C: ~25 µg of Z bias).
-  const nlohmann::json c0 = nlohmann::json::parse(slurp(dir / "pa0" / "closure.json"));
-  const nlohmann::json c1 = nlohmann::json::parse(slurp(dir / "pa" / "closure.json"));
+  const nlohmann::json c0 = nlohmann::json::parse(file_bytes(dir / "pa0" / "closure.json"));
+  const nlohmann::json c1 = nlohmann::json::parse(file_bytes(dir / "pa" / "closure.json"));
   std::printf("closure without %.3f, with the zbias calibration %.3f mGal\n", c0["closure_mgal"].get<double>(),
               c1["closure_mgal"].get<double>());
   EXPECT_GT(std::abs(c0["closure_mgal"].get<double>()), 5.0);
@@ -398,8 +395,8 @@ TEST(Campaign, CommandLineProcessWithCalibrationAndCampaignTable) {
 
   // The campaign table: both flights, both variants; the closures are those of `process`.
   ASSERT_EQ(run("campaign --quiet --json --flights " + a.string() + " " + (dir / "B").string() + " --calibration " + k), 0)
-      << slurp(dir / "err.txt");
-  const nlohmann::json t = nlohmann::json::parse(slurp(dir / "out.txt"));
+      << file_bytes(dir / "err.txt");
+  const nlohmann::json t = nlohmann::json::parse(file_bytes(dir / "out.txt"));
   ASSERT_EQ(t["variants"], nlohmann::json({"none", "thermal-zbias"}));
   ASSERT_EQ(t["flights"].size(), 2u);
   const nlohmann::json& fa = t["flights"][0];
@@ -413,22 +410,22 @@ TEST(Campaign, CommandLineProcessWithCalibrationAndCampaignTable) {
   EXPECT_NEAR(fa["duration_h"].get<double>(), c0["duration_h"].get<double>(), 1e-12);
   EXPECT_EQ(t["summary"]["closure_mgal"]["none"]["count"], 2);
   ASSERT_EQ(run("campaign --quiet --flights " + a.string() + " " + (dir / "B").string() + " --calibration " + k), 0);
-  const std::string text = slurp(dir / "out.txt");
+  const std::string text = file_bytes(dir / "out.txt");
   for (const char* s : {"flight", "DOY", "thermal-zbias", "\nA ", "\nB ", "\nmean", "\nsigma", "\nRMS"})
     EXPECT_NE(text.find(s), std::string::npos) << s << "\n" << text;
 
   // Bad input: a clear one-line reason naming the file or directory.
   EXPECT_NE(run("campaign --quiet --flights " + (dir / "nowhere").string()), 0);
-  EXPECT_NE(slurp(dir / "err.txt").find("nowhere: not a flight directory"), std::string::npos) << slurp(dir / "err.txt");
+  EXPECT_NE(file_bytes(dir / "err.txt").find("nowhere: not a flight directory"), std::string::npos) << file_bytes(dir / "err.txt");
   EXPECT_NE(run("campaign --quiet --flights " + (dir / "lab").string()), 0);
-  EXPECT_NE(slurp(dir / "err.txt").find("no gnss.csv"), std::string::npos) << slurp(dir / "err.txt");
+  EXPECT_NE(file_bytes(dir / "err.txt").find("no gnss.csv"), std::string::npos) << file_bytes(dir / "err.txt");
   { std::ofstream(dir / "bad.json") << R"({"format": "strapgrav-calibration", "format_version": 1, "method": "lut"})"; }
   EXPECT_NE(run("process --quiet" + inputs + " --calibration " + (dir / "bad.json").string() + " --out " +
                 (dir / "pb").string()),
             0);
-  EXPECT_NE(slurp(dir / "err.txt").find("bad.json"), std::string::npos) << slurp(dir / "err.txt");
+  EXPECT_NE(file_bytes(dir / "err.txt").find("bad.json"), std::string::npos) << file_bytes(dir / "err.txt");
   EXPECT_NE(run("campaign --quiet --flights " + a.string() + " --calibration " + (dir / "missing.json").string()), 0);
-  EXPECT_NE(slurp(dir / "err.txt").find("missing.json"), std::string::npos) << slurp(dir / "err.txt");
+  EXPECT_NE(file_bytes(dir / "err.txt").find("missing.json"), std::string::npos) << file_bytes(dir / "err.txt");
   fs::remove_all(dir);
 }
 

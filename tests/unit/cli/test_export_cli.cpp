@@ -14,6 +14,9 @@
 #include "engine/formats/product_metadata.hpp"
 #include "tests/unit/cli_runner.hpp"
 #include "tests/unit/product_checks.hpp"
+#include "tests/unit/test_support.hpp"
+
+using strapgrav::test::file_bytes;
 
 using namespace strapgrav;
 namespace fs = std::filesystem;
@@ -60,12 +63,6 @@ fs::path make_product(const fs::path& dir, const std::string& name, bool with_me
   return p;
 }
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 std::size_t lines_of(const std::string& s) {
   std::size_t n = 0;
@@ -109,7 +106,7 @@ TEST(ExportCli, GeoJsonValidatesAndStdoutCarriesOnlyTheData) {
       test::kGeoJsonValidatorPy, test::geojson_schema_path() + " " + (d / "x.geojson").string(), &status);
   EXPECT_EQ(status, 0) << verdict;
   EXPECT_EQ(verdict, "valid 2\n");
-  const nlohmann::json g = nlohmann::json::parse(slurp(d / "x.geojson"));
+  const nlohmann::json g = nlohmann::json::parse(file_bytes(d / "x.geojson"));
   EXPECT_EQ(g.at("features")[0].at("properties").at("statistics").at("heading_deg"), 60.0);  // from lines.json
   EXPECT_EQ(g.at("features")[0].at("properties").at("flight"), "day4");
 
@@ -126,8 +123,8 @@ TEST(ExportCli, CsvIsGravityCsvItself) {
   int status = 0;
   std::string out = test::run_cli("export --product " + p.string() + " --out " + (d / "copy.csv").string(), &status);
   ASSERT_EQ(status, 0) << out;
-  EXPECT_EQ(slurp(d / "copy.csv"), slurp(p / "gravity.csv"));
-  EXPECT_EQ(slurp(p / "gravity.csv").find('/'), std::string::npos);  // plain CSV, no comment header
+  EXPECT_EQ(file_bytes(d / "copy.csv"), file_bytes(p / "gravity.csv"));
+  EXPECT_EQ(file_bytes(p / "gravity.csv").find('/'), std::string::npos);  // plain CSV, no comment header
   out = test::run_cli("export --product " + p.string(), &status);  // default: DIR/gravity.csv, nothing to write
   EXPECT_EQ(status, 0) << out;
   EXPECT_NE(out.find("is the CSV export already"), std::string::npos) << out;
@@ -142,7 +139,7 @@ TEST(ExportCli, AnOlderProductWithoutProductJsonSaysWhatIsUnknown) {
                      "adjustment inputs"),
             std::string::npos)
       << out;
-  const std::string xyz = slurp(p / "gravity.xyz");
+  const std::string xyz = file_bytes(p / "gravity.xyz");
   EXPECT_NE(xyz.find("/ metadata: none (no product.json"), std::string::npos);
   EXPECT_NE(xyz.find("/ normal_gravity: unknown\n"), std::string::npos);
   const std::string parsed =
@@ -167,7 +164,7 @@ TEST(ExportCli, BadInputIsRefusedInOneLineWithoutOutput) {
   EXPECT_NE(status, 0);
   EXPECT_EQ(lines_of(out), 1u) << out;
   EXPECT_NE(out.find("--format"), std::string::npos) << out;
-  EXPECT_EQ(slurp(d / "keep.txt"), "earlier export");
+  EXPECT_EQ(file_bytes(d / "keep.txt"), "earlier export");
 
   // A malformed row: the error names the file and line, the earlier file stays, no temporary is left.
   std::ofstream(p / "gravity.csv", std::ios::app) << "1.3e9,x,1,2,L7,1,2,3,4,5,6\n";
@@ -177,7 +174,7 @@ TEST(ExportCli, BadInputIsRefusedInOneLineWithoutOutput) {
   EXPECT_NE(status, 0);
   EXPECT_EQ(lines_of(out), 1u) << out;
   EXPECT_NE(out.find("gravity.csv:152"), std::string::npos) << out;
-  EXPECT_EQ(slurp(d / "keep.txt"), "earlier export");
+  EXPECT_EQ(file_bytes(d / "keep.txt"), "earlier export");
   EXPECT_EQ(files_in(d), before);
 }
 
@@ -196,8 +193,8 @@ TEST(ExportCli, ProcessedFlightExportsWithItsProductJson) {
                           " --config " + (d / "sim" / "config.json").string() + " --quiet --out " + p.string(),
                       &status);
   ASSERT_EQ(status, 0) << out;
-  const nlohmann::json product = nlohmann::json::parse(slurp(p / "product.json"));
-  const nlohmann::json report = nlohmann::json::parse(slurp(p / "report.json"));
+  const nlohmann::json product = nlohmann::json::parse(file_bytes(p / "product.json"));
+  const nlohmann::json report = nlohmann::json::parse(file_bytes(p / "report.json"));
   EXPECT_EQ(product.at("software"), report.at("software"));
   EXPECT_EQ(product.at("inputs"), report.at("inputs"));
   EXPECT_EQ(product.at("filter").at("length_s"), report.at("config").at("filter").at("length_s"));
@@ -210,7 +207,7 @@ TEST(ExportCli, ProcessedFlightExportsWithItsProductJson) {
       test::run_python(test::kXyzReaderPy, (p / "gravity.xyz").string() + " " + (p / "gravity.csv").string(), &status);
   ASSERT_EQ(status, 0) << parsed;
   const nlohmann::json r = nlohmann::json::parse(parsed);
-  EXPECT_EQ(r.at("sections").size(), nlohmann::json::parse(slurp(p / "lines.json")).at("lines").size());
+  EXPECT_EQ(r.at("sections").size(), nlohmann::json::parse(file_bytes(p / "lines.json")).at("lines").size());
   EXPECT_GT(r.at("rows").get<int>(), 1000);
   EXPECT_EQ(r.at("meta").at("software")[0], "strapgrav " + report.at("software").at("version").get<std::string>());
 
@@ -219,8 +216,8 @@ TEST(ExportCli, ProcessedFlightExportsWithItsProductJson) {
   parsed = test::run_python(test::kGeoJsonValidatorPy,
                             test::geojson_schema_path() + " " + (p / "gravity.geojson").string(), &status);
   EXPECT_EQ(status, 0) << parsed;
-  const nlohmann::json g = nlohmann::json::parse(slurp(p / "gravity.geojson"));
-  const nlohmann::json lines = nlohmann::json::parse(slurp(p / "lines.json")).at("lines");
+  const nlohmann::json g = nlohmann::json::parse(file_bytes(p / "gravity.geojson"));
+  const nlohmann::json lines = nlohmann::json::parse(file_bytes(p / "lines.json")).at("lines");
   ASSERT_EQ(g.at("features").size(), lines.size());
   EXPECT_EQ(g.at("features")[0].at("properties").at("statistics"), lines[0]);
   fs::remove_all(d);

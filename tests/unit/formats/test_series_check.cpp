@@ -13,6 +13,10 @@
 #include "engine/formats/rtklib_pos.hpp"
 #include "engine/formats/series_check.hpp"
 #include "engine/formats/series_files.hpp"
+#include "tests/unit/test_support.hpp"
+
+using strapgrav::test::error_of;
+using strapgrav::test::file_bytes;
 
 using namespace strapgrav;
 namespace fs = std::filesystem;
@@ -64,21 +68,7 @@ std::vector<GnssFix> fixes(std::size_t n) {
   return f;
 }
 
-std::string file_bytes(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "no error";
-}
 
 struct TempDir {
   fs::path p = fs::temp_directory_path() / ("strapgrav-check-" + std::to_string(::getpid()));

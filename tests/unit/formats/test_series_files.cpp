@@ -10,6 +10,9 @@
 #include "engine/core/error.hpp"
 #include "engine/formats/series_files.hpp"
 #include "engine/formats/series_io.hpp"
+#include "tests/unit/test_support.hpp"
+
+using strapgrav::test::error_of;
 
 using namespace strapgrav;
 namespace fs = std::filesystem;
@@ -27,14 +30,6 @@ std::vector<ImuSample> samples(std::size_t n) {
   return s;
 }
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "no error";
-}
 
 }  // namespace
 

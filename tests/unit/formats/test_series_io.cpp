@@ -9,6 +9,9 @@
 #include <streambuf>
 
 #include "engine/formats/series_io.hpp"
+#include "tests/unit/test_support.hpp"
+
+using strapgrav::test::error_of;
 
 using namespace strapgrav;
 
@@ -25,14 +28,6 @@ const char* kGnss =
     "100,45.5,7.25,512.5,1,2,3\n"
     "101,45.5001,7.2501,512.6,,,\n";
 
-std::string message_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "no error";
-}
 
 /// A stream buffer that fails after some bytes (like a lost database connection).
 class FailingBuf : public std::streambuf {
@@ -83,22 +78,22 @@ TEST(SeriesIoStream, ErrorsNameTheSourceLineAndColumn) {
       "time_s,dvx_mps,dvy_mps,dvz_mps,dthx_rad,dthy_rad,dthz_rad\n"
       "1,0,0,0,0,0,0\n"
       "2,0,0,abc,0,0,0\n");
-  EXPECT_EQ(message_of([&] { (void)read_imu_csv(bad_number, "upload 3 (imu)"); }),
+  EXPECT_EQ(error_of([&] { (void)read_imu_csv(bad_number, "upload 3 (imu)"); }),
             "upload 3 (imu):3: column 'dvz_mps': not a number: 'abc'");
 
   std::istringstream missing_column("time_s,lat_deg,h_m\n1,2,3\n");
-  EXPECT_EQ(message_of([&] { (void)read_gnss_csv(missing_column, "g.csv"); }),
+  EXPECT_EQ(error_of([&] { (void)read_gnss_csv(missing_column, "g.csv"); }),
             "g.csv:1: header: missing required column 'lon_deg' (found columns: time_s, lat_deg, h_m)");
 
   std::istringstream backwards(
       "time_s,lat_deg,lon_deg,h_m\n"
       "5,1,2,3\n"
       "4,1,2,3\n");
-  EXPECT_NE(message_of([&] { (void)read_gnss_csv(backwards, "g.csv"); }).find("g.csv:3: time goes backwards"),
+  EXPECT_NE(error_of([&] { (void)read_gnss_csv(backwards, "g.csv"); }).find("g.csv:3: time goes backwards"),
             std::string::npos);
 
   std::istringstream empty("");
-  EXPECT_EQ(message_of([&] { (void)read_imu_csv(empty, "upload 9 (imu)"); }),
+  EXPECT_EQ(error_of([&] { (void)read_imu_csv(empty, "upload 9 (imu)"); }),
             "upload 9 (imu): empty file (expected a header line)");
 }
 
@@ -122,11 +117,11 @@ TEST(SeriesIoStream, LongLinesAreJoinedAndEndlessOnesRefused) {
   }
   const std::string endless = header + "\n" + std::string(3u << 20, '7');
   std::istringstream in(endless);
-  EXPECT_EQ(message_of([&] { (void)read_imu_csv(in, "upload 5 (imu)"); }),
+  EXPECT_EQ(error_of([&] { (void)read_imu_csv(in, "upload 5 (imu)"); }),
             "upload 5 (imu):2: line longer than 1048576 bytes (not a text file of this format?)");
   const auto path = std::filesystem::temp_directory_path() / "sg_series_io_endless.csv";
   std::ofstream(path, std::ios::binary) << endless;
-  EXPECT_NE(message_of([&] { (void)read_imu_csv(path.string()); }).find(":2: line longer than 1048576 bytes"),
+  EXPECT_NE(error_of([&] { (void)read_imu_csv(path.string()); }).find(":2: line longer than 1048576 bytes"),
             std::string::npos);
   std::filesystem::remove(path);
 }
@@ -139,5 +134,5 @@ TEST(SeriesIoStream, AFailingStreamIsAnErrorNotAShortFile) {
   ImuCsvReader r(in, "upload 4 (imu)");
   ImuSample s;
   EXPECT_TRUE(r.next(s));
-  EXPECT_EQ(message_of([&] { (void)r.next(s); }), "upload 4 (imu):3: read error");
+  EXPECT_EQ(error_of([&] { (void)r.next(s); }), "upload 4 (imu):3: read error");
 }
