@@ -4,6 +4,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstring>
+#include <utility>
 
 namespace strapgrav {
 
@@ -104,8 +105,8 @@ void CsvWriter::close() {
 // ---------------------------------------------------------------- reader
 
 CsvReader::CsvReader(const std::string& path, const std::vector<std::string>& required,
-                     const std::vector<std::string>& optional)
-    : path_(path), nrequired_(required.size()) {
+                     const std::vector<std::string>& optional, CsvDialect dialect)
+    : path_(path), nrequired_(required.size()), dialect_(std::move(dialect)) {
   f_ = std::fopen(path.c_str(), "rb");
   if (f_ == nullptr) throw InputError(path + ": cannot open: " + std::strerror(errno));
   names_ = required;
@@ -114,8 +115,9 @@ CsvReader::CsvReader(const std::string& path, const std::vector<std::string>& re
 }
 
 CsvReader::CsvReader(std::istream& in, const std::string& name,
-                     const std::vector<std::string>& required, const std::vector<std::string>& optional)
-    : in_(&in), path_(name), nrequired_(required.size()) {
+                     const std::vector<std::string>& required, const std::vector<std::string>& optional,
+                     CsvDialect dialect)
+    : in_(&in), path_(name), nrequired_(required.size()), dialect_(std::move(dialect)) {
   names_ = required;
   names_.insert(names_.end(), optional.begin(), optional.end());
   read_header();
@@ -132,8 +134,12 @@ void CsvReader::read_header() {
     for (std::size_t i = 0; i < names_.size(); ++i)
       if (index_[i] < 0 && name == names_[i]) index_[i] = static_cast<int>(c);
   }
-  for (std::size_t i = 0; i < nrequired_; ++i)
-    if (index_[i] < 0) fail("header: missing required column '" + names_[i] + "' (" + header_found() + ")");
+  for (std::size_t i = 0; i < nrequired_; ++i) {
+    if (index_[i] >= 0) continue;
+    const bool named = i < dialect_.origins.size() && !dialect_.origins[i].empty();
+    fail("header: missing required column '" + names_[i] + "' (" +
+         (named ? "named by " + dialect_.origins[i] + "; " : std::string()) + header_found() + ")");
+  }
 }
 
 std::string CsvReader::header_found() const {
@@ -141,6 +147,7 @@ std::string CsvReader::header_found() const {
   for (std::size_t c = 0; c < fields_.size() && c < 24; ++c)
     found += (c ? ", " : "") + std::string(trim(fields_[c]).substr(0, 40));
   std::string s = "found columns: " + found + (fields_.size() > 24 ? ", …" : "");
+  if (dialect_.delimiter != ',') return s;
   if (fields_.size() == 1 && line_buf_.find('\t') != std::string::npos)
     s += "; the header is tab-separated, strapgrav reads comma-separated CSV";
   else if (fields_.size() == 1 && line_buf_.find(';') != std::string::npos)
@@ -193,9 +200,21 @@ bool CsvReader::read_line() {
 void CsvReader::split() {
   fields_.clear();
   std::string_view s(line_buf_);
+  if (dialect_.delimiter == ' ') {
+    // Aligned text: fields are the runs of non-blanks.
+    std::size_t i = 0;
+    while (i < s.size()) {
+      while (i < s.size() && (s[i] == ' ' || s[i] == '\t')) ++i;
+      const std::size_t start = i;
+      while (i < s.size() && s[i] != ' ' && s[i] != '\t') ++i;
+      if (i > start) fields_.push_back(s.substr(start, i - start));
+    }
+    return;
+  }
+  const char sep = dialect_.delimiter;
   std::size_t start = 0;
   for (std::size_t i = 0; i <= s.size(); ++i) {
-    if (i == s.size() || s[i] == ',') {
+    if (i == s.size() || s[i] == sep) {
       fields_.push_back(s.substr(start, i - start));
       start = i + 1;
     }

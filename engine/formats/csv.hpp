@@ -53,6 +53,16 @@ class CsvWriter {
   void flush_if_full();
 };
 
+/// How a CSV file separates its fields, and where the requested column
+/// names come from (for the missing-column message).
+struct CsvDialect {
+  /// Field separator; ' ' splits at runs of blanks and tabs (aligned text exports).
+  char delimiter = ',';
+  /// Per requested column (required first, then optional), what named it,
+  /// e.g. "config gnss.columns.time_s"; empty or shorter: nothing to add.
+  std::vector<std::string> origins;
+};
+
 /**
  * @brief Streaming CSV reader: maps the required and optional columns by
  *        header name and parses rows one at a time.
@@ -63,11 +73,12 @@ class CsvReader {
    * @param path      file to read
    * @param required  column names that must be present
    * @param optional  column names that may be present
+   * @param dialect   field separator and the columns' origins
    * @throws InputError naming the file if it cannot be opened, is empty, or
    *         lacks a required column
    */
   CsvReader(const std::string& path, const std::vector<std::string>& required,
-            const std::vector<std::string>& optional = {});
+            const std::vector<std::string>& optional = {}, CsvDialect dialect = {});
   /**
    * @brief Reads from a stream instead of a file (e.g. an upload being
    *        validated); the same parsing, checks and messages as the path
@@ -77,11 +88,12 @@ class CsvReader {
    * @param name      how errors name the source ("upload 12 (imu)", a file name)
    * @param required  column names that must be present
    * @param optional  column names that may be present
+   * @param dialect   field separator and the columns' origins
    * @throws InputError naming `name` if the stream is empty, unreadable or
    *         lacks a required column
    */
   CsvReader(std::istream& in, const std::string& name, const std::vector<std::string>& required,
-            const std::vector<std::string>& optional = {});
+            const std::vector<std::string>& optional = {}, CsvDialect dialect = {});
   ~CsvReader();
   CsvReader(const CsvReader&) = delete;
   CsvReader& operator=(const CsvReader&) = delete;
@@ -111,6 +123,7 @@ class CsvReader {
   std::vector<std::string> names_;
   std::vector<int> index_;  // column index in the file per requested column, −1 absent
   std::size_t nrequired_ = 0;
+  CsvDialect dialect_;
   std::string line_buf_;
   std::vector<std::string_view> fields_;
   long line_ = 0;

@@ -34,12 +34,21 @@ bool is_text(std::string_view head) {
   });
 }
 
-/// The header's column names (comma separated).
-std::vector<std::string> columns_of(std::string_view line) {
+/// The header's column names (separated by `sep`; ' ': runs of blanks).
+std::vector<std::string> columns_of(std::string_view line, char sep = ',') {
   std::vector<std::string> c;
+  if (sep == ' ') {
+    std::size_t i = 0;
+    while ((i = line.find_first_not_of(" \t", i)) != std::string_view::npos) {
+      const std::size_t j = std::min(line.find_first_of(" \t", i), line.size());
+      c.emplace_back(line.substr(i, j - i));
+      i = j;
+    }
+    return c;
+  }
   std::size_t i = 0;
   while (i <= line.size()) {
-    const std::size_t j = std::min(line.find(',', i), line.size());
+    const std::size_t j = std::min(line.find(sep, i), line.size());
     std::string v(line.substr(i, j - i));
     v.erase(0, v.find_first_not_of(" \t"));
     v.erase(v.find_last_not_of(" \t") + 1);
@@ -49,8 +58,8 @@ std::vector<std::string> columns_of(std::string_view line) {
   return c;
 }
 
-bool has_column(std::string_view line, const std::string& name) {
-  const auto c = columns_of(line);
+bool has_column(std::string_view line, const std::string& name, char sep = ',') {
+  const auto c = columns_of(line, sep);
   return std::find(c.begin(), c.end(), name) != c.end();
 }
 
@@ -63,7 +72,10 @@ std::string file_head(const std::string& path) {
   return h;
 }
 
-bool looks_like_gnss_csv(std::string_view line) { return has_column(line, "lat_deg") && has_column(line, "time_s"); }
+bool looks_like_gnss_csv(std::string_view line, const GnssCsvLayout& layout = {}) {
+  return has_column(line, layout.file_column("lat_deg"), layout.delimiter) &&
+         has_column(line, layout.file_column("time_s"), layout.delimiter);
+}
 bool looks_like_imu_csv(std::string_view line) { return has_column(line, "dvx_mps") && has_column(line, "time_s"); }
 
 }  // namespace
@@ -123,23 +135,27 @@ ImuFormat detect_imu_format(std::string_view head, const std::string& name) {
                           "Waypoint IMR; SGB): " + describe_content(head));
 }
 
-GnssFormat detect_gnss_format(std::string_view head, const std::string& name) {
+GnssFormat detect_gnss_format(std::string_view head, const std::string& name, const GnssCsvLayout& layout) {
   const std::string_view line = first_line(head);
   if (is_text(head.substr(0, 512))) {
-    if (looks_like_gnss_csv(line)) return GnssFormat::kCsv;
+    if (looks_like_gnss_csv(line, layout)) return GnssFormat::kCsv;
     if (looks_like_rtklib_pos(std::string(head))) return GnssFormat::kRtklibPos;
   }
   if (looks_like_imr(head.data(), head.size()) || looks_like_sgb(head.data(), head.size()) ||
       (is_text(head.substr(0, 512)) && looks_like_imu_csv(line)))
     throw InputError(name + ": this is an IMU file (" + describe_content(head) +
                      "), given where the GNSS file belongs: are the IMU and GNSS files swapped?");
+  // A configured export: its reader names the mapped column that is missing.
+  if (!layout.is_default() && is_text(head.substr(0, 512))) return GnssFormat::kCsv;
   throw InputError(name + ": not a GNSS file of a known format (tried gnss.csv with columns time_s,lat_deg,…; "
                           "RTKLIB .pos): " + describe_content(head));
 }
 
 ImuFormat imu_format_of_file(const std::string& path) { return detect_imu_format(file_head(path), path); }
 
-GnssFormat gnss_format_of_file(const std::string& path) { return detect_gnss_format(file_head(path), path); }
+GnssFormat gnss_format_of_file(const std::string& path, const GnssCsvLayout& layout) {
+  return detect_gnss_format(file_head(path), path, layout);
+}
 
 std::vector<ImuSample> read_imu_file(const std::string& path, ImuFormat* format) {
   const ImuFormat f = detect_imu_format(file_head(path), path);
@@ -164,20 +180,21 @@ std::vector<ImuSample> read_imu_bytes(const std::string& bytes, const std::strin
   return read_imu_csv(in, name);
 }
 
-std::vector<GnssFix> read_gnss_file(const std::string& path, const PosReadOptions& pos, GnssFormat* format) {
-  const GnssFormat f = detect_gnss_format(file_head(path), path);
+std::vector<GnssFix> read_gnss_file(const std::string& path, const PosReadOptions& pos, GnssFormat* format,
+                                    const GnssCsvLayout& layout) {
+  const GnssFormat f = detect_gnss_format(file_head(path), path, layout);
   if (format) *format = f;
   if (f == GnssFormat::kRtklibPos) return read_rtklib_pos(path, pos).fixes;
-  return read_gnss_csv(path);
+  return read_gnss_csv(path, layout);
 }
 
 std::vector<GnssFix> read_gnss_bytes(const std::string& bytes, const std::string& name, const PosReadOptions& pos,
-                                     GnssFormat* format) {
-  const GnssFormat f = detect_gnss_format(std::string_view(bytes).substr(0, kDetectBytes), name);
+                                     GnssFormat* format, const GnssCsvLayout& layout) {
+  const GnssFormat f = detect_gnss_format(std::string_view(bytes).substr(0, kDetectBytes), name, layout);
   if (format) *format = f;
   if (f == GnssFormat::kRtklibPos) return read_rtklib_pos_text(bytes, name, pos).fixes;
   std::istringstream in(bytes);
-  return read_gnss_csv(in, name);
+  return read_gnss_csv(in, name, layout);
 }
 
 void write_imu_file(const std::string& path, ImuFormat format, const std::vector<ImuSample>& samples) {

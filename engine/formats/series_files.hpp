@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "engine/core/types.hpp"
+#include "engine/formats/gnss_columns.hpp"
 #include "engine/formats/rtklib_pos.hpp"
 
 namespace strapgrav {
@@ -49,25 +50,33 @@ inline constexpr std::size_t kDetectBytes = 4096;
 
 /// The IMU format of a file starting with `head`; InputError naming `name` when none matches.
 [[nodiscard]] ImuFormat detect_imu_format(std::string_view head, const std::string& name);
-/// The GNSS format of a file starting with `head`; InputError naming `name` when none matches.
-[[nodiscard]] GnssFormat detect_gnss_format(std::string_view head, const std::string& name);
+/**
+ * @brief The GNSS format of a file starting with `head`; InputError naming
+ *        `name` when none matches. With a `layout` other than gnss.csv's
+ *        (the config's gnss.columns / gnss.delimiter), a text file that is
+ *        neither .pos nor an IMU file is taken as a CSV of that layout, so
+ *        that its reader names the mapped column it lacks.
+ */
+[[nodiscard]] GnssFormat detect_gnss_format(std::string_view head, const std::string& name,
+                                            const GnssCsvLayout& layout = {});
 
 /// The IMU format of a file, from its first bytes; InputError naming the file when none matches.
 [[nodiscard]] ImuFormat imu_format_of_file(const std::string& path);
 /// The GNSS format of a file, from its first bytes; InputError naming the file when none matches.
-[[nodiscard]] GnssFormat gnss_format_of_file(const std::string& path);
+[[nodiscard]] GnssFormat gnss_format_of_file(const std::string& path, const GnssCsvLayout& layout = {});
 
 /// Reads an IMU file of any format; `format` (if given) gets the one found.
 [[nodiscard]] std::vector<ImuSample> read_imu_file(const std::string& path, ImuFormat* format = nullptr);
 /// Reads IMU bytes held in memory (an upload); errors name `name`.
 [[nodiscard]] std::vector<ImuSample> read_imu_bytes(const std::string& bytes, const std::string& name,
                                                     ImuFormat* format = nullptr);
-/// Reads a GNSS file of any format; `format` (if given) gets the one found.
+/// Reads a GNSS file of any format (a CSV of `layout`); `format` (if given) gets the one found.
 [[nodiscard]] std::vector<GnssFix> read_gnss_file(const std::string& path, const PosReadOptions& pos = {},
-                                                  GnssFormat* format = nullptr);
+                                                  GnssFormat* format = nullptr, const GnssCsvLayout& layout = {});
 /// Reads GNSS bytes held in memory (an upload); errors name `name`.
 [[nodiscard]] std::vector<GnssFix> read_gnss_bytes(const std::string& bytes, const std::string& name,
-                                                   const PosReadOptions& pos = {}, GnssFormat* format = nullptr);
+                                                   const PosReadOptions& pos = {}, GnssFormat* format = nullptr,
+                                                   const GnssCsvLayout& layout = {});
 
 /**
  * @brief Writes IMU samples in a format: CSV (with temp_c when any sample

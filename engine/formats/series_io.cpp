@@ -42,18 +42,44 @@ bool ImuCsvReader::next(ImuSample& s) {
   return true;
 }
 
-GnssCsvReader::GnssCsvReader(const std::string& path) : r_(path, kGnssReq, kGnssOpt) {}
+namespace {
+/// The file's names of gnss.csv's columns (required first, as kGnssReq, kGnssOpt).
+std::vector<std::string> mapped(const std::vector<std::string>& ours, const GnssCsvLayout& layout) {
+  std::vector<std::string> theirs;
+  for (const std::string& c : ours) theirs.push_back(layout.file_column(c));
+  return theirs;
+}
 
-GnssCsvReader::GnssCsvReader(std::istream& in, const std::string& name)
-    : r_(in, name, kGnssReq, kGnssOpt) {}
+/// The separator and, for the mapped columns, the config field that names them.
+CsvDialect gnss_dialect(const GnssCsvLayout& layout) {
+  CsvDialect d;
+  d.delimiter = layout.delimiter;
+  for (const auto* list : {&kGnssReq, &kGnssOpt})
+    for (const std::string& c : *list) d.origins.push_back(layout.origin(c));
+  return d;
+}
+
+std::vector<std::string> all_mapped(const GnssCsvLayout& layout) {
+  std::vector<std::string> all = mapped(kGnssReq, layout), opt = mapped(kGnssOpt, layout);
+  all.insert(all.end(), opt.begin(), opt.end());
+  return all;
+}
+}  // namespace
+
+GnssCsvReader::GnssCsvReader(const std::string& path, const GnssCsvLayout& layout)
+    : names_(all_mapped(layout)), r_(path, mapped(kGnssReq, layout), mapped(kGnssOpt, layout), gnss_dialect(layout)) {}
+
+GnssCsvReader::GnssCsvReader(std::istream& in, const std::string& name, const GnssCsvLayout& layout)
+    : names_(all_mapped(layout)),
+      r_(in, name, mapped(kGnssReq, layout), mapped(kGnssOpt, layout), gnss_dialect(layout)) {}
 
 bool GnssCsvReader::next(GnssFix& f) {
   if (!r_.next()) return false;
   f.time_s = r_.value(0);
   check_time(r_, f.time_s, last_t_);
   const double lat = r_.value(1), lon = r_.value(2);
-  if (std::abs(lat) > 90.0) r_.fail("column 'lat_deg': out of range: " + std::to_string(lat));
-  if (std::abs(lon) > 360.0) r_.fail("column 'lon_deg': out of range: " + std::to_string(lon));
+  if (std::abs(lat) > 90.0) r_.fail("column '" + names_[1] + "': out of range: " + std::to_string(lat));
+  if (std::abs(lon) > 360.0) r_.fail("column '" + names_[2] + "': out of range: " + std::to_string(lon));
   f.lat_rad = lat * kDeg_rad;
   f.lon_rad = lon * kDeg_rad;
   f.h_m = r_.value(3);
@@ -61,8 +87,8 @@ bool GnssCsvReader::next(GnssFix& f) {
   f.sigma_pos_ned_m = {r_.value(7), r_.value(8), r_.value(9)};
   f.sigma_vel_ned_mps = {r_.value(10), r_.value(11), r_.value(12)};
   for (int i = 0; i < 3; ++i) {
-    if (f.sigma_pos_ned_m[i] <= 0.0) r_.fail("column '" + kGnssOpt[3 + static_cast<std::size_t>(i)] + "': sigma must be > 0");
-    if (f.sigma_vel_ned_mps[i] <= 0.0) r_.fail("column '" + kGnssOpt[6 + static_cast<std::size_t>(i)] + "': sigma must be > 0");
+    if (f.sigma_pos_ned_m[i] <= 0.0) r_.fail("column '" + names_[7 + static_cast<std::size_t>(i)] + "': sigma must be > 0");
+    if (f.sigma_vel_ned_mps[i] <= 0.0) r_.fail("column '" + names_[10 + static_cast<std::size_t>(i)] + "': sigma must be > 0");
   }
   return true;
 }
@@ -81,16 +107,16 @@ std::vector<ImuSample> read_imu_csv(const std::string& path) {
   return read_all<ImuCsvReader, ImuSample>(ImuCsvReader(path));
 }
 
-std::vector<GnssFix> read_gnss_csv(const std::string& path) {
-  return read_all<GnssCsvReader, GnssFix>(GnssCsvReader(path));
+std::vector<GnssFix> read_gnss_csv(const std::string& path, const GnssCsvLayout& layout) {
+  return read_all<GnssCsvReader, GnssFix>(GnssCsvReader(path, layout));
 }
 
 std::vector<ImuSample> read_imu_csv(std::istream& in, const std::string& name) {
   return read_all<ImuCsvReader, ImuSample>(ImuCsvReader(in, name));
 }
 
-std::vector<GnssFix> read_gnss_csv(std::istream& in, const std::string& name) {
-  return read_all<GnssCsvReader, GnssFix>(GnssCsvReader(in, name));
+std::vector<GnssFix> read_gnss_csv(std::istream& in, const std::string& name, const GnssCsvLayout& layout) {
+  return read_all<GnssCsvReader, GnssFix>(GnssCsvReader(in, name, layout));
 }
 
 std::vector<TruthRecord> read_truth_csv(const std::string& path) {

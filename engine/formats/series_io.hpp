@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "engine/formats/csv.hpp"
+#include "engine/formats/gnss_columns.hpp"
 #include "engine/core/types.hpp"
 
 namespace strapgrav {
@@ -51,32 +52,35 @@ class ImuCsvReader {
   double last_t_ = -1e300;
 };
 
-/// Streaming reader of gnss.csv.
+/// Streaming reader of gnss.csv, or of a CSV export with other column
+/// names and separator (`layout`, from the config's gnss.columns).
 class GnssCsvReader {
  public:
-  /// @throws InputError naming the file
-  explicit GnssCsvReader(const std::string& path);
+  /// @throws InputError naming the file (and the config field of a mapped column it lacks)
+  explicit GnssCsvReader(const std::string& path, const GnssCsvLayout& layout = {});
   /// Reads a stream (borrowed); errors name `name` in place of a path.
   /// @throws InputError naming `name`
-  GnssCsvReader(std::istream& in, const std::string& name);
-  /// Next fix; false at the end. @throws InputError "file:line: …"
+  GnssCsvReader(std::istream& in, const std::string& name, const GnssCsvLayout& layout = {});
+  /// Next fix; false at the end. @throws InputError "file:line: …" naming the file's column
   bool next(GnssFix& f);
   /// Line of the last fix read.
   [[nodiscard]] long line() const { return r_.line(); }
 
  private:
+  std::vector<std::string> names_;  // the file's names of gnss.csv's columns, in its order
   CsvReader r_;
   double last_t_ = -1e300;
 };
 
 /// Reads a whole imu.csv.
 [[nodiscard]] std::vector<ImuSample> read_imu_csv(const std::string& path);
-/// Reads a whole gnss.csv.
-[[nodiscard]] std::vector<GnssFix> read_gnss_csv(const std::string& path);
+/// Reads a whole gnss.csv (or an export of that `layout`).
+[[nodiscard]] std::vector<GnssFix> read_gnss_csv(const std::string& path, const GnssCsvLayout& layout = {});
 /// Reads a whole imu.csv from a stream; errors name `name`.
 [[nodiscard]] std::vector<ImuSample> read_imu_csv(std::istream& in, const std::string& name);
-/// Reads a whole gnss.csv from a stream; errors name `name`.
-[[nodiscard]] std::vector<GnssFix> read_gnss_csv(std::istream& in, const std::string& name);
+/// Reads a whole gnss.csv (or an export of that `layout`) from a stream; errors name `name`.
+[[nodiscard]] std::vector<GnssFix> read_gnss_csv(std::istream& in, const std::string& name,
+                                                 const GnssCsvLayout& layout = {});
 /// Reads a whole truth.csv.
 [[nodiscard]] std::vector<TruthRecord> read_truth_csv(const std::string& path);
 

@@ -54,7 +54,13 @@ void reduce_to_imu_week(std::vector<GnssFix>& gnss, double imu_t0_s) {
 
 FlightData load_flight_data(const std::string& imu_path, const std::string& gnss_path,
                             const FlightDataLimits& limits) {
+  return load_flight_data(imu_path, gnss_path, GnssInputOptions{}, limits);
+}
+
+FlightData load_flight_data(const std::string& imu_path, const std::string& gnss_path,
+                            const GnssInputOptions& gnss_in, const FlightDataLimits& limits) {
   FlightData d;
+  d.gnss_time_offset_s = gnss_in.time_offset_s;
   // Where a sample is, for messages: the CSV line, or the binary record.
   std::vector<long> lines;
   const ImuFormat imu_format = imu_format_of_file(imu_path);
@@ -104,7 +110,10 @@ FlightData load_flight_data(const std::string& imu_path, const std::string& gnss
     }
     d.gnss.push_back(f);
   };
-  std::vector<GnssFix> fixes = read_gnss_file(gnss_path);
+  std::vector<GnssFix> fixes = read_gnss_file(gnss_path, {}, nullptr, gnss_in.csv);
+  // A known offset (gnss.time_offset_s) goes onto the times as read.
+  if (gnss_in.time_offset_s != 0.0)
+    for (GnssFix& f : fixes) f.time_s += gnss_in.time_offset_s;
   reduce_to_imu_week(fixes, t0);
   for (const GnssFix& f : fixes) keep(f);
   const double overlap = d.gnss.empty() ? 0.0 : d.gnss.back().time_s - d.gnss.front().time_s;

@@ -12,6 +12,8 @@
 #include <vector>
 
 #include "engine/core/types.hpp"
+#include "engine/formats/gnss_columns.hpp"
+#include "engine/processing/processing_config.hpp"
 
 namespace strapgrav {
 
@@ -31,7 +33,19 @@ struct FlightData {
   double imu_dt_s = 0.0;         ///< nominal IMU interval (median)
   bool has_temperature = false;  ///< imu.csv has temp_c
   long gnss_outside = 0;         ///< fixes outside the IMU span, dropped
+  double gnss_time_offset_s = 0.0;  ///< added to the GNSS file's times on reading (the config's)
 };
+
+/// How the GNSS file is read: the config's gnss.columns / gnss.delimiter and gnss.time_offset_s.
+struct GnssInputOptions {
+  GnssCsvLayout csv;           ///< column names and separator of a GNSS CSV
+  double time_offset_s = 0.0;  ///< added to every GNSS time as read, before the IMU-week reduction
+};
+
+/// The GNSS input options of a processing config (gnss.columns, gnss.delimiter, gnss.time_offset_s).
+[[nodiscard]] inline GnssInputOptions gnss_input_options(const ProcessingConfig& c) {
+  return {c.gnss_csv, c.gnss_time_offset_s};
+}
 
 /**
  * @brief The time base of DESIGN.md: when the IMU carries GPS seconds of
@@ -66,5 +80,13 @@ inline constexpr double kTrackVelocityHalfSpan_s = 5.0;
  */
 [[nodiscard]] FlightData load_flight_data(const std::string& imu_path, const std::string& gnss_path,
                                           const FlightDataLimits& limits = {});
+
+/**
+ * @brief Loads the IMU and GNSS files and checks them, the GNSS file read
+ *        as `gnss_in` says (a CSV export's column map, a known time offset).
+ * @throws InputError naming the file and line (or the config field of a mapped column)
+ */
+[[nodiscard]] FlightData load_flight_data(const std::string& imu_path, const std::string& gnss_path,
+                                          const GnssInputOptions& gnss_in, const FlightDataLimits& limits = {});
 
 }  // namespace strapgrav

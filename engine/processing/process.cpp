@@ -276,6 +276,17 @@ ProcessResult process_flight(const FlightData& data, const ProcessingConfig& con
     return s;
   };
 
+  // IMU and GNSS in the same time base: a GNSS file in UTC where GPS time
+  // belongs processes into a product hundreds of mGal wrong (issue 12).
+  res.time_offset_applied_s = data.gnss_time_offset_s;
+  if (config.gnss_time_offset_check) {
+    res.time_offset = estimate_time_offset(data.imu, data.gnss);
+    res.time_offset_cost_s = lap();
+    check_time_offset(res.time_offset, data.gnss_time_offset_s);
+  } else {
+    res.time_offset.note = "not checked (gnss.time_offset_check is false)";
+  }
+
   // Parked periods, and the in-motion alignment below, from the GNSS
   // velocity, or from the track where the file has positions only.
   const std::vector<GnssFix> track = with_track_velocity(data.gnss);

@@ -3,7 +3,8 @@
  * @brief `strapgrav process`: one flight's IMU and GNSS recordings to the
  *        gravity product, lines and errors of closure.
  *
- * Stages: load and check the files (flight_data.hpp); correct the IMU with a
+ * Stages: load and check the files (flight_data.hpp); check that IMU and
+ * GNSS agree in time (time_offset.hpp: refused above 0.5 s); correct the IMU with a
  * calibration when given; find the parked periods from the GNSS speed; align
  * on the first static period (levelling and gyrocompassing) or, without one,
  * in motion from the GNSS track; run the closed-loop 24-state EKF with GNSS
@@ -24,6 +25,7 @@
 #include "engine/estimation/gravity_filter.hpp"
 #include "engine/estimation/measurement.hpp"
 #include "engine/processing/processing_config.hpp"
+#include "engine/processing/time_offset.hpp"
 
 namespace strapgrav {
 
@@ -47,6 +49,12 @@ struct ProcessResult {
   std::size_t imu_samples = 0;                  ///< samples processed
   std::size_t gnss_fixes = 0;                   ///< fixes used
   double start_s = 0, end_s = 0;                ///< processed span, GPS s
+  /// The IMU/GNSS time offset estimated on the data as processed (after
+  /// time_offset_applied_s); not estimated when the config's
+  /// gnss.time_offset_check is off (note says so).
+  TimeOffsetEstimate time_offset;
+  double time_offset_applied_s = 0;             ///< gnss.time_offset_s applied on reading, s
+  double time_offset_cost_s = 0;                ///< wall time of the estimate, s
   /// CPU-independent wall time of each stage, s (where the time goes).
   struct StageTimes {
     double alignment_s = 0;  ///< static periods, alignment, filter set-up

@@ -1,5 +1,6 @@
 #include "engine/processing/process_outputs.hpp"
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -22,6 +23,15 @@ nlohmann::json process_report(const ProcessResult& r, const ProcessingConfig& co
                         {"innovation", {x.innovation.x(), x.innovation.y(), x.innovation.z()}}});
   nlohmann::json statics = nlohmann::json::array();
   for (const auto& s : r.statics) statics.push_back({{"t_start_s", s.t0_s}, {"t_end_s", s.t1_s}});
+  // The IMU/GNSS time offset: estimated_s on the data as processed (null
+  // when not determinable, with the reason), applied_s = gnss.time_offset_s.
+  const TimeOffsetEstimate& to = r.time_offset;
+  auto number_or_null = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); };
+  nlohmann::json time_offset{{"estimated_s", number_or_null(to.offset_s)},
+                             {"applied_s", r.time_offset_applied_s},
+                             {"peak_correlation", number_or_null(to.peak_correlation)},
+                             {"determinable", to.determinable}};
+  if (!to.note.empty()) time_offset["note"] = to.note;
   return {{"config", to_json(config)},
           {"alignment", r.alignment},
           {"imu_rate_hz", r.imu_rate_hz},
@@ -30,6 +40,7 @@ nlohmann::json process_report(const ProcessResult& r, const ProcessingConfig& co
           {"start_s", r.start_s},
           {"end_s", r.end_s},
           {"static_periods", statics},
+          {"time_offset", time_offset},
           {"filter",
            {{"covariance_epochs", st.covariance_epochs}, {"position_updates", st.position_updates},
             {"velocity_updates", st.velocity_updates}, {"zupt_updates", st.zupt_updates},
@@ -38,7 +49,8 @@ nlohmann::json process_report(const ProcessResult& r, const ProcessingConfig& co
           {"gate_recoveries", st.gate_recoveries},
           {"times_s",
            {{"alignment", r.times.alignment_s}, {"filter", r.times.filter_s},
-            {"smoother", r.times.smoother_s}, {"products", r.times.products_s}}},
+            {"smoother", r.times.smoother_s}, {"products", r.times.products_s},
+            {"time_offset", r.time_offset_cost_s}}},
           {"rejected_measurements", rejected},
           {"closure", to_json(r.products.closure)},
           {"lines", to_json(r.products.lines)["lines"]}};
@@ -73,6 +85,13 @@ std::string process_summary(const ProcessResult& r, const ProcessingConfig& conf
      << " IMU samples at " << std::setprecision(0) << r.imu_rate_hz << " Hz, " << r.gnss_fixes
      << " GNSS fixes\n";
   os << "alignment: " << r.alignment << "\n";
+  os << "IMU/GNSS time offset: " << std::setprecision(2);
+  if (r.time_offset.determinable)
+    os << r.time_offset.offset_s << " s (peak correlation " << r.time_offset.peak_correlation << ")";
+  else
+    os << (config.gnss_time_offset_check ? "not determinable (" + r.time_offset.note + ")" : r.time_offset.note);
+  if (r.time_offset_applied_s != 0.0) os << "; gnss.time_offset_s " << r.time_offset_applied_s << " s applied";
+  os << "\n";
   os << "updates: " << st.position_updates << " position, " << st.velocity_updates << " velocity, "
      << st.zupt_updates << " zero-velocity; " << st.rejected << " rejected by the gate\n";
   os << "time: filter " << std::setprecision(1) << r.times.filter_s << " s, smoother " << r.times.smoother_s

@@ -161,6 +161,10 @@ ProcessingConfig processing_config_from_json(const nlohmann::json& j) {
     c.gnss_sigma_vel_mps = positive3(g, "sigma_vel_mps", c.gnss_sigma_vel_mps);
     c.use_gnss_velocity = g.boolean_or("use_velocity", c.use_gnss_velocity);
     c.gate_chi2 = g.number_or("gate_chi2", c.gate_chi2, 1.0, 1e9);
+    // A day either way covers any time-system mix-up (UTC, local time); more is a wrong file.
+    c.gnss_time_offset_s = g.number_or("time_offset_s", c.gnss_time_offset_s, -86400.0, 86400.0);
+    c.gnss_time_offset_check = g.boolean_or("time_offset_check", c.gnss_time_offset_check);
+    c.gnss_csv = gnss_csv_layout_from_json(g);
     g.finish();
   }
   c.covariance_rate_hz = o.number_or("covariance_rate_hz", c.covariance_rate_hz, 0.5, 1000.0);
@@ -216,6 +220,10 @@ nlohmann::json to_json(const ProcessingConfig& c) {
   }
   const auto& m = c.imu;
   const auto& l = c.lines;
+  nlohmann::json gnss{{"sigma_pos_m", c.gnss_sigma_pos_m}, {"sigma_vel_mps", c.gnss_sigma_vel_mps},
+                      {"use_velocity", c.use_gnss_velocity}, {"gate_chi2", c.gate_chi2},
+                      {"time_offset_s", c.gnss_time_offset_s}, {"time_offset_check", c.gnss_time_offset_check}};
+  add_to_json(c.gnss_csv, gnss);
   return {{"lever_arm_m", c.lever_arm_m},
           {"imu",
            {{"profile", m.profile},
@@ -233,9 +241,7 @@ nlohmann::json to_json(const ProcessingConfig& c) {
             {"correlation_km", c.gravity_correlation_km},
             {"near_ground_band_m", c.gravity_near_ground_band_m},
             {"near_ground_correlation_km", c.gravity_near_ground_correlation_km}}},
-          {"gnss",
-           {{"sigma_pos_m", c.gnss_sigma_pos_m}, {"sigma_vel_mps", c.gnss_sigma_vel_mps},
-            {"use_velocity", c.use_gnss_velocity}, {"gate_chi2", c.gate_chi2}}},
+          {"gnss", gnss},
           {"covariance_rate_hz", c.covariance_rate_hz},
           {"store_interval_s", c.store_interval_s},
           {"static",

@@ -27,6 +27,10 @@
  * | gnss.sigma_vel_mps | m/s [N,E,D] | [0.01,0.01,0.02] | used where the file has no σ |
  * | gnss.use_velocity | bool | true | also update with the GNSS velocity |
  * | gnss.gate_chi2 | χ²(3) | 21.108 | innovation gate (p = 0.9999), applied to every 3-D update |
+ * | gnss.time_offset_s | s | 0 | added to every GNSS time on reading: a known IMU/GNSS offset (a GNSS file in UTC where the IMU has GPS time: +18; the refusal message names the value) |
+ * | gnss.time_offset_check | bool | true | estimate the IMU/GNSS time offset from the motion and refuse the flight above 0.5 s (time_offset.hpp) |
+ * | gnss.columns | {our name: the file's name} | {} | column map of a GNSS CSV export (gnss_columns.hpp): keys are gnss.csv's columns |
+ * | gnss.delimiter | "," ";" "\|" "tab" "space" | "," | field separator of the GNSS CSV ("space": runs of blanks) |
  * | covariance_rate_hz | Hz | 10 | covariance propagation rate (mechanization stays at the IMU rate) |
  * | store_interval_s | number | 1 | smoother epoch at least this often, s (and at every measurement epoch); 0 stores every covariance epoch |
  * | static.max_speed_mps | m/s | 0.05 | GNSS speed below which the aircraft is parked |
@@ -44,6 +48,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/formats/gnss_columns.hpp"
 #include "engine/nav/sensor_noise.hpp"
 #include "engine/processing/line_detection.hpp"
 #include "engine/processing/reference_gravity.hpp"
@@ -77,6 +82,9 @@ struct ProcessingConfig {
   std::vector<double> gnss_sigma_vel_mps{0.01, 0.01, 0.02};   ///< default velocity σ
   bool use_gnss_velocity = true;                    ///< velocity updates
   double gate_chi2 = 21.108;                        ///< innovation gate, χ² with 3 dof
+  double gnss_time_offset_s = 0.0;                  ///< added to the GNSS times on reading, s
+  bool gnss_time_offset_check = true;               ///< refuse an estimated IMU/GNSS offset > 0.5 s
+  GnssCsvLayout gnss_csv;                           ///< column names and separator of the GNSS CSV
   double covariance_rate_hz = 10.0;                 ///< covariance propagation rate
   double store_interval_s = 1.0;                    ///< smoother storage interval, s (0: every covariance epoch)
   double static_max_speed_mps = 0.05;               ///< parked threshold

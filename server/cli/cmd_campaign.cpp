@@ -72,7 +72,8 @@ void add_campaign(CLI::App& app, Registry& reg) {
       ProcessingConfig cfg = common ? *common : fs::exists(own) ? read_processing_config(own.string())
                                                                : default_processing_config();
       if (common && fs::exists(own)) cfg.reference = read_processing_config(own.string()).reference;
-      const FlightData data = load_flight_data((dir / "imu.csv").string(), (dir / "gnss.csv").string());
+      const FlightData data =
+          load_flight_data((dir / "imu.csv").string(), (dir / "gnss.csv").string(), gnss_input_options(cfg));
       std::string name = dir.filename().string();
       if (name.empty()) name = dir.parent_path().filename().string();  // "DIR/"
       table.flights.push_back(process_campaign_flight(name, data, cfg, variants, [&](double f) {

@@ -40,13 +40,13 @@ std::string file_sha256(const std::string& path) {
 
 /// report.json's record of what made the product: the software and version,
 /// and every input file with its format and SHA-256 (DESIGN.md "Products").
-nlohmann::json report_provenance(const ProcessOpts& o) {
+nlohmann::json report_provenance(const ProcessOpts& o, const GnssCsvLayout& gnss_csv) {
   nlohmann::json inputs = nlohmann::json::array();
   auto add = [&](const char* role, const std::string& path, const std::string& format) {
     if (!path.empty()) inputs.push_back({{"role", role}, {"file", path}, {"format", format}, {"sha256", file_sha256(path)}});
   };
   add("imu", o.imu, to_string(imu_format_of_file(o.imu)));
-  add("gnss", o.gnss, to_string(gnss_format_of_file(o.gnss)));
+  add("gnss", o.gnss, to_string(gnss_format_of_file(o.gnss, gnss_csv)));
   add("config", o.config, "json");
   add("calibration", o.calibration, "json");
   return {{"software", {{"name", "strapgrav"}, {"version", STRAPGRAV_VERSION}}}, {"inputs", inputs}};
@@ -59,8 +59,13 @@ void add_process(CLI::App& app, Registry& reg) {
   auto o = std::make_shared<Opts>();
   CLI::App* c = app.add_subcommand("process", "Process one flight: gravity.csv closure.json lines.json report.json product.json");
   c->add_option("--imu", o->imu, "IMU file: imu.csv, Waypoint IMR or SGB (found by its content); required");
-  c->add_option("--gnss", o->gnss, "GNSS file: gnss.csv or RTKLIB .pos (found by its content); required");
-  c->add_option("--config", o->config, "processing config JSON (default: the defaults; see --example-config)");
+  c->add_option("--gnss", o->gnss,
+                "GNSS file: gnss.csv, RTKLIB .pos, or a CSV export with other column names mapped by the "
+                "config's gnss.columns (found by its content); required");
+  c->add_option("--config", o->config,
+                "processing config JSON (default: the defaults; see --example-config). IMU and GNSS more than "
+                "0.5 s apart in time are refused with the estimated offset; gnss.time_offset_s (added to the GNSS "
+                "times) applies a known one, e.g. +18 for a GNSS file in UTC");
   c->add_option("--calibration", o->calibration, "calibration document (strapgrav calibrate; default: none)");
   c->add_option("--out", o->out, "output directory; required");
   c->add_flag("--quiet", o->quiet, "no progress bar and no summary");
@@ -79,7 +84,7 @@ void add_process(CLI::App& app, Registry& reg) {
     // The calibration is read before the (long) data so that a bad document fails at once.
     std::optional<CalibrationDocument> doc;
     if (!o->calibration.empty()) doc = read_calibration(o->calibration);
-    const FlightData data = load_flight_data(o->imu, o->gnss);
+    const FlightData data = load_flight_data(o->imu, o->gnss, gnss_input_options(cfg));
     std::optional<CalibrationHook> hook;
     ImuCorrection correction;
     if (doc) {
@@ -96,7 +101,7 @@ void add_process(CLI::App& app, Registry& reg) {
       applied = calibration_summary(*hook);
       applied["file"] = o->calibration;
     }
-    nlohmann::json extra = report_provenance(*o);
+    nlohmann::json extra = report_provenance(*o, cfg.gnss_csv);
     if (hook) extra["calibration"] = applied;
     write_process_outputs(r, cfg, o->out, extra);
     if (!o->quiet) {
