@@ -76,9 +76,14 @@ void add_campaign(CLI::App& app, Registry& reg) {
           load_flight_data((dir / "imu.csv").string(), (dir / "gnss.csv").string(), gnss_input_options(cfg));
       std::string name = dir.filename().string();
       if (name.empty()) name = dir.parent_path().filename().string();  // "DIR/"
-      table.flights.push_back(process_campaign_flight(name, data, cfg, variants, [&](double f) {
-        bar.update((static_cast<double>(i) + f) / n);
-      }));
+      try {
+        table.flights.push_back(process_campaign_flight(name, data, cfg, variants, [&](double f) {
+          bar.update((static_cast<double>(i) + f) / n);
+        }));
+      } catch (const InputError& e) {
+        // Which flight of the campaign (e.g. its IMU/GNSS time offset refused).
+        throw InputError(dir.string() + ": " + e.what());
+      }
     }
     bar.done();
     if (o->json) {
