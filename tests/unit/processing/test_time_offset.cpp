@@ -159,6 +159,23 @@ TEST(TimeOffset, FindsTheShiftFromPositionsOnly) {
   }
 }
 
+// Calm air (the turns alone carry the signal) and a noisy position-only
+// 1-Hz track (5 cm white, 10 cm correlated): still within 0.1 s.
+TEST(TimeOffset, TurnsAloneWithNoisyPositions) {
+  nlohmann::json j = parse_json_text(kScenario, "scenario");
+  j["turbulence"] = {{"vertical_accel_rms_mps2", 0.0}, {"roll_rms_deg", 0.0}, {"pitch_rms_deg", 0.0}};
+  j["gnss"] = {{"rate_hz", 1.0}, {"white_pos_m", {0.05, 0.05, 0.1}}, {"corr_pos_m", {0.1, 0.1, 0.2}}};
+  const SimulatedRecordings rec = simulate_to_memory(Simulation(scenario_from_json(j)));
+  for (double dt : {18.0, -18.0}) {
+    const TimeOffsetEstimate e = estimate_time_offset(rec.imu, positions_only(shifted(rec.gnss, rec.imu, dt)));
+    ASSERT_TRUE(e.determinable) << e.note;
+    EXPECT_NEAR(e.offset_s, dt, 0.1);
+    std::printf("[ measure ] calm air, noisy 1-Hz positions only, shift %+5.1f s: estimated %+8.3f s, peak "
+                "correlation %.3f\n",
+                dt, e.offset_s, e.peak_correlation);
+  }
+}
+
 // Nothing to compare: a straight calm flight, and a parked aircraft, are
 // "not determinable" with a reason, and the check lets them through.
 TEST(TimeOffset, NoMotionIsNotDeterminable) {
