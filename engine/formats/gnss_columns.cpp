@@ -60,7 +60,7 @@ GnssCsvLayout gnss_csv_layout_from_json(JsonObject& gnss) {
           return edit_distance(it.key(), a) < edit_distance(it.key(), b);
         });
         std::string hint;
-        if (edit_distance(it.key(), *nearest) <= std::max<std::size_t>(2, it.key().size() / 2)) hint = "did you mean '" + *nearest + "'? ";
+        if (edit_distance(it.key(), *nearest) <= std::max<std::size_t>(2, it.key().size() / 2)) hint = "did you mean \"" + *nearest + "\"? ";
         std::string list;
         for (const std::string& k : known) list += (list.empty() ? "" : ", ") + k;
         throw InputError(field, "unknown GNSS column; " + hint + "the keys are gnss.csv's columns: " + list);

@@ -47,7 +47,16 @@ const std::string& processing_config_example_text() {
     "sigma_pos_m": [0.02, 0.02, 0.04],   // position 1-σ [N, E, D] where the file has none
     "sigma_vel_mps": [0.01, 0.01, 0.02], // velocity 1-σ [N, E, D] where the file has none
     "use_velocity": true,                // also update with the GNSS velocity
-    "gate_chi2": 21.108                  // innovation gate, χ² with 3 dof (p = 0.9999)
+    "gate_chi2": 21.108,                 // innovation gate, χ² with 3 dof (p = 0.9999)
+    "time_offset_s": 0,                  // s, ADDED to every GNSS time on reading: a known IMU/GNSS offset
+                                         // (a GNSS file in UTC next to a GPS-time IMU: 18; a refused
+                                         // flight's message names the value)
+    "time_offset_check": true,           // estimate the IMU/GNSS offset from the motion; refuse above 0.5 s
+    // "columns": {"time_s": "GPSTime", "lat_deg": "Latitude", "lon_deg": "Longitude", "h_m": "H-Ell"},
+    //                                   // a GNSS CSV export's column names: gnss.csv's name -> the file's
+    //                                   // (any of time_s lat_deg lon_deg h_m vn_mps ve_mps vd_mps sn_m se_m
+    //                                   // sd_m svn_mps sve_mps svd_mps; units stay gnss.csv's)
+    "delimiter": ","                     // its field separator: "," ";" "|" "tab" "space" (runs of blanks)
   },
 
   "covariance_rate_hz": 10,   // covariance propagation rate (mechanization runs at the IMU rate)

@@ -159,7 +159,7 @@ TEST(GnssColumns, ConfigKeysAreCheckedAndRoundTrip) {
   };
   const std::string unknown = error({{"columns", {{"latitude_deg", "Lat"}}}});
   EXPECT_NE(unknown.find("config.gnss.columns.latitude_deg: unknown GNSS column"), std::string::npos) << unknown;
-  EXPECT_NE(unknown.find("did you mean 'lat_deg'"), std::string::npos) << unknown;
+  EXPECT_NE(unknown.find("did you mean \"lat_deg\""), std::string::npos) << unknown;
   EXPECT_NE(error({{"columns", {{"h_m", ""}}}}).find("config.gnss.columns.h_m"), std::string::npos);
   EXPECT_NE(error({{"columns", {{"h_m", 3}}}}).find("config.gnss.columns.h_m"), std::string::npos);
   EXPECT_NE(error({{"columns", "GPSTime"}}).find("config.gnss.columns: expected an object"), std::string::npos);

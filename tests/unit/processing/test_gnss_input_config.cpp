@@ -59,7 +59,7 @@ TEST(GnssInputConfig, KeysParseAndRoundTripThroughTheReport) {
   EXPECT_TRUE(d.gnss_csv.is_default());
   EXPECT_TRUE(processing_config_from_json(to_json(d)).gnss_csv.is_default());
 
-  EXPECT_NE(error_of({{"gnss", {{"columns", {{"tme_s", "T"}}}}}}).find("config.gnss.columns.tme_s: unknown GNSS column; did you mean 'time_s'"),
+  EXPECT_NE(error_of({{"gnss", {{"columns", {{"tme_s", "T"}}}}}}).find("config.gnss.columns.tme_s: unknown GNSS column; did you mean \"time_s\""),
             std::string::npos);
   EXPECT_NE(error_of({{"gnss", {{"time_offset_s", 1e6}}}}).find("config.gnss.time_offset_s"), std::string::npos);
   EXPECT_NE(error_of({{"gnss", {{"time_ofset_s", 18}}}}).find("config.gnss.time_ofset_s: unknown field"),
