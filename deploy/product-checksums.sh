@@ -26,6 +26,7 @@ sum() { (cd "$1" && for f in "${@:2}"; do [ -f "$f" ] && sha256sum "$f"; done) |
 # A JSON document without the fields that name this run (paths, times, the
 # software version and the inputs' digests: provenance, not results).
 json_sum() {
+  [ -f "$1" ] || return 0  # a file an older strapgrav does not write
   python3 -c 'import json,sys,hashlib
 d=json.load(open(sys.argv[1]))
 def strip(o):

@@ -4,6 +4,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstring>
+#include <sys/stat.h>
 #include <utility>
 
 namespace strapgrav {
@@ -15,6 +16,8 @@ constexpr std::size_t kFlushBytes = 1 << 20;
 /// without line breaks (binary data sent as a CSV) is refused here instead
 /// of being read whole into memory.
 constexpr std::size_t kMaxLineBytes = 1 << 20;
+/// Bytes read per block.
+constexpr std::size_t kBlockBytes = 1 << 20;
 
 std::string_view trim(std::string_view s) {
   while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
@@ -109,6 +112,9 @@ CsvReader::CsvReader(const std::string& path, const std::vector<std::string>& re
     : path_(path), nrequired_(required.size()), dialect_(std::move(dialect)) {
   f_ = std::fopen(path.c_str(), "rb");
   if (f_ == nullptr) throw InputError(path + ": cannot open: " + std::strerror(errno));
+  struct stat st {};
+  if (::fstat(::fileno(f_), &st) == 0 && S_ISREG(st.st_mode)) file_bytes_ = static_cast<std::size_t>(st.st_size);
+  buf_.resize(kBlockBytes);
   names_ = required;
   names_.insert(names_.end(), optional.begin(), optional.end());
   read_header();
@@ -118,6 +124,7 @@ CsvReader::CsvReader(std::istream& in, const std::string& name,
                      const std::vector<std::string>& required, const std::vector<std::string>& optional,
                      CsvDialect dialect)
     : in_(&in), path_(name), nrequired_(required.size()), dialect_(std::move(dialect)) {
+  buf_.resize(kBlockBytes);
   names_ = required;
   names_.insert(names_.end(), optional.begin(), optional.end());
   read_header();
@@ -125,8 +132,10 @@ CsvReader::CsvReader(std::istream& in, const std::string& name,
 
 void CsvReader::read_header() {
   if (!read_line()) throw InputError(path_ + ": empty file (expected a header line)");
+  header_ = row_;
   // A UTF-8 byte-order mark (spreadsheet exports) is not part of the first name.
-  if (line_buf_.rfind("\xEF\xBB\xBF", 0) == 0) line_buf_.erase(0, 3);
+  if (header_.rfind("\xEF\xBB\xBF", 0) == 0) header_.erase(0, 3);
+  row_ = header_;
   split();
   index_.assign(names_.size(), -1);
   for (std::size_t c = 0; c < fields_.size(); ++c) {
@@ -148,9 +157,9 @@ std::string CsvReader::header_found() const {
     found += (c ? ", " : "") + std::string(trim(fields_[c]).substr(0, 40));
   std::string s = "found columns: " + found + (fields_.size() > 24 ? ", …" : "");
   if (dialect_.delimiter != ',') return s;
-  if (fields_.size() == 1 && line_buf_.find('\t') != std::string::npos)
+  if (fields_.size() == 1 && header_.find('\t') != std::string::npos)
     s += "; the header is tab-separated, strapgrav reads comma-separated CSV";
-  else if (fields_.size() == 1 && line_buf_.find(';') != std::string::npos)
+  else if (fields_.size() == 1 && header_.find(';') != std::string::npos)
     s += "; the header is ';'-separated, strapgrav reads comma-separated CSV with '.' decimals";
   return s;
 }
@@ -159,71 +168,111 @@ CsvReader::~CsvReader() {
   if (f_ != nullptr) std::fclose(f_);
 }
 
-bool CsvReader::read_line() {
-  line_buf_.clear();
-  bool any = false;
-  auto too_long = [&] {
-    return InputError(path_ + ":" + std::to_string(line_ + 1) + ": line longer than " +
-                      std::to_string(kMaxLineBytes) + " bytes (not a text file of this format?)");
-  };
+void CsvReader::refill() {
+  if (read_error_) throw InputError(path_ + ":" + std::to_string(line_ + 1) + ": read error");
+  std::memmove(buf_.data(), buf_.data() + pos_, end_ - pos_);
+  end_ -= pos_;
+  pos_ = 0;
+  // A line longer than the block (up to kMaxLineBytes) grows the buffer.
+  if (end_ == buf_.size()) buf_.resize(2 * buf_.size());
+  const std::size_t want = buf_.size() - end_;
+  std::size_t got = 0;
   if (in_ != nullptr) {
-    char chunk[4096];
-    for (;;) {
-      in_->getline(chunk, sizeof chunk);
-      // A failing stream buffer (e.g. a database read) sets badbit: never take it for the end.
-      if (in_->bad()) throw InputError(path_ + ":" + std::to_string(line_ + 1) + ": read error");
-      // gcount counts the delimiter when it was extracted (not stored).
-      const auto got = static_cast<std::size_t>(in_->gcount());
-      if (got > 0) any = true;
-      const bool full = in_->fail() && !in_->eof();  // n − 1 stored: the line goes on
-      line_buf_.append(chunk, full || in_->eof() || got == 0 ? got : got - 1);
-      if (line_buf_.size() > kMaxLineBytes) throw too_long();
-      if (!full) break;
-      in_->clear();
+    // From the stream buffer directly: what its get area holds is copied
+    // without underflow, and only an empty get area asks for more, so a
+    // failing buffer (a lost database connection throws from underflow)
+    // loses no byte it had delivered, and the failure is never taken for
+    // the end: the rows before it are parsed, then "read error".
+    std::streambuf* sb = in_->rdbuf();
+    while (got < want) {
+      const std::streamsize held = sb->in_avail();
+      if (held > 0) {
+        got += static_cast<std::size_t>(
+            sb->sgetn(buf_.data() + end_ + got, std::min<std::streamsize>(held, static_cast<std::streamsize>(want - got))));
+        continue;
+      }
+      try {
+        if (std::char_traits<char>::eq_int_type(sb->sgetc(), std::char_traits<char>::eof())) {
+          at_end_ = true;
+          break;
+        }
+      } catch (...) {
+        read_error_ = true;
+        in_->setstate(std::ios::badbit);
+        break;
+      }
     }
   } else {
-    char chunk[4096];
-    while (std::fgets(chunk, sizeof chunk, f_) != nullptr) {
-      any = true;
-      line_buf_ += chunk;
-      if (!line_buf_.empty() && line_buf_.back() == '\n') break;
-      if (line_buf_.size() > kMaxLineBytes) throw too_long();
-    }
+    got = std::fread(buf_.data() + end_, 1, want, f_);
+    read_error_ = got < want && std::ferror(f_) != 0;
+    at_end_ = !read_error_ && got < want;
   }
-  if (!any) return false;
+  end_ += got;
+}
+
+bool CsvReader::read_line() {
+  for (std::size_t searched = 0;;) {
+    const char* b = buf_.data() + pos_;
+    const std::size_t avail = end_ - pos_;
+    const void* nl = std::memchr(b + searched, '\n', avail - searched);
+    if (nl != nullptr) {
+      const auto n = static_cast<std::size_t>(static_cast<const char*>(nl) - b);
+      row_ = std::string_view(b, n);
+      pos_ += n + 1;
+      consumed_ += n + 1;
+      break;
+    }
+    if (avail > kMaxLineBytes)
+      throw InputError(path_ + ":" + std::to_string(line_ + 1) + ": line longer than " +
+                       std::to_string(kMaxLineBytes) + " bytes (not a text file of this format?)");
+    if (at_end_) {
+      if (avail == 0) return false;
+      row_ = std::string_view(b, avail);  // a last line without a line break
+      pos_ = end_;
+      break;
+    }
+    searched = avail;
+    refill();
+  }
   ++line_;
-  while (!line_buf_.empty() && (line_buf_.back() == '\n' || line_buf_.back() == '\r'))
-    line_buf_.pop_back();
+  while (!row_.empty() && row_.back() == '\r') row_.remove_suffix(1);
   return true;
+}
+
+std::size_t CsvReader::estimated_rows() const {
+  if (file_bytes_ == 0 || line_ < 2 || consumed_ == 0) return 0;
+  // Lines are of nearly one length in these files; 2 % over, so one reserve is enough.
+  const double per_line = static_cast<double>(consumed_) / static_cast<double>(line_);
+  return static_cast<std::size_t>(1.02 * static_cast<double>(file_bytes_) / per_line) + 16;
 }
 
 void CsvReader::split() {
   fields_.clear();
-  std::string_view s(line_buf_);
+  const char* p = row_.data();
+  const char* const e = p + row_.size();
   if (dialect_.delimiter == ' ') {
     // Aligned text: fields are the runs of non-blanks.
-    std::size_t i = 0;
-    while (i < s.size()) {
-      while (i < s.size() && (s[i] == ' ' || s[i] == '\t')) ++i;
-      const std::size_t start = i;
-      while (i < s.size() && s[i] != ' ' && s[i] != '\t') ++i;
-      if (i > start) fields_.push_back(s.substr(start, i - start));
+    while (p < e) {
+      while (p < e && (*p == ' ' || *p == '\t')) ++p;
+      const char* start = p;
+      while (p < e && *p != ' ' && *p != '\t') ++p;
+      if (p > start) fields_.emplace_back(start, static_cast<std::size_t>(p - start));
     }
     return;
   }
   const char sep = dialect_.delimiter;
-  std::size_t start = 0;
-  for (std::size_t i = 0; i <= s.size(); ++i) {
-    if (i == s.size() || s[i] == sep) {
-      fields_.push_back(s.substr(start, i - start));
-      start = i + 1;
-    }
+  for (;;) {
+    const void* c = std::memchr(p, sep, static_cast<std::size_t>(e - p));
+    const char* q = c != nullptr ? static_cast<const char*>(c) : e;
+    fields_.emplace_back(p, static_cast<std::size_t>(q - p));
+    if (q == e) break;
+    p = q + 1;
   }
 }
 
 bool CsvReader::next() {
   while (read_line()) {
-    if (trim(line_buf_).empty()) continue;
+    if (trim(row_).empty()) continue;
     split();
     return true;
   }

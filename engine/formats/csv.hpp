@@ -65,7 +65,10 @@ struct CsvDialect {
 
 /**
  * @brief Streaming CSV reader: maps the required and optional columns by
- *        header name and parses rows one at a time.
+ *        header name and parses rows one at a time, reading the source in
+ *        1-MiB blocks and parsing each row where it lies in the block
+ *        (memchr for the line breaks and commas, std::from_chars for the
+ *        numbers): no copy and no allocation per row.
  */
 class CsvReader {
  public:
@@ -111,6 +114,10 @@ class CsvReader {
   [[nodiscard]] bool has_column(std::size_t i) const { return index_[i] >= 0; }
   /// Current line number (1 = header).
   [[nodiscard]] long line() const { return line_; }
+  /// Rows the file holds, estimated from its size and the lines read so
+  /// far (0 for a stream or before the first row): what a reader that keeps
+  /// every row reserves, so that its vector is not regrown and copied.
+  [[nodiscard]] std::size_t estimated_rows() const;
   /// File path (or the stream's name).
   [[nodiscard]] const std::string& path() const { return path_; }
   /// Throws InputError "path:line: message".
@@ -124,10 +131,20 @@ class CsvReader {
   std::vector<int> index_;  // column index in the file per requested column, −1 absent
   std::size_t nrequired_ = 0;
   CsvDialect dialect_;
-  std::string line_buf_;
+  std::vector<char> buf_;        // block of the file: rows are parsed where they lie, not copied
+  std::size_t pos_ = 0;          // start of the unread bytes in buf_
+  std::size_t end_ = 0;          // end of the bytes read into buf_
+  bool at_end_ = false;          // the source has no more bytes
+  bool read_error_ = false;      // the source failed after the bytes in buf_
+  std::string header_;           // the header line (kept for messages)
+  std::string_view row_;         // the current line, without its line break
+  std::size_t file_bytes_ = 0;   // size of the file (0: a stream)
+  std::size_t consumed_ = 0;     // bytes of the lines read so far
   std::vector<std::string_view> fields_;
   long line_ = 0;
   bool read_line();
+  /// Moves the unread bytes to the front and reads the next block.
+  void refill();
   /// What the header holds, for the missing-column message.
   [[nodiscard]] std::string header_found() const;
   void split();

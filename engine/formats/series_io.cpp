@@ -98,7 +98,12 @@ template <class Reader, class Record>
 std::vector<Record> read_all(Reader&& r) {
   std::vector<Record> out;
   Record x;
-  while (r.next(x)) out.push_back(x);
+  if (!r.next(x)) return out;
+  // Reserved once from the file's size after the first record: regrowing a
+  // vector of millions of samples costs more than parsing them (page faults, copies).
+  out.reserve(r.estimated_records());
+  do out.push_back(x);
+  while (r.next(x));
   return out;
 }
 }  // namespace

@@ -46,6 +46,8 @@ class ImuCsvReader {
   [[nodiscard]] bool has_temperature() const;
   /// Line of the last sample read.
   [[nodiscard]] long line() const { return r_.line(); }
+  /// Records the file holds, estimated (CsvReader::estimated_rows).
+  [[nodiscard]] std::size_t estimated_records() const { return r_.estimated_rows(); }
 
  private:
   CsvReader r_;
@@ -65,6 +67,8 @@ class GnssCsvReader {
   bool next(GnssFix& f);
   /// Line of the last fix read.
   [[nodiscard]] long line() const { return r_.line(); }
+  /// Records the file holds, estimated (CsvReader::estimated_rows).
+  [[nodiscard]] std::size_t estimated_records() const { return r_.estimated_rows(); }
 
  private:
   std::vector<std::string> names_;  // the file's names of gnss.csv's columns, in its order
