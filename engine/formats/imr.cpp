@@ -7,11 +7,13 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <functional>
 #include <limits>
 #include <memory>
 
 #include "engine/core/error.hpp"
+#include "engine/formats/detail/huge_pages.hpp"
 #include "engine/core/units.hpp"
 
 namespace strapgrav {
@@ -178,8 +180,13 @@ ImrHeader scan_imr(const ByteSource& read, const std::string& name, const ImuSam
 
 namespace {
 
-ImrFile read_imr_from(const ByteSource& read, const std::string& name) {
+/// Reads a whole IMR source of `bytes` bytes (0: unknown); the samples are reserved once from the size.
+ImrFile read_imr_from(const ByteSource& read, const std::string& name, std::size_t bytes) {
   ImrFile f;
+  if (bytes > kImrHeaderBytes) {
+    f.samples.reserve((bytes - kImrHeaderBytes) / kImrRecordBytes);
+    detail::advise_huge_pages(f.samples.data(), f.samples.capacity() * sizeof(ImuSample));
+  }
   f.header = scan_imr(read, name, [&f](const ImuSample& s) { f.samples.push_back(s); });
   return f;
 }
@@ -190,10 +197,14 @@ bool looks_like_imr(const char* data, std::size_t size) {
   return size >= sizeof kMagic && std::memcmp(data, kMagic, sizeof kMagic) == 0;
 }
 
-ImrFile read_imr(const std::string& path) { return read_imr_from(file_byte_source(path), path); }
+ImrFile read_imr(const std::string& path) {
+  std::error_code ec;
+  const auto bytes = std::filesystem::file_size(path, ec);
+  return read_imr_from(file_byte_source(path), path, ec ? 0 : static_cast<std::size_t>(bytes));
+}
 
 ImrFile read_imr_bytes(const std::string& bytes, const std::string& name) {
-  return read_imr_from(memory_byte_source(bytes), name);
+  return read_imr_from(memory_byte_source(bytes), name, bytes.size());
 }
 
 void write_imr(const ImrHeader& h, const std::vector<ImuSample>& samples, const std::string& path) {

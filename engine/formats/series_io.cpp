@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "engine/earth/earth.hpp"
+#include "engine/formats/detail/huge_pages.hpp"
 
 namespace strapgrav {
 
@@ -102,6 +103,7 @@ std::vector<Record> read_all(Reader&& r) {
   // Reserved once from the file's size after the first record: regrowing a
   // vector of millions of samples costs more than parsing them (page faults, copies).
   out.reserve(r.estimated_records());
+  detail::advise_huge_pages(out.data(), out.capacity() * sizeof(Record));
   do out.push_back(x);
   while (r.next(x));
   return out;

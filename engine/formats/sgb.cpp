@@ -7,6 +7,7 @@
 #include <cstring>
 
 #include "engine/core/error.hpp"
+#include "engine/formats/detail/huge_pages.hpp"
 
 namespace strapgrav {
 
@@ -104,14 +105,18 @@ bool SgbReader::fill() {
   return end_ >= kSgbRecordBytes;
 }
 
+void SgbReader::check_end() const {
+  if (end_ != 0)
+    throw InputError(path_ + ": SGB record " + std::to_string(index_ + 1) + ": truncated (" +
+                     std::to_string(end_) + " of 64 bytes)");
+  if (header_.records != 0 && index_ != header_.records)
+    throw InputError(path_ + ": SGB file ends after " + std::to_string(index_) + " records, its header says " +
+                     std::to_string(header_.records));
+}
+
 bool SgbReader::next(ImuSample& s) {
   if (end_ - pos_ < kSgbRecordBytes && !fill()) {
-    if (end_ != 0)
-      throw InputError(path_ + ": SGB record " + std::to_string(index_ + 1) + ": truncated (" +
-                       std::to_string(end_) + " of 64 bytes)");
-    if (header_.records != 0 && index_ != header_.records)
-      throw InputError(path_ + ": SGB file ends after " + std::to_string(index_) + " records, its header says " +
-                       std::to_string(header_.records));
+    check_end();
     return false;
   }
   decode(buf_.data() + pos_, header_.has_temperature, ++index_, last_t_, path_, s);
@@ -119,11 +124,28 @@ bool SgbReader::next(ImuSample& s) {
   return true;
 }
 
+bool SgbReader::next_block(std::vector<ImuSample>& out) {
+  if (end_ - pos_ < kSgbRecordBytes && !fill()) {
+    check_end();
+    return false;
+  }
+  const std::size_t n = (end_ - pos_) / kSgbRecordBytes;
+  const char* r = buf_.data() + pos_;
+  for (std::size_t k = 0; k < n; ++k, r += kSgbRecordBytes)
+    decode(r, header_.has_temperature, ++index_, last_t_, path_, out.emplace_back());
+  pos_ += n * kSgbRecordBytes;
+  return true;
+}
+
 std::vector<ImuSample> read_sgb(const std::string& path, SgbHeader* header) {
   SgbReader r(path);
   std::vector<ImuSample> out;
-  if (r.header().records > 0) out.reserve(r.header().records);
-  for (ImuSample s; r.next(s);) out.push_back(s);
+  if (r.header().records > 0) {
+    out.reserve(r.header().records);
+    detail::advise_huge_pages(out.data(), out.capacity() * sizeof(ImuSample));
+  }
+  while (r.next_block(out)) {
+  }
   if (header) *header = r.header();
   return out;
 }

@@ -67,11 +67,17 @@ class SgbReader {
   SgbReader(ByteSource read, std::string name);
   /// Next sample; false at the end. @throws InputError "file: SGB record N: …"
   bool next(ImuSample& s);
+  /// Appends every sample of the next block (up to 8 MiB of records) to
+  /// `out`, decoded where they lie in the block; false at the end. The
+  /// checks and errors are next()'s: the fast path of read_sgb.
+  bool next_block(std::vector<ImuSample>& out);
   /// The header.
   [[nodiscard]] const SgbHeader& header() const { return header_; }
 
  private:
   bool fill();
+  /// The end of the source: a truncated record or a record count short of the header's is an error.
+  void check_end() const;
   ByteSource read_;
   std::string path_;
   SgbHeader header_;

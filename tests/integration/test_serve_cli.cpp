@@ -99,6 +99,40 @@ unsigned short wait_port(const fs::path& file, std::chrono::seconds limit) {
   return 0;
 }
 
+/// Uploads an SGB and an IMR IMU file and an RTKLIB .pos GNSS file (found by
+/// content, as `process` finds them) to FLIGHT: each is stored whole.
+void expect_every_field_format_accepted(Client& c, const std::string& flight, const fs::path& tmp) {
+  std::vector<strapgrav::ImuSample> imu(300);
+  for (std::size_t k = 0; k < imu.size(); ++k)
+    imu[k] = {345600.0 + 0.01 * static_cast<double>(k + 1), {0.0, 0.0, -0.098}, {1e-7, 0.0, 0.0}, 25.0};
+  std::vector<strapgrav::GnssFix> gnss(30);
+  for (std::size_t k = 0; k < gnss.size(); ++k) {
+    gnss[k].time_s = 345600.0 + static_cast<double>(k);
+    gnss[k].lat_rad = 0.87;
+    gnss[k].lon_rad = 0.17;
+    gnss[k].h_m = 100.0;
+  }
+  fs::create_directories(tmp);
+  auto bytes_of = [](const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    std::ostringstream b;
+    b << in.rdbuf();
+    return b.str();
+  };
+  for (auto [format, kind] : {std::pair{strapgrav::ImuFormat::kSgb, "sgb"}, std::pair{strapgrav::ImuFormat::kImr, "imr"}}) {
+    strapgrav::write_imu_file((tmp / kind).string(), format, imu);
+    const std::string body = bytes_of(tmp / kind);
+    auto r = c.send("PUT", flight + "/imu", body);
+    EXPECT_EQ(r.status / 100, 2) << kind << ": " << r.body;
+    EXPECT_EQ(c.get(flight + "/imu").json()["complete"]["total_bytes"], body.size()) << kind;
+  }
+  strapgrav::write_rtklib_pos(gnss, false, (tmp / "pos").string());
+  const std::string pos = bytes_of(tmp / "pos");
+  auto r = c.send("PUT", flight + "/gnss", pos);
+  EXPECT_EQ(r.status / 100, 2) << r.body;
+  EXPECT_EQ(c.get(flight + "/gnss").json()["complete"]["total_bytes"], pos.size());
+}
+
 }  // namespace
 
 TEST(ServeCli, EmbeddedDatabaseTokenWhileRunningSigtermAndReuse) {
@@ -142,43 +176,10 @@ TEST(ServeCli, EmbeddedDatabaseTokenWhileRunningSigtermAndReuse) {
     const std::string good_imu = imu_header + "1,0,0,-0.098,0,0,0\n2,0,0,-0.098,0,0,0\n";
     EXPECT_EQ(c.send("PUT", flight + "/imu", good_imu).status, 201);
     EXPECT_EQ(c.send("PUT", flight + "/gnss", "time_s,lat_deg,lon_deg,h_m\n1,50,10,100\n").status, 201);
-    // Every format `process` reads is accepted by both upload routes: IMR
-    // and SGB for the IMU, RTKLIB .pos for the GNSS (found by content).
-    {
-      std::vector<strapgrav::ImuSample> imu(300);
-      for (std::size_t k = 0; k < imu.size(); ++k)
-        imu[k] = {345600.0 + 0.01 * static_cast<double>(k + 1), {0.0, 0.0, -0.098}, {1e-7, 0.0, 0.0}, 25.0};
-      std::vector<strapgrav::GnssFix> gnss(30);
-      for (std::size_t k = 0; k < gnss.size(); ++k) {
-        gnss[k].time_s = 345600.0 + static_cast<double>(k);
-        gnss[k].lat_rad = 0.87;
-        gnss[k].lon_rad = 0.17;
-        gnss[k].h_m = 100.0;
-      }
-      const fs::path tmp = data / "formats";
-      fs::create_directories(tmp);
-      auto bytes_of = [](const fs::path& p) {
-        std::ifstream in(p, std::ios::binary);
-        std::ostringstream b;
-        b << in.rdbuf();
-        return b.str();
-      };
-      for (auto [format, kind] : {std::pair{strapgrav::ImuFormat::kSgb, "sgb"}, std::pair{strapgrav::ImuFormat::kImr, "imr"}}) {
-        strapgrav::write_imu_file((tmp / kind).string(), format, imu);
-        const std::string body = bytes_of(tmp / kind);
-        auto r = c.send("PUT", flight + "/imu", body);
-        EXPECT_EQ(r.status / 100, 2) << kind << ": " << r.body;
-        EXPECT_EQ(c.get(flight + "/imu").json()["complete"]["total_bytes"], body.size()) << kind;
-      }
-      strapgrav::write_rtklib_pos(gnss, false, (tmp / "pos").string());
-      const std::string pos = bytes_of(tmp / "pos");
-      auto r = c.send("PUT", flight + "/gnss", pos);
-      EXPECT_EQ(r.status / 100, 2) << r.body;
-      EXPECT_EQ(c.get(flight + "/gnss").json()["complete"]["total_bytes"], pos.size());
-      // Back to the CSV files the rest of this test expects.
-      EXPECT_EQ(c.send("PUT", flight + "/imu", good_imu).status / 100, 2);
-      EXPECT_EQ(c.send("PUT", flight + "/gnss", "time_s,lat_deg,lon_deg,h_m\n1,50,10,100\n").status / 100, 2);
-    }
+    // Every format `process` reads is accepted by both upload routes.
+    expect_every_field_format_accepted(c, flight, data / "formats");
+    EXPECT_EQ(c.send("PUT", flight + "/imu", good_imu).status / 100, 2);
+    EXPECT_EQ(c.send("PUT", flight + "/gnss", "time_s,lat_deg,lon_deg,h_m\n1,50,10,100\n").status / 100, 2);
     // Uploads are read by the engine's readers: a file that does not parse is
     // refused with the reader's message (upload, line, column) and leaves
     // nothing behind; the stored good file stays.
