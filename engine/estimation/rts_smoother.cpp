@@ -1,4 +1,5 @@
 #include "engine/estimation/rts_smoother.hpp"
+#include "engine/core/detail/huge_pages.hpp"
 
 #include <sys/types.h>
 #include <unistd.h>
@@ -20,8 +21,9 @@ namespace {
 
 }  // namespace
 
-/// Size of one memory block of the record store, bytes.
-constexpr std::size_t kBlockBytes = std::size_t{4} << 20;
+/// Size of one memory block of the record store, bytes: large enough that
+/// most of it is backed by huge pages (detail::advise_huge_pages).
+constexpr std::size_t kBlockBytes = std::size_t{16} << 20;
 
 ReverseRecordStore::ReverseRecordStore(std::size_t record_bytes, const SmootherStorage& storage)
     : record_bytes_(record_bytes), spill_directory_(storage.spill_directory) {
@@ -70,6 +72,7 @@ unsigned char* ReverseRecordStore::append() {
   if (count_ == capacity_) spill_chunk();
   if (count_ / block_records_ >= blocks_.size()) {
     blocks_.emplace_back(new unsigned char[block_records_ * record_bytes_]);
+    detail::advise_huge_pages(blocks_.back().get(), block_records_ * record_bytes_);
     peak_bytes_ = std::max(peak_bytes_, blocks_.size() * block_records_ * record_bytes_);
   }
   return slot(count_++);

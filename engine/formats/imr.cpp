@@ -13,7 +13,7 @@
 #include <memory>
 
 #include "engine/core/error.hpp"
-#include "engine/formats/detail/huge_pages.hpp"
+#include "engine/core/detail/huge_pages.hpp"
 #include "engine/core/units.hpp"
 
 namespace strapgrav {

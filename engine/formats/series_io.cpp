@@ -4,7 +4,7 @@
 #include <cmath>
 
 #include "engine/earth/earth.hpp"
-#include "engine/formats/detail/huge_pages.hpp"
+#include "engine/core/detail/huge_pages.hpp"
 
 namespace strapgrav {
 

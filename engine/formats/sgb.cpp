@@ -7,7 +7,7 @@
 #include <cstring>
 
 #include "engine/core/error.hpp"
-#include "engine/formats/detail/huge_pages.hpp"
+#include "engine/core/detail/huge_pages.hpp"
 
 namespace strapgrav {
 
