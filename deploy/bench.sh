@@ -26,6 +26,17 @@ echo "== process it end to end (read, filter, smoother, product) on one core"
 /usr/bin/time -v ./build/strapgrav process --imu "$out/six/imu.csv" --gnss "$out/six/gnss.csv" \
   --config "$out/six/config.json" --out "$out/six/product" --quiet 2> "$out/time.txt"
 grep -E "User time|System time|Elapsed|Maximum resident" "$out/time.txt"
+echo "== the same flight from SGB (strapgrav convert): the binary format's end to end (target <= 6 s)"
+./build/strapgrav convert --in "$out/six/imu.csv" --out "$out/six/imu.sgb"
+/usr/bin/time -v ./build/strapgrav process --imu "$out/six/imu.sgb" --gnss "$out/six/gnss.csv" \
+  --config "$out/six/config.json" --out "$out/six/product-sgb" --quiet 2> "$out/time.txt"
+grep -E "User time|System time|Elapsed|Maximum resident" "$out/time.txt"
+cmp "$out/six/product/gravity.csv" "$out/six/product-sgb/gravity.csv" && echo "same product from csv and sgb"
+echo "== a 1.2-hour 200 Hz flight (tests/data/survey_200hz.json) from imu.csv"
+./build/strapgrav simulate --scenario tests/data/survey_200hz.json --out "$out/short" --quiet
+/usr/bin/time -v ./build/strapgrav process --imu "$out/short/imu.csv" --gnss "$out/short/gnss.csv" \
+  --config "$out/short/config.json" --out "$out/short/product" --quiet 2> "$out/time.txt"
+grep -E "User time|System time|Elapsed|Maximum resident" "$out/time.txt"
 echo "== a 10-hour 300 Hz flight (tests/data/survey_10h.json): peak memory of process (target < 2 GB)"
 ./build/strapgrav simulate --scenario tests/data/survey_10h.json --out "$out/ten" --quiet
 /usr/bin/time -v ./build/strapgrav process --imu "$out/ten/imu.csv" --gnss "$out/ten/gnss.csv" \
