@@ -10,6 +10,7 @@
 #include "engine/formats/gps_time.hpp"
 #include "engine/formats/series_files.hpp"
 #include "engine/formats/series_io.hpp"
+#include "engine/core/detail/huge_pages.hpp"
 
 namespace strapgrav {
 
@@ -69,6 +70,13 @@ FlightData load_flight_data(const std::string& imu_path, const std::string& gnss
     d.has_temperature = r.has_temperature();
     ImuSample s;
     while (r.next(s)) {
+      if (d.imu.empty()) {
+        // Reserved once from the file's size: regrowing millions of samples
+        // costs more than parsing them (copies, page faults).
+        d.imu.reserve(r.estimated_records());
+        lines.reserve(r.estimated_records());
+        detail::advise_huge_pages(d.imu.data(), d.imu.capacity() * sizeof(ImuSample));
+      }
       d.imu.push_back(s);
       lines.push_back(r.line());
     }
