@@ -11,6 +11,7 @@
 #include "engine/formats/series_files.hpp"
 #include "engine/formats/series_io.hpp"
 #include "engine/core/detail/huge_pages.hpp"
+#include "engine/processing/imu_units.hpp"
 
 namespace strapgrav {
 
@@ -110,6 +111,7 @@ FlightData load_flight_data(const std::string& imu_path, const std::string& gnss
       throw InputError(os.str());
     }
   }
+  check_imu_units(d.imu, imu_path);
   const double t0 = d.imu.front().time_s, t1 = d.imu.back().time_s;
   auto keep = [&](const GnssFix& f) {
     if (f.time_s < t0 || f.time_s > t1) {
