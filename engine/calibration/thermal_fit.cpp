@@ -233,6 +233,16 @@ ThermalCalibration fit_thermal_bsc(const std::vector<StaticAverage>& all, const 
   if (t.points.empty())
     throw InputError(method + ": no temperature gave a " + t.model + " fit (" + std::to_string(iv.size()) +
                      " settled intervals): " + (t.notes.empty() ? std::string() : t.notes.back()));
+  // A temperature model needs temperatures to fit: one oven temperature
+  // leaves its slope and every scatter statistic undetermined (it wrote
+  // "sd nan" into the document).
+  // Temperature groups (split at gaps over temperature_tolerance_c) that gave a fit.
+  const bool one_group = std::all_of(t.points.begin(), t.points.end(),
+                                     [&](const ThermalPoint& p) { return p.group == t.points.front().group; });
+  if (one_group)
+    throw InputError(method + ": the session holds one temperature (" + std::to_string(t.points.front().temp_c) +
+                     " degC) where a thermal model needs two or more; calibrate it with --method " + t.model +
+                     " (a fixed-temperature model), or add oven temperatures");
   group_statistics(u, t);
   fit_parameter_polynomials(u, o, t);
   mean_gyro_bias(t);
@@ -267,6 +277,9 @@ ThermalCalibration fit_thermal_zbias(const std::vector<StaticAverage>& chunks, c
   t.temp_min_c = sorted.front();
   t.temp_max_c = sorted.back();
   t.ref_c = 0.5 * (t.temp_min_c + t.temp_max_c);
+  if (distinct < 2)
+    throw InputError("thermal zbias: the session holds one temperature (" + std::to_string(sorted.front()) +
+                     " degC) where a Z-bias polynomial in temperature needs two or more");
   t.degree = std::min(o.zbias_degree, distinct - 1);
   if (t.degree < o.zbias_degree)
     t.notes.push_back("Z-bias degree reduced to " + std::to_string(t.degree) + " (" + std::to_string(distinct) +

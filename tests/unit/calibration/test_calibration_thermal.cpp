@@ -186,3 +186,26 @@ TEST(CalibrationThermal, RefusesDataWithoutTemperature) {
     EXPECT_NE(std::string(e.what()).find("temp_c"), std::string::npos) << e.what();
   }
 }
+
+// One oven temperature cannot give a temperature model (issue 13: it wrote
+// "sd nan" into the document and exited 0): refused, pointing at the
+// fixed-temperature method.
+TEST(CalibrationThermal, RefusesASingleTemperatureSession) {
+  LabScenario lab = thermal_lab(false);
+  lab.oven.temperatures_c = {25.0};
+  Session ses = run(lab);
+  try {
+    (void)fit_thermal_bsc(ses.intervals, options(ses.lab, false));
+    FAIL() << "a one-temperature session gave a thermal model";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("one temperature"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("--method bsc"), std::string::npos) << e.what();
+  }
+  ThermalOptions zo = options(ses.lab, false);
+  try {
+    (void)fit_thermal_zbias(ses.chunks, zo);
+    FAIL() << "a one-temperature session gave a Z-bias polynomial";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("one temperature"), std::string::npos) << e.what();
+  }
+}
