@@ -85,7 +85,8 @@ void add_serve(CLI::App& app, Registry& reg) {
     h.max_connections = o->max_connections;
     h.header_timeout = h.body_timeout = std::chrono::milliseconds(static_cast<long>(o->timeout_s * 1000));
     h.handler_threads = o->http_threads;
-    server::ServiceDatabase database(o->db, o->data.empty() ? server::default_data_dir() : std::filesystem::path(o->data));
+    const std::filesystem::path data_dir = o->data.empty() ? server::default_data_dir() : std::filesystem::path(o->data);
+    server::ServiceDatabase database(o->db, data_dir);
     server::log_line("info", "database: " + database.describe());
     db::Pool pool(database.conninfo(), static_cast<std::size_t>(o->http_threads + 2 * o->workers + 4));
     api::ServiceOptions so;
@@ -106,6 +107,7 @@ void add_serve(CLI::App& app, Registry& reg) {
       w.workers = o->workers;
       w.lease_s = o->lease_s;
       w.heartbeat_s = o->heartbeat_s;
+      w.work_root = data_dir / "work";  // job scratch beside the data it came from, cleaned at start
       workers = std::make_unique<server::WorkerPool>(pool, w, server::make_process_runner());
       workers->start();
     }

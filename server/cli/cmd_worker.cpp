@@ -1,4 +1,5 @@
 // `strapgrav worker`: a worker pool only, against a shared database.
+#include <filesystem>
 #include <signal.h>
 
 #include <memory>
@@ -56,6 +57,7 @@ void add_worker(CLI::App& app, Registry& reg) {
     w.workers = o->workers;
     w.lease_s = o->lease_s;
     w.heartbeat_s = o->heartbeat_s;
+    if (!o->data.empty()) w.work_root = std::filesystem::path(o->data) / "work";
     w.shutdown_grace = std::chrono::milliseconds(static_cast<long>(o->grace_s * 1000));
     server::WorkerPool workers(pool, w, server::make_process_runner());
     workers.start();

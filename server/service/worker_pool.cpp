@@ -3,6 +3,9 @@
 #include <unistd.h>
 
 #include <random>
+#include <regex>
+#include <signal.h>
+#include <cerrno>
 
 #include "server/service/detail/lease_keeper.hpp"
 #include "server/service/service_log.hpp"
@@ -41,6 +44,24 @@ db::QueueOptions queue_options(const WorkerOptions& o) {
 
 }  // namespace
 
+std::vector<fs::path> remove_stale_work_directories(const fs::path& root) {
+  std::vector<fs::path> removed;
+  std::error_code ec;
+  if (!fs::is_directory(root, ec)) return removed;
+  static const std::regex job_dir("[0-9]+-[0-9]+-([0-9]+)");
+  for (const fs::directory_entry& e : fs::directory_iterator(root, ec)) {
+    std::smatch m;
+    const std::string name = e.path().filename().string();
+    if (!e.is_directory(ec) || !std::regex_match(name, m, job_dir)) continue;
+    const auto pid = static_cast<pid_t>(std::stol(m[1]));
+    // kill(pid, 0) probes without a signal: ESRCH means no such process.
+    if (pid == ::getpid() || ::kill(pid, 0) == 0 || errno != ESRCH) continue;
+    fs::remove_all(e.path(), ec);
+    if (!ec) removed.push_back(e.path());
+  }
+  return removed;
+}
+
 WorkerPool::WorkerPool(db::Pool& pool, WorkerOptions options, JobRunner runner)
     : pool_(pool), opt_(std::move(options)), runner_(std::move(runner)),
       queue_(pool, queue_options(opt_)) {
@@ -62,6 +83,8 @@ void WorkerPool::start() {
   if (started_) return;
   started_ = true;
   fs::create_directories(opt_.work_root);
+  for (const fs::path& p : remove_stale_work_directories(opt_.work_root))
+    log_line("info", "worker " + opt_.name + ": removed the stale job directory " + p.string());
   listener_ = std::thread([this] { listen_loop(); });
   for (int i = 0; i < std::max(1, opt_.workers); ++i)
     threads_.emplace_back([this, i] { work_loop(i); });

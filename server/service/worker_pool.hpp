@@ -47,9 +47,19 @@ struct WorkerOptions {
   double backoff_base_s = 10;                   ///< first retry delay
   double backoff_cap_s = 600;                   ///< longest retry delay
   std::string name;                             ///< worker name (default host:pid)
-  std::filesystem::path work_root;              ///< scratch root (default: system temp)
+  std::filesystem::path work_root;              ///< scratch root (serve: DATA/work; default: system temp/strapgrav-work)
   std::chrono::milliseconds shutdown_grace{30000};  ///< running jobs may finish within this on stop
 };
+
+/**
+ * @brief Removes the job directories under `root` (named JOB-ATTEMPT-PID by
+ *        the pool) whose process no longer runs: what a killed worker left
+ *        behind (a job's copy of a 150-MB IMU file). Directories of live
+ *        processes (other workers sharing the root) and anything not named
+ *        so are kept.
+ * @return the directories removed
+ */
+std::vector<std::filesystem::path> remove_stale_work_directories(const std::filesystem::path& root);
 
 /// The worker pool (see the file comment).
 class WorkerPool {

@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <map>
@@ -16,6 +17,7 @@
 #include "db/catalog.hpp"
 #include "db/job_queue.hpp"
 #include "db/pool.hpp"
+#include "server/service/worker_pool.hpp"
 #include "tests/integration/pg_fixture.hpp"
 
 using namespace strapgrav;
@@ -209,3 +211,27 @@ TEST_F(Workers, StoppedWorkerHandsItsJobBack) {
 }
 
 STRAPGRAV_PG_TEST_MAIN()
+
+// A killed worker's job directory (its copy of the IMU file) is removed when
+// a pool starts on the same root; live workers' directories and other files stay.
+TEST(WorkDirectories, StaleJobDirectoriesOfDeadProcessesAreRemoved) {
+  namespace fs = std::filesystem;
+  const fs::path root = fs::temp_directory_path() / ("sg-work-" + std::to_string(::getpid()));
+  fs::remove_all(root);
+  // A process that has exited: its pid names no process once it is reaped.
+  const pid_t dead = ::fork();
+  if (dead == 0) ::_exit(0);
+  ::waitpid(dead, nullptr, 0);
+  const fs::path stale = root / ("7-1-" + std::to_string(dead));
+  const fs::path live = root / ("8-2-" + std::to_string(::getpid()));
+  const fs::path other = root / "notes";
+  for (const fs::path& d : {stale, live, other}) fs::create_directories(d);
+  std::ofstream(stale / "imu.csv") << "time_s\n";
+  const std::vector<fs::path> removed = strapgrav::server::remove_stale_work_directories(root);
+  ASSERT_EQ(removed.size(), 1u);
+  EXPECT_EQ(removed.front(), stale);
+  EXPECT_FALSE(fs::exists(stale));
+  EXPECT_TRUE(fs::exists(live));
+  EXPECT_TRUE(fs::exists(other));
+  fs::remove_all(root);
+}
