@@ -211,14 +211,6 @@ void JsonObject::finish() const {
   }
 }
 
-nlohmann::json parse_json_text(const std::string& text, const std::string& what) {
-  try {
-    return nlohmann::json::parse(text, nullptr, true, /*ignore_comments=*/true);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw InputError(what + ": invalid JSON: " + e.what());
-  }
-}
-
 nlohmann::json read_json_file(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path + ": cannot open");

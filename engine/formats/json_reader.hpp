@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "engine/core/error.hpp"
+#include "engine/formats/json_text.hpp"
 
 namespace strapgrav {
 
@@ -90,10 +91,7 @@ class JsonObject {
                      std::optional<double> max) const;
 };
 
-/// Parses JSON text with // and /* */ comments allowed; errors name `what`.
-nlohmann::json parse_json_text(const std::string& text, const std::string& what);
-
-/// Reads and parses a JSON file (comments allowed); errors name the file.
+/// Reads and parses a JSON file strictly (parse_json_text); errors name the file.
 nlohmann::json read_json_file(const std::string& path);
 
 }  // namespace strapgrav
