@@ -15,7 +15,12 @@ info:
 
     Errors are `{"error":{"code":..,"message":..[,"field":..]}}` with a 4xx/5xx
     status; `field` names the offending request field (JSON path) when there
-    is one. Unknown JSON fields are errors (400).
+    is one. Unknown JSON fields are errors (400), and so are a key given twice
+    in one object, a string or key holding NUL (`\u0000`) and a number beyond
+    the range of a double (`1e999`), each naming its field (`imu.serial`,
+    `lever_arm_m[1]`). Names, IMU models and serials, organizations and
+    labels are at most 200 bytes (400 naming the field). Messages quote
+    request bytes that are not UTF-8 as U+FFFD.
 
     **Uploads** (`PUT /v1/flights/{fid}/imu|gnss`) stream the raw file into the
     database in 1 MiB chunks; the whole file is never held in memory. Send
@@ -397,6 +402,11 @@ paths:
         "401": {$ref: "#/components/responses/Unauthorized"}
         "403": {$ref: "#/components/responses/Forbidden"}
         "404": {$ref: "#/components/responses/NotFound"}
+        "409":
+          description: the job has already finished (succeeded, failed or cancelled); code `job_finished`
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/Error"}
 
   /v1/flights/{fid}/gravity:
     parameters:

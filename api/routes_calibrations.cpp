@@ -23,7 +23,7 @@ void Service::add_calibration_routes() {
                  k.org = r.principal.org;
                  k.method = o.string_or("method", "", {"bsc", "bssc", "thermal", "lut"});
                  if (k.method.empty()) o.fail("method", "missing required field");
-                 k.imu_serial = o.string("imu_serial");
+                 k.imu_serial = limited_name("imu_serial", o.string("imu_serial"));
                  const json* doc = o.raw("document");
                  if (!doc) o.fail("document", "missing required field");
                  if (!doc->is_object()) o.fail("document", "expected an object");

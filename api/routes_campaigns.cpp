@@ -45,11 +45,11 @@ void Service::add_campaign_routes() {
                  JsonObject o(j, "");
                  db::Campaign k;
                  k.org = r.principal.org;
-                 k.name = o.string("name");
+                 k.name = limited_name("name", o.string("name"));
                  if (k.name.empty()) o.fail("name", "must not be empty");
                  JsonObject imu = o.object("imu");
-                 k.imu_model = imu.string("model");
-                 k.imu_serial = imu.string("serial");
+                 k.imu_model = limited_name("imu.model", imu.string("model"));
+                 k.imu_serial = limited_name("imu.serial", imu.string("serial"));
                  imu.finish();
                  auto la = o.numbers("lever_arm_m", 3);
                  for (std::size_t i = 0; i < 3; ++i) k.lever_arm_m[i] = la[i];
@@ -88,7 +88,7 @@ void Service::add_flight_routes() {
                  JsonObject o(j, "");
                  db::Flight f;
                  f.campaign_id = k.id;
-                 f.name = o.string("name");
+                 f.name = limited_name("name", o.string("name"));
                  if (f.name.empty()) o.fail("name", "must not be empty");
                  f.date = o.string("date");
                  check_date(f.date);

@@ -112,8 +112,18 @@ void Service::add_job_routes() {
                [&pool, this](Request& r) {
                  db::JobQueue q(pool);
                  db::JobStatus s = job_for(q, r);
+                 // A finished job has nothing to stop: 409, not a 202 that
+                 // promises a cancellation which never comes (issue 13).
+                 auto finished = [&s](db::JobState st) {
+                   return ApiError(409, "job_finished", "job " + std::to_string(s.id) + " is already " +
+                                                            to_string(st) + ": nothing to cancel");
+                 };
+                 if (db::is_final(s.state)) throw finished(s.state);
                  auto state = q.cancel(s.id);
                  forget_job(s.id);
+                 // It may have finished between the two reads.
+                 if (state && (*state == db::JobState::Succeeded || *state == db::JobState::Failed))
+                   throw finished(*state);
                  return json_response(202, json{{"job_id", s.id}, {"state", to_string(state ? *state : s.state)},
                                                 {"cancel_requested", true}}.dump());
                },

@@ -36,7 +36,12 @@ Response gravity_product(db::Pool& pool, Request& r) {
     // A given job's product (e.g. with and without calibration side by side).
     Request jr;
     jr.params["jid"] = it->second;
-    const std::int64_t id = id_param(jr, "jid", "job");
+    std::int64_t id = 0;
+    try {
+      id = id_param(jr, "jid", "job");
+    } catch (const ApiError& e) {
+      throw ApiError(e.status(), e.code(), e.what(), "job");  // the query parameter is the field
+    }
     db::Result ok_job = c->exec(
         "SELECT 1 FROM result_sets r JOIN jobs j ON j.id = r.job_id"
         " WHERE r.job_id = $1 AND r.flight_id = $2 AND j.state = 'succeeded'",

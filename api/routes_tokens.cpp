@@ -15,6 +15,9 @@ using namespace detail;
 std::string create_token(db::Connection& c, Role role, const std::string& org,
                          const std::string& label) {
   if (org.empty()) throw ApiError(400, "bad_request", "org: must not be empty", "org");
+  // Shared with `strapgrav token create`: the same limits on either path.
+  (void)limited_name("org", org);
+  (void)limited_name("label", label);
   std::string secret = random_token();
   db::insert_token(c, sha256_hex(secret), to_string(role), org, label);
   return secret;

@@ -35,10 +35,17 @@ Response json_response(int status, std::string body) {
   return r;
 }
 
+std::string json_text(const nlohmann::json& j) {
+  return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+}
+
 Response error_response(const ApiError& e) {
   nlohmann::json err = {{"code", e.code()}, {"message", e.what()}};
   if (!e.field().empty()) err["field"] = e.field();
-  Response r = json_response(e.status(), nlohmann::json{{"error", err}}.dump());
+  // A message may quote request bytes that are not UTF-8 (a path "%ff", a CSV
+  // cell): dump() would throw (type_error 316) and turn a 4xx into a 500, so
+  // invalid bytes are written as U+FFFD instead.
+  Response r = json_response(e.status(), json_text(nlohmann::json{{"error", err}}));
   if (e.status() == 401) r.headers.emplace_back("WWW-Authenticate", "Bearer realm=\"strapgrav\"");
   return r;
 }

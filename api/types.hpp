@@ -17,6 +17,8 @@
 #include <utility>
 #include <vector>
 
+#include <nlohmann/json_fwd.hpp>
+
 namespace strapgrav::api {
 
 /// Token roles (DESIGN.md): crew uploads and processes, viewer reads, admin does everything.
@@ -100,7 +102,9 @@ struct Response {
 
 /// A JSON response from serialized text.
 Response json_response(int status, std::string body);
-/// The error body for an ApiError.
+/// Compact JSON text of `j`; bytes that are not UTF-8 become U+FFFD (never throws type_error 316).
+std::string json_text(const nlohmann::json& j);
+/// The error body for an ApiError (the message's invalid UTF-8 replaced, see json_text).
 Response error_response(const ApiError& e);
 
 /**

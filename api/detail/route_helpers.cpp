@@ -23,10 +23,21 @@ json parse_body(const Request& r) {
   try {
     j = parse_json_text(r.body, "body");
   } catch (const InputError& e) {
-    throw ApiError(400, "bad_request", e.what(), "body");  // the whole body is the offending field
+    // A syntax error spoils the whole body; a duplicate key, a NUL or a
+    // number out of range names its field (engine/formats/json_text.hpp).
+    throw ApiError(400, "bad_request", e.what(), e.field().empty() ? "body" : e.field());
   }
   if (!j.is_object()) throw ApiError(400, "bad_request", "body: expected a JSON object", "body");
   return j;
+}
+
+std::string limited_name(const std::string& field, std::string value) {
+  if (value.size() > kMaxNameBytes)
+    throw ApiError(400, "bad_request",
+                   field + ": longer than " + std::to_string(kMaxNameBytes) + " bytes (got " +
+                       std::to_string(value.size()) + ")",
+                   field);
+  return value;
 }
 
 bool visible(const Principal& p, const std::string& org) { return p.admin() || p.org == org; }
@@ -55,7 +66,7 @@ db::JobStatus job_for(db::JobQueue& q, const Request& r) {
   return *s;
 }
 
-Response created(const json& j) { return json_response(201, j.dump()); }
-Response ok(const json& j) { return json_response(200, j.dump()); }
+Response created(const json& j) { return json_response(201, json_text(j)); }
+Response ok(const json& j) { return json_response(200, json_text(j)); }
 
 }  // namespace strapgrav::api::detail

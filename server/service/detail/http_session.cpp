@@ -9,6 +9,8 @@
 #include <cctype>
 #include <string_view>
 
+#include "server/service/service_log.hpp"
+
 namespace strapgrav::server::detail {
 
 namespace {
@@ -169,6 +171,11 @@ void Session::respond(api::Response r) {
 }
 
 void Session::write(api::Response r) {
+  // Every 5xx is logged with its request (issue 13: a 500 nobody sees is a
+  // defect nobody fixes); 503 is the database being away, a warning.
+  if (r.status >= 500)
+    log_line(r.status == 503 ? "warn" : "error",
+             std::to_string(r.status) + " " + req_.method + " " + req_.target + ": " + r.body);
   if (r.stream && req_.method != "HEAD") return write_streamed(std::move(r));
   auto res = std::make_shared<http::response<http::string_body>>(
       static_cast<http::status>(r.status), 11);
