@@ -70,7 +70,13 @@ class PathTracker {
   void on_key(const std::string& key) {
     Frame& f = frames_.back();
     f.key = key;
-    if (key.find('\0') != std::string::npos) fail(path(), "key holds a NUL character (\\u0000)");
+    if (key.find('\0') != std::string::npos) {
+      // Named with the NUL written out: what() is read as a C string.
+      std::string shown;
+      for (char ch : key) shown.append(ch == '\0' ? std::string("\\u0000") : std::string(1, ch));
+      f.key = shown;
+      fail(path(), "key holds a NUL character (\\u0000)");
+    }
     // RFC 8259 §4: names "SHOULD be unique"; a repeated one is a mistake
     // (which value was meant?) that nlohmann::json would settle silently.
     if (!f.keys.insert(key).second) fail(path(), "duplicate key");
