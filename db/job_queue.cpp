@@ -1,5 +1,7 @@
 #include "db/job_queue.hpp"
 
+#include "db/storable_text.hpp"
+
 #include <thread>
 
 namespace strapgrav::db {
@@ -29,10 +31,13 @@ std::string with_backoff(std::string sql, const QueueOptions& o) {
   return sql;
 }
 
+// Messages and stages come from child processes and may quote file bytes:
+// stored as storable_text (db/storable_text.hpp) so that recording a failure
+// cannot itself fail.
 void add_event(Connection& c, std::int64_t job, int attempt, const std::string& kind,
                const std::string& message) {
   c.exec("INSERT INTO job_events (job_id, attempt, kind, message) VALUES ($1, $2, $3, $4)",
-         Params().int64(job).int64(attempt).text(kind).text(message));
+         Params().int64(job).int64(attempt).text(kind).text(storable_text(message)));
 }
 
 constexpr const char* kStatusColumns =
@@ -136,7 +141,7 @@ Heartbeat JobQueue::heartbeat(const Fence& f, double progress, const std::string
   Result r = c->exec(std::string("UPDATE jobs SET lease_expires = now() + make_interval(secs => $3::float8),"
                                  " progress = greatest(0, least(1, $4::float8)), stage = $5, updated_at = now()"
                                  " WHERE") + kFence + "RETURNING cancel_requested",
-                     Params().int64(f.job_id).int64(f.attempt).real(opt_.lease_s).real(progress).text(stage));
+                     Params().int64(f.job_id).int64(f.attempt).real(opt_.lease_s).real(progress).text(storable_text(stage)));
   if (r.rows() == 0) return Heartbeat::LeaseLost;
   return r.boolean(0, 0) ? Heartbeat::CancelRequested : Heartbeat::Ok;
 }
@@ -176,7 +181,7 @@ std::optional<JobState> JobQueue::fail(const Fence& f, const std::string& messag
                                " error = $4, lease_owner = NULL, lease_expires = NULL, updated_at = now()"
                                " WHERE") + kFence + "RETURNING state",
                    opt_),
-      Params().int64(f.job_id).int64(f.attempt).boolean(retryable).text(message));
+      Params().int64(f.job_id).int64(f.attempt).boolean(retryable).text(storable_text(message)));
   if (r.rows() == 0) return std::nullopt;
   const JobState state = state_at(r, 0, 0);
   add_event(*c, f.job_id, f.attempt, state == JobState::Queued ? "retry" : to_string(state), message);

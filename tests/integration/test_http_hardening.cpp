@@ -4,6 +4,7 @@
 // job. Every answer must be a 4xx with a JSON error body that names the
 // field, never a 500, and nothing may be stored from a refused request.
 #include <chrono>
+#include <optional>
 
 #include "api/file_validator.hpp"
 #include "api/service.hpp"
@@ -265,6 +266,31 @@ TEST_F(HttpHardening, CancelOfAFinishedJobIs409) {
   const std::int64_t jid = q.enqueue(spec);
   EXPECT_EQ(c.send("POST", "/v1/jobs/" + std::to_string(jid) + "/cancel").status, 202);
   EXPECT_TRUE(is_error(c.send("POST", "/v1/jobs/" + std::to_string(jid) + "/cancel"), 409));
+}
+
+TEST_F(HttpHardening, AJobErrorQuotingRawBytesIsStoredAndServed) {
+  Client c(port, crew);
+  const std::int64_t fid = make_flight(c, make_campaign(c));
+  db::JobSpec spec;
+  spec.flight_id = fid;
+  spec.org = "org-a";
+  spec.config_json = "{}";
+  db::JobQueue q(*pool);
+  const std::int64_t jid = q.enqueue(spec);
+  std::optional<db::ClaimedJob> job = q.claim("test");
+  ASSERT_TRUE(job);
+  ASSERT_EQ(job->fence.job_id, jid);
+  // A UTF-8 database refuses \xff (22021) and libpq cuts at NUL: the job could not be failed.
+  const char stage[] = "stage \xff\0 x";
+  EXPECT_EQ(q.heartbeat(job->fence, 0.5, std::string(stage, sizeof stage - 1)), db::Heartbeat::Ok);
+  const char raw[] = "imu.csv:3: 20 \xC2\xB0" "C, not a number: '\xff\xfe\0tail'";  // a valid "°" stays
+  const std::string message(raw, sizeof raw - 1);
+  EXPECT_EQ(q.fail(job->fence, message, false), db::JobState::Failed);
+  const Reply r = c.get("/v1/jobs/" + std::to_string(jid));
+  ASSERT_EQ(r.status, 200) << r.body;
+  const json j = r.json();
+  EXPECT_EQ(j.value("state", ""), "failed");
+  EXPECT_EQ(j.value("error", ""), "imu.csv:3: 20 \xC2\xB0" "C, not a number: '\xEF\xBF\xBD\xEF\xBF\xBD\xEF\xBF\xBDtail'");
 }
 
 STRAPGRAV_PG_TEST_MAIN()
