@@ -8,9 +8,19 @@ JobContext::JobContext(db::ClaimedJob job, db::Pool& pool, fs::path work_dir)
     : job_(std::move(job)), pool_(pool), dir_(std::move(work_dir)) {}
 
 void JobContext::progress(const std::string& stage, double fraction) {
+  std::function<void()> tell;
+  {
+    std::lock_guard lk(m_);
+    if (stage != stage_) tell = stage_listener_;
+    stage_ = stage;
+    fraction_ = fraction < 0 ? 0 : (fraction > 1 ? 1 : fraction);
+  }
+  if (tell) tell();
+}
+
+void JobContext::on_stage_change(std::function<void()> listener) {
   std::lock_guard lk(m_);
-  stage_ = stage;
-  fraction_ = fraction < 0 ? 0 : (fraction > 1 ? 1 : fraction);
+  stage_listener_ = std::move(listener);
 }
 
 std::pair<std::string, double> JobContext::snapshot() const {

@@ -52,8 +52,13 @@ class JobContext {
   [[nodiscard]] db::Pool& pool() const noexcept { return pool_; }
   /// A scratch directory of this attempt, removed when the attempt ends.
   [[nodiscard]] const std::filesystem::path& work_dir() const noexcept { return dir_; }
-  /// Records progress; written to the database with the next heartbeat.
+  /// Records progress; written to the database with the next heartbeat,
+  /// and at once when the stage changes (the stage listener), so that a
+  /// short job's stages are seen though the heartbeat is 10 s.
   void progress(const std::string& stage, double fraction);
+  /// Called (outside the context's lock) whenever progress() changes the
+  /// stage; empty: none. Set by the worker pool to poke its heartbeat.
+  void on_stage_change(std::function<void()> listener);
   /// True once the job should stop (cancel, lease lost, shutdown).
   [[nodiscard]] bool stop_requested() const noexcept { return reason_.load() != StopReason::None; }
   /// Throws JobStopped when stop_requested().
@@ -73,6 +78,7 @@ class JobContext {
   mutable std::mutex m_;
   std::string stage_ = "starting";
   double fraction_ = 0;
+  std::function<void()> stage_listener_;
 };
 
 /// Runs one job; returns its results or throws (JobStopped, PermanentJobError, anything else: retryable).

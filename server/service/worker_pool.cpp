@@ -206,10 +206,12 @@ void WorkerPool::run_job(const db::ClaimedJob& job) {
     running_[fence.job_id] = ctx;
     pokes_[fence.job_id] = [&heart] { heart.poke(); };
   }
+  ctx->on_stage_change([&heart] { heart.poke(); });  // a new stage is written at once
   heart.start();
 
   log_line("info", tag + ": started by " + opt_.name);
   const Attempt attempt = run_attempt(*ctx);
+  ctx->on_stage_change({});
   heart.stop();
   {
     std::lock_guard lk(m_);

@@ -235,3 +235,47 @@ TEST(WorkDirectories, StaleJobDirectoriesOfDeadProcessesAreRemoved) {
   EXPECT_TRUE(fs::exists(other));
   fs::remove_all(root);
 }
+
+// A new stage is in the database at once, not at the next heartbeat (issue
+// 13: the 10-s heartbeat hid the stages of short jobs). The runner itself
+// waits for each stage to appear; with a 10-s heartbeat only the stage
+// change can have written it within the 5 s it allows.
+TEST_F(Workers, StageChangesAreWrittenWhenTheyHappen) {
+  namespace fs = std::filesystem;
+  db::Pool own(PgEnvironment::conninfo(), 8);  // the pool's 4 + the runner's polls
+  server::WorkerOptions o;
+  o.workers = 1;
+  o.lease_s = 30;
+  o.heartbeat_s = 10;
+  o.work_root = fs::temp_directory_path() / ("sg-stage-" + std::to_string(::getpid()));
+  std::vector<std::string> seen;
+  const auto visible_within_5s = [&](std::int64_t job, const std::string& stage) {
+    const auto t0 = std::chrono::steady_clock::now();
+    while (std::chrono::steady_clock::now() - t0 < 5s) {
+      auto c = own.acquire();
+      if (c->exec("SELECT stage FROM jobs WHERE id = $1", db::Params().int64(job)).text(0, 0) == stage) return true;
+      std::this_thread::sleep_for(20ms);
+    }
+    return false;
+  };
+  server::WorkerPool workers(own, o, [&](server::JobContext& ctx) -> db::JobResults {
+    for (const std::string stage : {"aligning", "filtering", "smoothing"}) {
+      ctx.progress(stage, 0.1);
+      if (visible_within_5s(ctx.job().fence.job_id, stage)) seen.push_back(stage);
+      ctx.progress(stage, 0.5);  // the same stage again: no extra write needed
+    }
+    db::JobResults r;
+    r.gravity_csv = ctx.work_dir() / "gravity.csv";
+    std::ofstream(r.gravity_csv) << "time_s,lat_deg,lon_deg,h_m,line,dgn_mgal,dge_mgal,dgd_mgal,sdgn_mgal,sdge_mgal,sdgd_mgal\n"
+                                 << "1,50,10,1000,L1,0,0,1,1,1,1\n";
+    r.report = "stages";
+    return r;
+  });
+  workers.start();
+  const std::int64_t job = enqueue("{}");
+  ASSERT_TRUE(wait_for([&] { return text("SELECT state FROM jobs WHERE id = " + std::to_string(job)) == "succeeded"; }, 60s))
+      << text("SELECT state FROM jobs WHERE id = " + std::to_string(job));
+  workers.stop();
+  EXPECT_EQ(seen, (std::vector<std::string>{"aligning", "filtering", "smoothing"}));
+  fs::remove_all(o.work_root);
+}
