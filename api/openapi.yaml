@@ -33,7 +33,10 @@ info:
       is where to continue. Send the rest with
       `Content-Range: bytes START-END/TOTAL` (START = received_bytes, TOTAL = the
       size declared when the upload began) or with the query `?offset=START`.
-      A wrong START gives 409 `offset_mismatch`. A piece that does not reach
+      A wrong START gives 409 `offset_mismatch`, its message naming the byte
+      to resume at; so does START 0 (`bytes 0-…`, `?offset=0`) while a partial
+      upload with bytes stored exists: only a body without range or offset
+      starts the file again. A piece that does not reach
       the end gives 202 with the new `received_bytes` (header `Upload-Offset`).
     - When the last byte is in, the file is checked by the engine's readers:
       a file that does not parse is deleted whole and refused with 422

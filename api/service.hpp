@@ -13,7 +13,10 @@
  * - a resumed or partial piece: `Content-Range: bytes START-END/TOTAL` or the
  *   query `?offset=START` (TOTAL is then the size declared when the upload
  *   began); START must equal the bytes already stored (`GET` the same path:
- *   `partial.received_bytes`), else 409 with header `Upload-Offset`;
+ *   `partial.received_bytes`), else 409 `offset_mismatch` whose message
+ *   gives the offset; START 0 (`bytes 0-…`, `?offset=0`) while a partial
+ *   upload with bytes stored exists is such a wrong start too (only a body
+ *   without range or offset starts the file again);
  * - when the last byte is in, the file is checked by the file validator (the
  *   engine's readers); a refused file is deleted whole (422 with the
  *   reader's message); an identical re-upload (same SHA-256) is a no-op (200).

@@ -325,6 +325,14 @@ class DbUploadSink final : public UploadSink {
   }
 };
 
+/// The 409 of a piece that does not start where the stored partial upload ends (the offset to use in the message).
+ApiError offset_mismatch(const std::string& kind, const db::UploadInfo& partial) {
+  return ApiError(409, "offset_mismatch",
+                  "the " + kind + " upload resumes at byte " + std::to_string(partial.received_bytes) +
+                      " of " + std::to_string(partial.total_bytes) +
+                      " (send the rest from there, or the whole file without Content-Range to start again)");
+}
+
 }  // namespace
 
 std::unique_ptr<UploadSink> open_upload_sink(db::Pool& pool, std::int64_t flight,
@@ -337,6 +345,7 @@ std::unique_ptr<UploadSink> open_upload_sink(db::Pool& pool, std::int64_t flight
   std::uint64_t start = 0;
   std::optional<std::uint64_t> total;
   bool resume = false;
+  bool explicit_start = false;  // a Content-Range or ?offset names where the body goes
   const std::string range = r.header("content-range");
   if (!range.empty()) {
     // bytes START-END/TOTAL
@@ -358,11 +367,13 @@ std::unique_ptr<UploadSink> open_upload_sink(db::Pool& pool, std::int64_t flight
     start = s;
     total = t;
     resume = s > 0;
+    explicit_start = true;
   } else if (auto it = r.query.find("offset"); it != r.query.end()) {
     if (!parse_u64(it->second, start))
       throw ApiError(400, "bad_request", "offset: expected a byte offset", "offset");
     resume = start > 0;
     if (!resume) total = length;
+    explicit_start = true;
   } else {
     total = length;
   }
@@ -373,16 +384,23 @@ std::unique_ptr<UploadSink> open_upload_sink(db::Pool& pool, std::int64_t flight
   auto c = pool.acquire();
   db::UploadInfo u;
   if (!resume) {
+    // An explicit start 0 (`bytes 0-…` or `?offset=0`) is a piece of the
+    // stored partial upload, like any other START: when bytes are stored it
+    // is a wrong start (409), never a silent restart (issue 13, item 8).
+    // Only a body without range or offset starts the file again.
+    if (explicit_start) {
+      auto partial = db::find_upload(*c, flight, kind, "partial");
+      if (partial && partial->received_bytes > 0) throw offset_mismatch(kind, *partial);
+    }
     u = db::begin_upload(*c, flight, kind, static_cast<std::int64_t>(*total));
   } else {
     auto partial = db::find_upload(*c, flight, kind, "partial");
     const std::int64_t have = partial ? partial->received_bytes : 0;
     if (!partial || static_cast<std::uint64_t>(have) != start ||
-        (total && static_cast<std::uint64_t>(partial->total_bytes) != *total))
-      throw ApiError(409, "offset_mismatch",
-                     partial ? "the " + kind + " upload resumes at byte " + std::to_string(have) +
-                                   " of " + std::to_string(partial->total_bytes)
-                             : "no partial " + kind + " upload to resume; start at offset 0");
+        (total && static_cast<std::uint64_t>(partial->total_bytes) != *total)) {
+      if (partial) throw offset_mismatch(kind, *partial);
+      throw ApiError(409, "offset_mismatch", "no partial " + kind + " upload to resume; start at offset 0");
+    }
     if (start + length > static_cast<std::uint64_t>(partial->total_bytes))
       throw ApiError(400, "bad_request", "body runs past the declared size of " +
                          std::to_string(partial->total_bytes) + " bytes", "Content-Length");

@@ -1,0 +1,117 @@
+// The contract gaps of issue 13, item 8: an explicit start 0 on a stored
+// partial upload is a wrong start (409, not a silent restart).
+#include <optional>
+
+#include "api/service.hpp"
+#include "db/connection.hpp"
+#include "db/pool.hpp"
+#include "server/service/http_server.hpp"
+#include "server/service/service_log.hpp"
+#include "tests/integration/http_client.hpp"
+#include "tests/integration/pg_fixture.hpp"
+
+using namespace strapgrav;
+using nlohmann::json;
+using strapgrav::testing::Client;
+using strapgrav::testing::PgEnvironment;
+using strapgrav::testing::Reply;
+
+namespace {
+
+class HttpContract : public ::testing::Test {
+ protected:
+  static inline db::Pool* pool = nullptr;
+  static inline api::Service* service = nullptr;
+  static inline server::HttpServer* http = nullptr;
+  static inline std::string crew, admin;
+  static inline unsigned short port = 0;
+
+  static void SetUpTestSuite() {
+    server::set_log_quiet(true);
+    pool = new db::Pool(PgEnvironment::conninfo(), 8);
+    {
+      auto c = pool->acquire();
+      strapgrav::testing::truncate_all(*c);
+      crew = api::create_token(*c, api::Role::Crew, "org-a", "crew a");
+      admin = api::create_token(*c, api::Role::Admin, "ops", "admin");
+    }
+    // No file validator: the upload tests send arbitrary bytes.
+    service = new api::Service(*pool, api::ServiceOptions{}, api::Validators{});
+    server::HttpOptions h;
+    h.port = 0;
+    http = new server::HttpServer(*service, h);
+    http->start();
+    port = http->port();
+  }
+
+  static void TearDownTestSuite() {
+    http->stop();
+    delete http;
+    delete service;
+    delete pool;
+  }
+
+  static std::int64_t make_campaign(Client& c) {
+    Reply r = c.post("/v1/campaigns", {{"name", "survey"}, {"imu", {{"model", "m"}, {"serial", "s"}}},
+                                       {"lever_arm_m", {0.1, 0.0, -1.2}}});
+    EXPECT_EQ(r.status, 201) << r.body;
+    return r.json().value("id", std::int64_t{0});
+  }
+  static Reply post_flight(Client& c, std::int64_t cid, const json& body) {
+    return c.post("/v1/campaigns/" + std::to_string(cid) + "/flights", body);
+  }
+  static std::int64_t make_flight(Client& c) {
+    Reply r = post_flight(c, make_campaign(c), {{"name", "F1"}, {"date", "2024-06-01"}, {"reference", json::array()}});
+    EXPECT_EQ(r.status, 201) << r.body;
+    return r.json().value("id", std::int64_t{0});
+  }
+  static std::string range(std::size_t first, std::size_t last, std::size_t total) {
+    return std::string("bytes ").append(std::to_string(first)).append("-").append(std::to_string(last))
+        .append("/").append(std::to_string(total));
+  }
+};
+
+/// The reply is an error of `status` with code `code` and a message.
+::testing::AssertionResult is_error(const Reply& r, int status, const std::string& code) {
+  if (r.status != status || r.code() != code)
+    return ::testing::AssertionFailure() << "status " << r.status << " (want " << status << " " << code
+                                         << "): " << r.body;
+  return ::testing::AssertionSuccess();
+}
+
+}  // namespace
+
+TEST_F(HttpContract, StartZeroOnAStoredPartialUploadIs409WithTheOffset) {
+  Client c(port, crew);
+  const std::int64_t fid = make_flight(c);
+  const std::string path = "/v1/flights/" + std::to_string(fid) + "/imu";
+  const std::string file(3000, 'a');
+  Reply first = c.send("PUT", path, file.substr(0, 1000), {{"Content-Range", range(0, 999, file.size())}});
+  ASSERT_EQ(first.status, 202) << first.body;
+
+  // `bytes 0-…` and `?offset=0` name a start like any other: 409, the stored part kept.
+  Reply again = c.send("PUT", path, file, {{"Content-Range", range(0, file.size() - 1, file.size())}});
+  EXPECT_TRUE(is_error(again, 409, "offset_mismatch"));
+  EXPECT_NE(again.json()["error"].value("message", "").find("resumes at byte 1000 of 3000"), std::string::npos)
+      << again.body;
+  EXPECT_TRUE(is_error(c.send("PUT", path + "?offset=0", file), 409, "offset_mismatch"));
+  json st = c.get(path).json();
+  ASSERT_TRUE(st["partial"].is_object()) << st.dump();
+  EXPECT_EQ(st["partial"]["received_bytes"], 1000);
+
+  // The right start resumes; a body without range starts the file again.
+  Reply rest = c.send("PUT", path, file.substr(1000), {{"Content-Range", range(1000, file.size() - 1, file.size())}});
+  EXPECT_EQ(rest.status, 201) << rest.body;
+  EXPECT_EQ(c.send("PUT", path, file.substr(0, 10), {{"Content-Range", range(0, 9, 20)}}).status, 202);
+  Reply whole = c.send("PUT", path, std::string(500, 'b'));
+  EXPECT_EQ(whole.status, 201) << whole.body;
+  st = c.get(path).json();
+  EXPECT_TRUE(st["partial"].is_null()) << st.dump();
+  EXPECT_EQ(st["complete"]["total_bytes"], 500);
+
+  // Without a stored partial, `bytes 0-…` starts the upload.
+  const std::string gnss = "/v1/flights/" + std::to_string(fid) + "/gnss";
+  EXPECT_EQ(c.send("PUT", gnss, "xyz", {{"Content-Range", range(0, 2, 3)}}).status, 201);
+}
+
+STRAPGRAV_PG_TEST_MAIN()
