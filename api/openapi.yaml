@@ -8,7 +8,9 @@ info:
 
     Every `/v1` route needs `Authorization: Bearer TOKEN`. Tokens are made
     with `strapgrav token create --role ROLE [--org ORG]` (or `POST /v1/tokens`
-    by an admin) and carry a role — `viewer` reads, `crew` also uploads and
+    by an admin; both give the token's id) and revoked with
+    `strapgrav token revoke ID` (or `DELETE /v1/tokens/{tid}` by an admin).
+    They carry a role — `viewer` reads, `crew` also uploads and
     processes, `admin` does everything — and an organization. Campaigns belong
     to the organization of the token that created them; only admins see other
     organizations' data (others get 404 for it).
@@ -82,6 +84,24 @@ paths:
         "400": {$ref: "#/components/responses/BadRequest"}
         "401": {$ref: "#/components/responses/Unauthorized"}
         "403": {$ref: "#/components/responses/Forbidden"}
+
+  /v1/tokens/{tid}:
+    delete:
+      summary: revoke a token (admin)
+      description: |
+        `tid` is the `id` returned when the token was made (`POST /v1/tokens`,
+        or printed by `strapgrav token create`). Any admin may revoke any
+        token. This server refuses the token (401) from its next request on;
+        other API servers on the same database, and every server after
+        `strapgrav token revoke ID`, within their token cache time (5 s).
+      parameters:
+        - {name: tid, in: path, required: true, schema: {type: integer}}
+      responses:
+        "204":
+          description: revoked
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "403": {$ref: "#/components/responses/Forbidden"}
+        "404": {$ref: "#/components/responses/NotFound"}
 
   /v1/campaigns:
     post:
@@ -619,6 +639,7 @@ components:
     TokenCreated:
       type: object
       properties:
+        id: {type: integer, description: "the token's id, to revoke it by (DELETE /v1/tokens/{tid})"}
         token: {type: string}
         role: {type: string}
         org: {type: string}

@@ -1,5 +1,5 @@
-// Routes of tokens: POST /v1/tokens (admin); and create_token, which the
-// route and `strapgrav token create` share.
+// Routes of tokens: POST /v1/tokens and DELETE /v1/tokens/{tid} (admin); and
+// issue_token, which the route and `strapgrav token create` share.
 #include "api/service.hpp"
 
 #include "api/crypto.hpp"
@@ -12,15 +12,20 @@ namespace strapgrav::api {
 using nlohmann::json;
 using namespace detail;
 
-std::string create_token(db::Connection& c, Role role, const std::string& org,
-                         const std::string& label) {
+IssuedToken issue_token(db::Connection& c, Role role, const std::string& org, const std::string& label) {
   if (org.empty()) throw ApiError(400, "bad_request", "org: must not be empty", "org");
   // Shared with `strapgrav token create`: the same limits on either path.
   (void)limited_name("org", org);
   (void)limited_name("label", label);
-  std::string secret = random_token();
-  db::insert_token(c, sha256_hex(secret), to_string(role), org, label);
-  return secret;
+  IssuedToken t;
+  t.secret = random_token();
+  t.id = db::insert_token(c, sha256_hex(t.secret), to_string(role), org, label);
+  return t;
+}
+
+std::string create_token(db::Connection& c, Role role, const std::string& org,
+                         const std::string& label) {
+  return issue_token(c, role, org, label).secret;
 }
 
 void Service::add_token_routes() {
@@ -36,8 +41,27 @@ void Service::add_token_routes() {
                  std::string label = o.string_or("label", "");
                  o.finish();
                  auto c = pool.acquire();
-                 std::string secret = create_token(*c, *parse_role(role_name), org, label);
-                 return created({{"token", secret}, {"role", role_name}, {"org", org}});
+                 IssuedToken t = issue_token(*c, *parse_role(role_name), org, label);
+                 return created({{"id", t.id}, {"token", t.secret}, {"role", role_name}, {"org", org}});
+               },
+               {}});
+  // Admins manage every organization's tokens (DESIGN.md "Service"), so any
+  // admin may revoke any token, their own included. This service forgets the
+  // token at once; other API servers on the same database within
+  // ServiceOptions::token_cache_s.
+  router_.add({"DELETE", "/v1/tokens/{tid}", Access::Admin, BodyKind::None, "revoke a token (admin)",
+               [&pool, this](Request& r) {
+                 const std::int64_t id = id_param(r, "tid", "token");
+                 bool revoked = false;
+                 {
+                   auto c = pool.acquire();
+                   revoked = db::revoke_token(*c, id);
+                 }
+                 if (!revoked) throw ApiError(404, "not_found", "no unrevoked token " + std::to_string(id));
+                 forget_token(id);
+                 Response res;
+                 res.status = 204;
+                 return res;
                },
                {}});
 }

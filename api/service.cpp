@@ -52,6 +52,11 @@ void Service::authorize(const Route& route, Request& request) const {
   std::optional<Principal> known = cached_principal(hash, true);
   if (!known) {
     std::optional<db::TokenRecord> t;
+    std::uint64_t revocations = 0;
+    {
+      std::lock_guard lk(cache_m_);
+      revocations = token_revocations_;
+    }
     {
       auto c = pool_.acquire();
       t = db::find_token(*c, hash);
@@ -65,8 +70,12 @@ void Service::authorize(const Route& route, Request& request) const {
     if (!parsed) throw ApiError(401, "unauthorized", "token has an unknown role");
     known = Principal{t->id, *parsed, t->org};
     std::lock_guard lk(cache_m_);
-    if (token_cache_.size() > 10000) token_cache_.clear();
-    token_cache_[hash] = {*known, now + std::chrono::milliseconds(static_cast<long>(opt_.token_cache_s * 1000))};
+    if (revocations != token_revocations_) {
+      token_cache_.erase(hash);  // read before a revocation committed: ask again next time
+    } else {
+      if (token_cache_.size() > 10000) token_cache_.clear();
+      token_cache_[hash] = {*known, now + std::chrono::milliseconds(static_cast<long>(opt_.token_cache_s * 1000))};
+    }
   }
   request.principal = *known;
   const auto role = std::optional<Role>(known->role);
@@ -145,6 +154,12 @@ std::string Service::job_status_body(const Request& r) const {
     job_cache_[id] = {s.org, body, now + std::chrono::microseconds(static_cast<long>(opt_.job_status_cache_s * 1e6))};
   }
   return body;
+}
+
+void Service::forget_token(std::int64_t token_id) const {
+  std::lock_guard lk(cache_m_);
+  ++token_revocations_;
+  std::erase_if(token_cache_, [&](const auto& e) { return e.second.principal.token_id == token_id; });
 }
 
 void Service::forget_job(std::int64_t id) const {

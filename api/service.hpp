@@ -144,10 +144,18 @@ class Service {
   std::string job_status_body(const Request& r) const;
   /// Drops the cached status of a job.
   void forget_job(std::int64_t id) const;
+  /**
+   * Drops every cached principal of token `token_id`, so that a token revoked
+   * through this service is refused on its very next request; a lookup that
+   * was in flight meanwhile does not cache its (older) answer.
+   */
+  void forget_token(std::int64_t token_id) const;
+  /// Counts forget_token() calls (guarded by cache_m_); a lookup caches only if it did not change.
+  mutable std::uint64_t token_revocations_ = 0;
   /// Fills the route table: /healthz, then the routes of each resource.
   void build_routes();
   // The routes of each resource, one file each (api/routes_*.cpp).
-  void add_token_routes();        ///< POST /v1/tokens
+  void add_token_routes();        ///< POST /v1/tokens, DELETE /v1/tokens/{tid}
   void add_campaign_routes();     ///< /v1/campaigns[/{cid}]
   void add_flight_routes();       ///< /v1/campaigns/{cid}/flights, /v1/flights/{fid}
   void add_upload_routes();       ///< /v1/flights/{fid}/imu|gnss
@@ -156,7 +164,16 @@ class Service {
   void add_result_routes();       ///< gravity, closure, lines of a flight; closures of a campaign
 };
 
-/// Creates a token and returns its secret (stored hashed); role must be viewer|crew|admin.
+/// A token just made: its id (to revoke it by) and its secret (shown once, stored hashed).
+struct IssuedToken {
+  std::int64_t id = 0;  ///< tokens.id, for `DELETE /v1/tokens/{id}` and `strapgrav token revoke`
+  std::string secret;   ///< the bearer token
+};
+
+/// Creates a token (org non-empty, org and label within the name limit; ApiError 400 otherwise).
+IssuedToken issue_token(db::Connection& c, Role role, const std::string& org, const std::string& label);
+
+/// Creates a token and returns its secret (stored hashed); see issue_token().
 std::string create_token(db::Connection& c, Role role, const std::string& org,
                          const std::string& label);
 

@@ -1,10 +1,15 @@
 // The contract gaps of issue 13, item 8: an explicit start 0 on a stored
-// partial upload is a wrong start (409, not a silent restart).
+// partial upload is a wrong start (409, not a silent restart); tokens can be
+// revoked (DELETE /v1/tokens/{id}, admins only) and a revoked token is refused
+// on its next request.
+#include <chrono>
 #include <optional>
+#include <thread>
 
 #include "api/service.hpp"
 #include "db/connection.hpp"
 #include "db/pool.hpp"
+#include "db/tokens.hpp"
 #include "server/service/http_server.hpp"
 #include "server/service/service_log.hpp"
 #include "tests/integration/http_client.hpp"
@@ -35,7 +40,9 @@ class HttpContract : public ::testing::Test {
       crew = api::create_token(*c, api::Role::Crew, "org-a", "crew a");
       admin = api::create_token(*c, api::Role::Admin, "ops", "admin");
     }
-    // No file validator: the upload tests send arbitrary bytes.
+    // No file validator: the upload tests send arbitrary bytes. The token
+    // cache keeps its default (5 s), so a refusal right after a revocation
+    // proves the cache was dropped, not that it expired.
     service = new api::Service(*pool, api::ServiceOptions{}, api::Validators{});
     server::HttpOptions h;
     h.port = 0;
@@ -112,6 +119,67 @@ TEST_F(HttpContract, StartZeroOnAStoredPartialUploadIs409WithTheOffset) {
   // Without a stored partial, `bytes 0-…` starts the upload.
   const std::string gnss = "/v1/flights/" + std::to_string(fid) + "/gnss";
   EXPECT_EQ(c.send("PUT", gnss, "xyz", {{"Content-Range", range(0, 2, 3)}}).status, 201);
+}
+
+TEST_F(HttpContract, ARevokedTokenIsRefusedOnItsNextRequest) {
+  Client a(port, admin);
+  Reply made = a.post("/v1/tokens", {{"role", "crew"}, {"org", "org-r"}, {"label", "to revoke"}});
+  ASSERT_EQ(made.status, 201) << made.body;
+  const std::int64_t id = made.json().value("id", std::int64_t{0});
+  ASSERT_GT(id, 0) << made.body;
+  Client victim(port, made.json().value("token", ""));
+  ASSERT_EQ(victim.get("/v1/campaigns").status, 200);  // the token is now cached
+
+  // Only admins revoke; a crew or viewer token gets 403 and changes nothing.
+  Client crew_client(port, crew);
+  EXPECT_TRUE(is_error(crew_client.send("DELETE", "/v1/tokens/" + std::to_string(id)), 403, "forbidden"));
+  EXPECT_EQ(victim.get("/v1/campaigns").status, 200);
+
+  Reply gone = a.send("DELETE", "/v1/tokens/" + std::to_string(id));
+  EXPECT_EQ(gone.status, 204) << gone.body;
+  EXPECT_TRUE(gone.body.empty()) << gone.body;
+  EXPECT_TRUE(is_error(victim.get("/v1/campaigns"), 401, "unauthorized"));
+  EXPECT_TRUE(is_error(victim.get("/v1/jobs/1"), 401, "unauthorized"));  // the in-memory path too
+  {
+    auto c = pool->acquire();
+    EXPECT_EQ(c->exec("SELECT revoked_at IS NOT NULL FROM tokens WHERE id = $1", db::Params().int64(id)).text(0, 0),
+              "t");
+  }
+  // Unknown, already revoked and malformed ids are 404.
+  EXPECT_TRUE(is_error(a.send("DELETE", "/v1/tokens/" + std::to_string(id)), 404, "not_found"));
+  EXPECT_TRUE(is_error(a.send("DELETE", "/v1/tokens/987654321"), 404, "not_found"));
+  EXPECT_TRUE(is_error(a.send("DELETE", "/v1/tokens/x"), 404, "not_found"));
+  EXPECT_EQ(a.get("/v1/campaigns").status, 200);  // the admin's own token is untouched
+}
+
+TEST_F(HttpContract, ATokenRevokedInTheDatabaseIsRefusedOnceItsCacheEntryExpires) {
+  // `strapgrav token revoke` writes the database only; a server that cached
+  // the token refuses it after ServiceOptions::token_cache_s (README).
+  api::ServiceOptions o;
+  o.token_cache_s = 0.2;
+  api::Service quick(*pool, o, api::Validators{});
+  server::HttpOptions h;
+  h.port = 0;
+  server::HttpServer s(quick, h);
+  s.start();
+  api::IssuedToken t;
+  {
+    auto c = pool->acquire();
+    t = api::issue_token(*c, api::Role::Viewer, "org-r", "cli revoke");
+  }
+  Client v(s.port(), t.secret);
+  ASSERT_EQ(v.get("/v1/campaigns").status, 200);
+  {
+    auto c = pool->acquire();
+    ASSERT_TRUE(db::revoke_token(*c, t.id));
+  }
+  bool refused = false;
+  for (int i = 0; i < 100 && !refused; ++i) {
+    refused = v.get("/v1/campaigns").status == 401;
+    if (!refused) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  EXPECT_TRUE(refused);
+  s.stop();
 }
 
 STRAPGRAV_PG_TEST_MAIN()

@@ -133,6 +133,30 @@ void expect_every_field_format_accepted(Client& c, const std::string& flight, co
   EXPECT_EQ(c.get(flight + "/gnss").json()["complete"]["total_bytes"], pos.size());
 }
 
+/// `strapgrav token revoke ID` while serve runs: the token is refused within
+/// the token cache time (5 s, README "Tokens"); a second revoke fails.
+void expect_cli_revocation_refused(const std::string& exe, const fs::path& data, unsigned short port) {
+  auto [rc, out] = run({exe, "token", "create", "--role", "admin", "--org", "ops", "--data", data.string()});
+  ASSERT_EQ(rc, 0) << out;
+  Client admin(port, last_line(out));
+  auto made = admin.post("/v1/tokens", {{"role", "viewer"}, {"org", "field"}});
+  ASSERT_EQ(made.status, 201) << made.body;
+  const std::string id = std::to_string(made.json()["id"].get<std::int64_t>());
+  Client victim(port, made.json()["token"].get<std::string>());
+  ASSERT_EQ(victim.get("/v1/campaigns").status, 200);
+  EXPECT_EQ(run({exe, "token", "revoke", id, "--data", data.string()}).first, 0);
+  const auto t0 = std::chrono::steady_clock::now();
+  int status = 200;
+  while (status != 401 && std::chrono::steady_clock::now() - t0 < 15s) {
+    status = victim.get("/v1/campaigns").status;
+    if (status != 401) std::this_thread::sleep_for(100ms);
+  }
+  EXPECT_EQ(status, 401);
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, 8s);  // 5 s cache + a lookup, with room for a loaded CI
+  EXPECT_NE(run({exe, "token", "revoke", id, "--data", data.string()}).first, 0);
+  EXPECT_NE(run({exe, "token", "revoke", "999999", "--data", data.string()}).first, 0);
+}
+
 }  // namespace
 
 TEST(ServeCli, EmbeddedDatabaseTokenWhileRunningSigtermAndReuse) {
@@ -167,6 +191,7 @@ TEST(ServeCli, EmbeddedDatabaseTokenWhileRunningSigtermAndReuse) {
     auto listed = c.get("/v1/campaigns").json();
     EXPECT_EQ(listed["campaigns"].size(), static_cast<std::size_t>(round + 1));  // data survived the restart
     EXPECT_EQ(Client(port).get("/v1/campaigns").status, 401);
+    if (round == 0) expect_cli_revocation_refused(exe, data, port);
     // The engine's config parser checks a job's config when it is queued.
     auto fl = c.post("/v1/campaigns/" + std::to_string(created.json()["id"].get<std::int64_t>()) + "/flights",
                      {{"name", "f"}, {"date", "2024-01-02"}, {"reference", nlohmann::json::array()}});
