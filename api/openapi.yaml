@@ -681,21 +681,29 @@ components:
       type: object
       additionalProperties: false
       required: [lat_deg, lon_deg, h_m]
-      description: parking-position gravity; exactly one of g_mgal (absolute) and dg_mgal (disturbance)
+      description: |
+        parking-position gravity; exactly one of g_mgal (absolute) and dg_mgal
+        (disturbance); optionally the horizontal disturbance dgn_mgal, dge_mgal
+        (north, east), as in the processing config's "reference"
       properties:
         lat_deg: {type: number}
         lon_deg: {type: number}
         h_m: {type: number}
         g_mgal: {type: number}
         dg_mgal: {type: number}
+        dgn_mgal: {type: number, minimum: -2000, maximum: 2000}
+        dge_mgal: {type: number, minimum: -2000, maximum: 2000}
     FlightRequest:
       type: object
       additionalProperties: false
-      required: [name, date, reference]
+      required: [name, date]
       properties:
         name: {type: string}
         date: {type: string, format: date}
         reference:
+          description: |
+            optional (default empty): the relative closure needs no reference;
+            the absolute tie (tie_to_reference) and the reference closure do
           type: array
           items: {$ref: "#/components/schemas/Reference"}
     Flight:

@@ -92,17 +92,24 @@ void Service::add_flight_routes() {
                  if (f.name.empty()) o.fail("name", "must not be empty");
                  f.date = o.string("date");
                  check_date(f.date);
+                 // Optional: the relative closure needs no reference (issue 13, item 8).
                  json refs = json::array();
-                 for (JsonObject& ref : o.objects("reference")) {
-                   json x = {{"lat_deg", ref.number("lat_deg", -90.0, 90.0)},
-                             {"lon_deg", ref.number("lon_deg", -180.0, 360.0)},
-                             {"h_m", ref.number("h_m", -1000.0, 20000.0)}};
-                   bool g = ref.has("g_mgal"), dg = ref.has("dg_mgal");
-                   if (g == dg) ref.fail("g_mgal", "give exactly one of g_mgal and dg_mgal");
-                   if (g) x["g_mgal"] = ref.number("g_mgal", 9.7e5, 9.9e5);
-                   if (dg) x["dg_mgal"] = ref.number("dg_mgal", -1000.0, 1000.0);
-                   ref.finish();
-                   refs.push_back(x);
+                 if (o.has("reference")) {
+                   for (JsonObject& ref : o.objects("reference")) {
+                     json x = {{"lat_deg", ref.number("lat_deg", -90.0, 90.0)},
+                               {"lon_deg", ref.number("lon_deg", -180.0, 360.0)},
+                               {"h_m", ref.number("h_m", -1000.0, 20000.0)}};
+                     bool g = ref.has("g_mgal"), dg = ref.has("dg_mgal");
+                     if (g == dg) ref.fail("g_mgal", "give exactly one of g_mgal and dg_mgal");
+                     if (g) x["g_mgal"] = ref.number("g_mgal", 9.7e5, 9.9e5);
+                     if (dg) x["dg_mgal"] = ref.number("dg_mgal", -1000.0, 1000.0);
+                     // The horizontal disturbance the processing config carries
+                     // (engine/processing/processing_config.cpp: the same range).
+                     for (const char* h : {"dgn_mgal", "dge_mgal"})
+                       if (ref.has(h)) x[h] = ref.number(h, -2000.0, 2000.0);
+                     ref.finish();
+                     refs.push_back(x);
+                   }
                  }
                  o.finish();
                  f.reference_json = refs.dump();

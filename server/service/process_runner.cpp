@@ -19,7 +19,7 @@
 
 #include "db/catalog.hpp"
 #include "db/uploads.hpp"
-#include "engine/earth/earth.hpp"
+#include "server/service/job_config.hpp"
 
 namespace strapgrav::server {
 
@@ -54,31 +54,6 @@ fs::path fetch_input(db::Connection& c, std::int64_t flight, const std::string& 
   f << in.rdbuf();
   if (!f) throw std::runtime_error("cannot write " + out.string());
   return out;
-}
-
-/// The job config completed with the campaign's lever arm and the flight's references.
-json effective_config(db::Connection& c, const db::ClaimedJob& job) {
-  json cfg = json::parse(job.config_json);
-  auto flight = db::get_flight(c, *job.flight_id);
-  if (!flight) throw PermanentJobError("flight " + std::to_string(*job.flight_id) + " was deleted");
-  auto campaign = db::get_campaign(c, flight->campaign_id);
-  if (campaign && !cfg.contains("lever_arm_m")) cfg["lever_arm_m"] = campaign->lever_arm_m;
-  if (!cfg.contains("reference")) {
-    json refs = json::array();
-    for (const json& r : json::parse(flight->reference_json)) {
-      json x = {{"lat_deg", r.at("lat_deg")}, {"lon_deg", r.at("lon_deg")}, {"h_m", r.at("h_m")}};
-      if (r.contains("dg_mgal")) {
-        x["dg_mgal"] = r.at("dg_mgal");
-      } else {
-        const double lat = r.at("lat_deg").get<double>() * M_PI / 180.0;
-        const double gamma_mgal = earth::normal_gravity_ned(lat, r.at("h_m").get<double>())(2) * 1e5;
-        x["dg_mgal"] = r.at("g_mgal").get<double>() - gamma_mgal;
-      }
-      refs.push_back(x);
-    }
-    cfg["reference"] = refs;
-  }
-  return cfg;
 }
 
 std::string last_line_of(const fs::path& file) {
@@ -228,7 +203,7 @@ JobRunner make_process_runner(ProcessRunnerOptions options) {
       ctx.check_stop();
       argv.push_back("--gnss");
       argv.push_back(fetch_input(*c, *job.flight_id, "gnss", dir).string());
-      std::ofstream(dir / "config.json") << effective_config(*c, job).dump(2);
+      std::ofstream(dir / "config.json") << effective_job_config(*c, job).dump(2);
       argv.push_back("--config");
       argv.push_back((dir / "config.json").string());
       if (job.calibration_id) {

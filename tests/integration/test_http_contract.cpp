@@ -1,16 +1,20 @@
 // The contract gaps of issue 13, item 8: an explicit start 0 on a stored
 // partial upload is a wrong start (409, not a silent restart); tokens can be
 // revoked (DELETE /v1/tokens/{id}, admins only) and a revoked token is refused
-// on its next request.
+// on its next request; a flight's reference takes the horizontal disturbance
+// (dgn_mgal, dge_mgal) the processing config carries and may be left out.
 #include <chrono>
 #include <optional>
 #include <thread>
 
 #include "api/service.hpp"
+#include "db/catalog.hpp"
 #include "db/connection.hpp"
+#include "db/job_queue.hpp"
 #include "db/pool.hpp"
 #include "db/tokens.hpp"
 #include "server/service/http_server.hpp"
+#include "server/service/job_config.hpp"
 #include "server/service/service_log.hpp"
 #include "tests/integration/http_client.hpp"
 #include "tests/integration/pg_fixture.hpp"
@@ -68,7 +72,7 @@ class HttpContract : public ::testing::Test {
     return c.post("/v1/campaigns/" + std::to_string(cid) + "/flights", body);
   }
   static std::int64_t make_flight(Client& c) {
-    Reply r = post_flight(c, make_campaign(c), {{"name", "F1"}, {"date", "2024-06-01"}, {"reference", json::array()}});
+    Reply r = post_flight(c, make_campaign(c), {{"name", "F1"}, {"date", "2024-06-01"}});
     EXPECT_EQ(r.status, 201) << r.body;
     return r.json().value("id", std::int64_t{0});
   }
@@ -180,6 +184,46 @@ TEST_F(HttpContract, ATokenRevokedInTheDatabaseIsRefusedOnceItsCacheEntryExpires
   }
   EXPECT_TRUE(refused);
   s.stop();
+}
+
+TEST_F(HttpContract, AFlightReferenceTakesTheHorizontalDisturbanceAndIsOptional) {
+  Client c(port, crew);
+  const std::int64_t cid = make_campaign(c);
+  const json ref = {{"lat_deg", 50.1}, {"lon_deg", 8.6}, {"h_m", 110.0}, {"dg_mgal", 12.5},
+                    {"dgn_mgal", 3.25}, {"dge_mgal", -4.5}};
+  Reply r = post_flight(c, cid, {{"name", "F"}, {"date", "2024-06-01"}, {"reference", {ref}}});
+  ASSERT_EQ(r.status, 201) << r.body;
+  const std::int64_t with_ref = r.json().value("id", std::int64_t{0});
+  json shown = c.get("/v1/flights/" + std::to_string(with_ref)).json()["reference"];
+  ASSERT_EQ(shown.size(), 1u) << shown.dump();
+  EXPECT_EQ(shown[0].value("dgn_mgal", 0.0), 3.25);
+  EXPECT_EQ(shown[0].value("dge_mgal", 0.0), -4.5);
+
+  // The processing config's range (±2000 mGal), naming the field.
+  json bad = ref;
+  bad["dge_mgal"] = 2000.5;
+  r = post_flight(c, cid, {{"name", "F"}, {"date", "2024-06-01"}, {"reference", {bad}}});
+  EXPECT_TRUE(is_error(r, 400, "bad_request"));
+  EXPECT_EQ(r.field(), "reference[0].dge_mgal");
+
+  // No reference at all: an empty list.
+  r = post_flight(c, cid, {{"name", "G"}, {"date", "2024-06-02"}});
+  ASSERT_EQ(r.status, 201) << r.body;
+  const std::int64_t without = r.json().value("id", std::int64_t{0});
+  EXPECT_EQ(c.get("/v1/flights/" + std::to_string(without)).json()["reference"], json::array());
+
+  // The job's config carries them to the processing.
+  auto k = pool->acquire();
+  db::ClaimedJob job;
+  job.config_json = "{}";
+  job.flight_id = with_ref;
+  const json cfg = server::effective_job_config(*k, job);
+  ASSERT_EQ(cfg["reference"].size(), 1u) << cfg.dump();
+  EXPECT_EQ(cfg["reference"][0].value("dgn_mgal", 0.0), 3.25);
+  EXPECT_EQ(cfg["reference"][0].value("dge_mgal", 0.0), -4.5);
+  EXPECT_EQ(cfg["reference"][0].value("dg_mgal", 0.0), 12.5);
+  job.flight_id = without;
+  EXPECT_EQ(server::effective_job_config(*k, job)["reference"], json::array());
 }
 
 STRAPGRAV_PG_TEST_MAIN()
