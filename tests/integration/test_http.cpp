@@ -186,8 +186,9 @@ TEST_F(Http, EveryRouteChecksTokenRoleAndOrganization) {
     if (r.access == api::Access::Admin) {
       EXPECT_EQ(anon.send(r.method, t, body, {}, crew_a).status, 403);
     }
-    if (r.pattern.find('{') != std::string::npos) {
+    if (r.pattern.find('{') != std::string::npos && r.access != api::Access::Admin) {
       // Another organization's token: the resource does not exist for it.
+      // (Admin routes are not scoped by organization: a non-admin gets 403 above.)
       const std::string& other = r.access == api::Access::Read ? viewer_b : crew_b;
       Reply foreign = anon.send(r.method, t, body, {}, other);
       EXPECT_EQ(foreign.status, 404) << foreign.body;
