@@ -84,6 +84,21 @@ paths:
         "400": {$ref: "#/components/responses/BadRequest"}
         "401": {$ref: "#/components/responses/Unauthorized"}
         "403": {$ref: "#/components/responses/Forbidden"}
+    get:
+      summary: list every token, revoked ones included (admin; never the secrets)
+      responses:
+        "200":
+          description: the tokens by id
+          content:
+            application/json:
+              schema:
+                type: object
+                properties:
+                  tokens:
+                    type: array
+                    items: {$ref: "#/components/schemas/TokenInfo"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "403": {$ref: "#/components/responses/Forbidden"}
 
   /v1/tokens/{tid}:
     delete:
@@ -643,6 +658,15 @@ components:
         token: {type: string}
         role: {type: string}
         org: {type: string}
+    TokenInfo:
+      type: object
+      properties:
+        id: {type: integer}
+        role: {type: string, enum: [viewer, crew, admin]}
+        org: {type: string}
+        label: {type: string}
+        created_at: {type: string, format: date-time}
+        revoked_at: {type: string, format: date-time, nullable: true, description: null while valid}
     CampaignRequest:
       type: object
       additionalProperties: false

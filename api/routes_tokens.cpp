@@ -1,4 +1,4 @@
-// Routes of tokens: POST /v1/tokens and DELETE /v1/tokens/{tid} (admin); and
+// Routes of tokens: POST/GET /v1/tokens and DELETE /v1/tokens/{tid} (admin); and
 // issue_token, which the route and `strapgrav token create` share.
 #include "api/service.hpp"
 
@@ -43,6 +43,18 @@ void Service::add_token_routes() {
                  auto c = pool.acquire();
                  IssuedToken t = issue_token(*c, *parse_role(role_name), org, label);
                  return created({{"id", t.id}, {"token", t.secret}, {"role", role_name}, {"org", org}});
+               },
+               {}});
+  router_.add({"GET", "/v1/tokens", Access::Admin, BodyKind::None,
+               "list every token, revoked ones included (admin; never the secrets)",
+               [&pool](Request&) {
+                 auto c = pool.acquire();
+                 json arr = json::array();
+                 for (const db::TokenListing& t : db::list_tokens(*c))
+                   arr.push_back({{"id", t.token.id}, {"role", t.token.role}, {"org", t.token.org},
+                                  {"label", t.token.label}, {"created_at", t.created_at},
+                                  {"revoked_at", t.revoked_at.empty() ? json(nullptr) : json(t.revoked_at)}});
+                 return ok({{"tokens", arr}});
                },
                {}});
   // Admins manage every organization's tokens (DESIGN.md "Service"), so any

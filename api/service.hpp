@@ -155,7 +155,7 @@ class Service {
   /// Fills the route table: /healthz, then the routes of each resource.
   void build_routes();
   // The routes of each resource, one file each (api/routes_*.cpp).
-  void add_token_routes();        ///< POST /v1/tokens, DELETE /v1/tokens/{tid}
+  void add_token_routes();        ///< POST/GET /v1/tokens, DELETE /v1/tokens/{tid}
   void add_campaign_routes();     ///< /v1/campaigns[/{cid}]
   void add_flight_routes();       ///< /v1/campaigns/{cid}/flights, /v1/flights/{fid}
   void add_upload_routes();       ///< /v1/flights/{fid}/imu|gnss

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "db/connection.hpp"
 
@@ -26,6 +27,16 @@ std::int64_t insert_token(Connection& c, const std::string& sha256_hex, const st
 
 /// Finds an unrevoked token by the hex SHA-256 of its secret.
 std::optional<TokenRecord> find_token(Connection& c, const std::string& sha256_hex);
+
+/// A token as an admin's listing shows it (never the secret or its hash).
+struct TokenListing {
+  TokenRecord token;       ///< id, role, organization, label
+  std::string created_at;  ///< ISO 8601 UTC
+  std::string revoked_at;  ///< ISO 8601 UTC; empty while the token is valid
+};
+
+/// Every token, revoked ones included, by id.
+std::vector<TokenListing> list_tokens(Connection& c);
 
 /// Revokes a token; returns false when there is no such unrevoked token.
 bool revoke_token(Connection& c, std::int64_t id);

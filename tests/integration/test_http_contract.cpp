@@ -139,6 +139,22 @@ TEST_F(HttpContract, ARevokedTokenIsRefusedOnItsNextRequest) {
   EXPECT_TRUE(is_error(crew_client.send("DELETE", "/v1/tokens/" + std::to_string(id)), 403, "forbidden"));
   EXPECT_EQ(victim.get("/v1/campaigns").status, 200);
 
+  // The admin's listing shows it (without the secret), valid until revoked.
+  auto listed = [&]() -> json {
+    Reply l = a.get("/v1/tokens");
+    EXPECT_EQ(l.status, 200) << l.body;
+    EXPECT_EQ(l.body.find(made.json().value("token", "")), std::string::npos) << "secret listed";
+    const json all = l.json();  // kept alive: a range-for over a temporary's member dangles
+    for (const json& t : all["tokens"])
+      if (t.value("id", std::int64_t{0}) == id) return t;
+    return json();
+  };
+  json before = listed();
+  EXPECT_EQ(before.value("org", ""), "org-r") << before.dump();
+  EXPECT_EQ(before.value("label", ""), "to revoke");
+  EXPECT_TRUE(before["revoked_at"].is_null()) << before.dump();
+  EXPECT_TRUE(is_error(crew_client.get("/v1/tokens"), 403, "forbidden"));
+
   Reply gone = a.send("DELETE", "/v1/tokens/" + std::to_string(id));
   EXPECT_EQ(gone.status, 204) << gone.body;
   EXPECT_TRUE(gone.body.empty()) << gone.body;
@@ -149,6 +165,7 @@ TEST_F(HttpContract, ARevokedTokenIsRefusedOnItsNextRequest) {
     EXPECT_EQ(c->exec("SELECT revoked_at IS NOT NULL FROM tokens WHERE id = $1", db::Params().int64(id)).text(0, 0),
               "t");
   }
+  EXPECT_TRUE(listed()["revoked_at"].is_string());
   // Unknown, already revoked and malformed ids are 404.
   EXPECT_TRUE(is_error(a.send("DELETE", "/v1/tokens/" + std::to_string(id)), 404, "not_found"));
   EXPECT_TRUE(is_error(a.send("DELETE", "/v1/tokens/987654321"), 404, "not_found"));
