@@ -8,7 +8,9 @@ info:
 
     Every `/v1` route needs `Authorization: Bearer TOKEN`. Tokens are made
     with `strapgrav token create --role ROLE [--org ORG]` (or `POST /v1/tokens`
-    by an admin) and carry a role — `viewer` reads, `crew` also uploads and
+    by an admin; both give the token's id) and revoked with
+    `strapgrav token revoke ID` (or `DELETE /v1/tokens/{tid}` by an admin).
+    They carry a role — `viewer` reads, `crew` also uploads and
     processes, `admin` does everything — and an organization. Campaigns belong
     to the organization of the token that created them; only admins see other
     organizations' data (others get 404 for it).
@@ -33,7 +35,10 @@ info:
       is where to continue. Send the rest with
       `Content-Range: bytes START-END/TOTAL` (START = received_bytes, TOTAL = the
       size declared when the upload began) or with the query `?offset=START`.
-      A wrong START gives 409 `offset_mismatch`. A piece that does not reach
+      A wrong START gives 409 `offset_mismatch`, its message naming the byte
+      to resume at; so does START 0 (`bytes 0-…`, `?offset=0`) while a partial
+      upload with bytes stored exists: only a body without range or offset
+      starts the file again. A piece that does not reach
       the end gives 202 with the new `received_bytes` (header `Upload-Offset`).
     - When the last byte is in, the file is checked by the engine's readers:
       a file that does not parse is deleted whole and refused with 422
@@ -79,6 +84,39 @@ paths:
         "400": {$ref: "#/components/responses/BadRequest"}
         "401": {$ref: "#/components/responses/Unauthorized"}
         "403": {$ref: "#/components/responses/Forbidden"}
+    get:
+      summary: list every token, revoked ones included (admin; never the secrets)
+      responses:
+        "200":
+          description: the tokens by id
+          content:
+            application/json:
+              schema:
+                type: object
+                properties:
+                  tokens:
+                    type: array
+                    items: {$ref: "#/components/schemas/TokenInfo"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "403": {$ref: "#/components/responses/Forbidden"}
+
+  /v1/tokens/{tid}:
+    delete:
+      summary: revoke a token (admin)
+      description: |
+        `tid` is the `id` returned when the token was made (`POST /v1/tokens`,
+        or printed by `strapgrav token create`). Any admin may revoke any
+        token. This server refuses the token (401) from its next request on;
+        other API servers on the same database, and every server after
+        `strapgrav token revoke ID`, within their token cache time (5 s).
+      parameters:
+        - {name: tid, in: path, required: true, schema: {type: integer}}
+      responses:
+        "204":
+          description: revoked
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "403": {$ref: "#/components/responses/Forbidden"}
+        "404": {$ref: "#/components/responses/NotFound"}
 
   /v1/campaigns:
     post:
@@ -616,9 +654,19 @@ components:
     TokenCreated:
       type: object
       properties:
+        id: {type: integer, description: "the token's id, to revoke it by (DELETE /v1/tokens/{tid})"}
         token: {type: string}
         role: {type: string}
         org: {type: string}
+    TokenInfo:
+      type: object
+      properties:
+        id: {type: integer}
+        role: {type: string, enum: [viewer, crew, admin]}
+        org: {type: string}
+        label: {type: string}
+        created_at: {type: string, format: date-time}
+        revoked_at: {type: string, format: date-time, nullable: true, description: null while valid}
     CampaignRequest:
       type: object
       additionalProperties: false
@@ -657,21 +705,29 @@ components:
       type: object
       additionalProperties: false
       required: [lat_deg, lon_deg, h_m]
-      description: parking-position gravity; exactly one of g_mgal (absolute) and dg_mgal (disturbance)
+      description: |
+        parking-position gravity; exactly one of g_mgal (absolute) and dg_mgal
+        (disturbance); optionally the horizontal disturbance dgn_mgal, dge_mgal
+        (north, east), as in the processing config's "reference"
       properties:
         lat_deg: {type: number}
         lon_deg: {type: number}
         h_m: {type: number}
         g_mgal: {type: number}
         dg_mgal: {type: number}
+        dgn_mgal: {type: number, minimum: -2000, maximum: 2000}
+        dge_mgal: {type: number, minimum: -2000, maximum: 2000}
     FlightRequest:
       type: object
       additionalProperties: false
-      required: [name, date, reference]
+      required: [name, date]
       properties:
         name: {type: string}
         date: {type: string, format: date}
         reference:
+          description: |
+            optional (default empty): the relative closure needs no reference;
+            the absolute tie (tie_to_reference) and the reference closure do
           type: array
           items: {$ref: "#/components/schemas/Reference"}
     Flight:
