@@ -1,5 +1,7 @@
 #include "server/service/job_runner.hpp"
 
+#include <algorithm>
+
 namespace strapgrav::server {
 
 namespace fs = std::filesystem;
@@ -13,7 +15,9 @@ void JobContext::progress(const std::string& stage, double fraction) {
     std::lock_guard lk(m_);
     if (stage != stage_) tell = stage_listener_;
     stage_ = stage;
-    fraction_ = fraction < 0 ? 0 : (fraction > 1 ? 1 : fraction);
+    // Progress within an attempt never goes backwards (the contract pollers
+    // rely on), whatever order a runner's stages report in.
+    fraction_ = std::max(fraction_, fraction < 0 ? 0 : (fraction > 1 ? 1 : fraction));
   }
   if (tell) tell();
 }

@@ -52,7 +52,9 @@ class JobContext {
   [[nodiscard]] db::Pool& pool() const noexcept { return pool_; }
   /// A scratch directory of this attempt, removed when the attempt ends.
   [[nodiscard]] const std::filesystem::path& work_dir() const noexcept { return dir_; }
-  /// Records progress; written to the database with the next heartbeat,
+  /// Records progress (a fraction below one already recorded keeps the
+  /// higher: progress never goes backwards within an attempt); written to
+  /// the database with the next heartbeat,
   /// and at once when the stage changes (the stage listener), so that a
   /// short job's stages are seen though the heartbeat is 10 s.
   void progress(const std::string& stage, double fraction);

@@ -135,6 +135,7 @@ TEST(EndToEnd, UploadQueuePollDownloadMatchesProcess) {
   std::set<double> processing_fractions;  // what a poller sees while the engine runs
   double last_progress = 0;
   int backwards = 0;
+  std::vector<std::string> polled;  // "stage progress" of every running poll, for the message
   auto t0 = std::chrono::steady_clock::now();
   while (std::chrono::steady_clock::now() - t0 < 300s) {
     st = c.get(job).json();
@@ -145,6 +146,7 @@ TEST(EndToEnd, UploadQueuePollDownloadMatchesProcess) {
     if (st["state"] == "running") {
       backwards += st["progress"].get<double>() < last_progress;
       last_progress = st["progress"].get<double>();
+      polled.push_back(st["stage"].get<std::string>() + " " + std::to_string(last_progress));
     }
     if (st["state"] == "succeeded" || st["state"] == "failed") break;
     std::this_thread::sleep_for(40ms);
@@ -160,7 +162,7 @@ TEST(EndToEnd, UploadQueuePollDownloadMatchesProcess) {
   for (double p : processing_fractions) intermediate += p > 0.05 && p < 0.95;
   std::cout << "[ measure ] " << intermediate << " distinct progress fractions inside 0.05-0.95\n";
   EXPECT_GE(intermediate, 3u) << "processing fractions seen: " << json(processing_fractions).dump();
-  EXPECT_EQ(backwards, 0);
+  EXPECT_EQ(backwards, 0) << json(polled).dump();
 
   // The product equals `strapgrav process` on the same files, value for value.
   auto csv = c.get(flight + "/gravity?format=csv");
