@@ -17,6 +17,7 @@
 #include "server/service/job_config.hpp"
 #include "server/service/service_log.hpp"
 #include "tests/integration/http_client.hpp"
+#include "tests/integration/in_process_service.hpp"
 #include "tests/integration/pg_fixture.hpp"
 
 using namespace strapgrav;
@@ -29,37 +30,25 @@ namespace {
 
 class HttpContract : public ::testing::Test {
  protected:
+  static inline strapgrav::testing::InProcessService* svc = nullptr;
   static inline db::Pool* pool = nullptr;
-  static inline api::Service* service = nullptr;
-  static inline server::HttpServer* http = nullptr;
   static inline std::string crew, admin;
   static inline unsigned short port = 0;
 
   static void SetUpTestSuite() {
-    server::set_log_quiet(true);
-    pool = new db::Pool(PgEnvironment::conninfo(), 8);
-    {
-      auto c = pool->acquire();
-      strapgrav::testing::truncate_all(*c);
-      crew = api::create_token(*c, api::Role::Crew, "org-a", "crew a");
-      admin = api::create_token(*c, api::Role::Admin, "ops", "admin");
-    }
     // No file validator: the upload tests send arbitrary bytes. The token
     // cache keeps its default (5 s), so a refusal right after a revocation
     // proves the cache was dropped, not that it expired.
-    service = new api::Service(*pool, api::ServiceOptions{}, api::Validators{});
-    server::HttpOptions h;
-    h.port = 0;
-    http = new server::HttpServer(*service, h);
-    http->start();
-    port = http->port();
+    svc = new strapgrav::testing::InProcessService(api::Validators{});
+    pool = svc->pool.get();
+    port = svc->port;
+    crew = svc->token(api::Role::Crew, "org-a", "crew a");
+    admin = svc->token(api::Role::Admin, "ops", "admin");
   }
 
   static void TearDownTestSuite() {
-    http->stop();
-    delete http;
-    delete service;
-    delete pool;
+    delete svc;
+    svc = nullptr;
   }
 
   static std::int64_t make_campaign(Client& c) {

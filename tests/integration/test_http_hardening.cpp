@@ -15,6 +15,7 @@
 #include "server/service/http_server.hpp"
 #include "server/service/service_log.hpp"
 #include "tests/integration/http_client.hpp"
+#include "tests/integration/in_process_service.hpp"
 #include "tests/integration/pg_fixture.hpp"
 
 using namespace strapgrav;
@@ -31,21 +32,12 @@ constexpr std::size_t kNameLimit = 200;
 
 class HttpHardening : public ::testing::Test {
  protected:
+  static inline strapgrav::testing::InProcessService* svc = nullptr;
   static inline db::Pool* pool = nullptr;
-  static inline api::Service* service = nullptr;
-  static inline server::HttpServer* http = nullptr;
   static inline std::string crew, admin;
   static inline unsigned short port = 0;
 
   static void SetUpTestSuite() {
-    server::set_log_quiet(true);
-    pool = new db::Pool(PgEnvironment::conninfo(), 8);
-    {
-      auto c = pool->acquire();
-      strapgrav::testing::truncate_all(*c);
-      crew = api::create_token(*c, api::Role::Crew, "org-a", "crew a");
-      admin = api::create_token(*c, api::Role::Admin, "ops", "admin");
-    }
     api::Validators v;
     // The engine's readers check IMU files (their messages quote the bad
     // cell); a GNSS file starting "BOOM" makes the check itself fail (500).
@@ -54,19 +46,16 @@ class HttpHardening : public ::testing::Test {
       if (kind == "gnss" && in.peek() == 'B') throw std::runtime_error("validator broke");
       engine(in, kind, name);
     };
-    service = new api::Service(*pool, api::ServiceOptions{}, v);
-    server::HttpOptions h;
-    h.port = 0;
-    http = new server::HttpServer(*service, h);
-    http->start();
-    port = http->port();
+    svc = new strapgrav::testing::InProcessService(v);
+    pool = svc->pool.get();
+    port = svc->port;
+    crew = svc->token(api::Role::Crew, "org-a", "crew a");
+    admin = svc->token(api::Role::Admin, "ops", "admin");
   }
 
   static void TearDownTestSuite() {
-    http->stop();
-    delete http;
-    delete service;
-    delete pool;
+    delete svc;
+    svc = nullptr;
   }
 
   static json campaign_body() {
