@@ -1,5 +1,6 @@
 // `strapgrav evaluate`: accuracy of a gravity product against a simulation's
 // truth, on the lines, with the product's filter applied to the truth.
+#include <cmath>
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
@@ -7,6 +8,7 @@
 
 #include "engine/formats/gravity_csv.hpp"
 #include "engine/formats/json_reader.hpp"
+#include "engine/formats/product_metadata.hpp"
 #include "engine/analysis/product_evaluation.hpp"
 #include "server/cli/commands.hpp"
 
@@ -14,11 +16,16 @@ namespace strapgrav::cli {
 
 namespace {
 
-/// The filter length the product was made with: report.json beside
-/// gravity.csv (config.filter: length_s, or 0 for a raw product); none when
-/// the product has no report (a file from elsewhere).
+/// The filter length the product was made with: its metadata (product.json
+/// beside gravity.csv: 0 for a raw product), or for a product older than
+/// product.json its report.json (config.filter); none when it has neither
+/// (a file from elsewhere).
 std::optional<double> product_filter_length_s(const std::string& product) {
-  const std::filesystem::path report = std::filesystem::path(product).parent_path() / "report.json";
+  const std::filesystem::path dir = std::filesystem::path(product).parent_path();
+  const ProductMetadata m = read_product_metadata(dir.string());
+  if (m.from_file && m.filter_type == "none") return 0.0;
+  if (m.from_file && std::isfinite(m.filter_length_s)) return m.filter_length_s;
+  const std::filesystem::path report = dir / "report.json";
   if (!std::filesystem::exists(report)) return std::nullopt;
   const nlohmann::json j = read_json_file(report.string());
   const nlohmann::json* f = j.contains("config") && j["config"].contains("filter") ? &j["config"]["filter"] : nullptr;

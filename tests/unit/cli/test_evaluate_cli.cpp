@@ -7,6 +7,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "engine/formats/product_metadata.hpp"
 #include "tests/unit/cli_runner.hpp"
 
 namespace {
@@ -64,6 +65,12 @@ TEST(EvaluateCli, TruthIsFilteredWithTheProductsFilterLength) {
   EXPECT_EQ(evaluated_length_s(dir, "", &rms), 300.0);
   EXPECT_EQ(evaluated_length_s(dir, "--length-s 0", &rms), 0.0);
   EXPECT_LT(rms, 1e-6);
+  // The product's metadata (product.json), where there is one, says it first.
+  strapgrav::ProductMetadata m;
+  m.filter_type = "gaussian-lowpass";
+  m.filter_length_s = 200.0;
+  strapgrav::write_product_metadata(m, dir.string());
+  EXPECT_EQ(evaluated_length_s(dir, "", &rms), 200.0);
   fs::remove_all(dir);
 }
 
