@@ -274,15 +274,15 @@ void GravityFilter::close_interval() {
   if (acc_.steps() == 0) return;
   const ErrorMatrix phi = acc_.transition(config_.model);
   const ErrorMatrix qd = acc_.process_noise(phi, config_.model);
-  kf_.predict(phi, qd);
+  const detail::SparseRows<kNumErrorStates> sparse_phi(phi);
+  kf_.predict(phi, sparse_phi, qd);
   aux_ = propagate_auxiliary(aux_, phi);
   gravity_.disturbance = aux_.gravity_disturbance();
-  if (phi_since_store_.isIdentity(0.0)) {
+  if (intervals_since_store_++ == 0) {
     phi_since_store_ = phi;
   } else {
-    using Rm = detail::SparseRows<kNumErrorStates>::RowMajorMatrix;
-    Rm out;
-    detail::SparseRows<kNumErrorStates>(phi).multiply(Rm(phi_since_store_), out);
+    detail::SparseRows<kNumErrorStates>::RowMajorMatrix out;
+    sparse_phi.multiply(phi_since_store_, out);
     phi_since_store_ = out;
   }
   acc_.reset();
@@ -397,6 +397,7 @@ void GravityFilter::store_epoch(const ErrorVector& fed_back) {
     filtered_sink_(out);
   }
   phi_since_store_.setIdentity();
+  intervals_since_store_ = 0;
   last_store_time_ = nav_.time_s;
   epoch_flags_ = 0;
 }

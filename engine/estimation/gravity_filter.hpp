@@ -233,7 +233,11 @@ class GravityFilter {
   MechanizationCache mech_cache_;
   ErrorStateKalmanFilter kf_;
   TransitionAccumulator acc_;
-  ErrorMatrix phi_since_store_ = ErrorMatrix::Identity();
+  // Φ from the last stored epoch, row-major as the sparse products take it;
+  // intervals_since_store_ = 0 means the identity.
+  detail::SparseRows<kNumErrorStates>::RowMajorMatrix phi_since_store_ =
+      detail::SparseRows<kNumErrorStates>::RowMajorMatrix::Identity();
+  int intervals_since_store_ = 0;
   ErrorMatrix p_prior_ = ErrorMatrix::Zero();
   std::uint8_t epoch_flags_ = 0;  // accepted updates since the last store
   ImuSample prev_part_{};

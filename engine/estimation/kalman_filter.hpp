@@ -63,16 +63,21 @@ class KalmanFilter {
   }
 
   /// x ← Φx, P ← ΦPΦᵀ + Q_d (sparse products when Φ is at most 60 % full).
-  void predict(const Matrix& phi, const Matrix& qd) {
+  void predict(const Matrix& phi, const Matrix& qd) { predict(phi, detail::SparseRows<N>(phi), qd); }
+
+  /// predict with the non-zeros of Φ already gathered (the caller uses them
+  /// for its own products too). Q_d must be symmetric.
+  void predict(const Matrix& phi, const detail::SparseRows<N>& sparse_phi, const Matrix& qd) {
     x_ = (phi * x_).eval();
-    const detail::SparseRows<N> sparse(phi);
-    if (sparse.nonzeros() <= kSparseFraction * N * N) {
-      p_ = sparse.sandwich(p_);
-    } else {
-      Matrix tmp;
-      tmp.noalias() = phi * p_;
-      p_.noalias() = tmp * phi.transpose();
+    if (sparse_phi.nonzeros() <= kSparseFraction * N * N) {
+      // The sandwich is symmetrized, so P + Q_d is exactly symmetric.
+      p_ = sparse_phi.sandwich(p_);
+      p_ += qd;
+      return;
     }
+    Matrix tmp;
+    tmp.noalias() = phi * p_;
+    p_.noalias() = tmp * phi.transpose();
     p_ += qd;
     p_ = (0.5 * (p_ + p_.transpose())).eval();
   }
@@ -103,11 +108,15 @@ class KalmanFilter {
     if (gate_chi2 > 0.0 && out.chi2 > gate_chi2) return out;
     const Eigen::Matrix<double, N, M> k = llt.solve(pht.transpose()).transpose();
     x_ += k * out.innovation;
-    Matrix ikh = -k * h;
-    ikh.diagonal().array() += 1.0;
-    Matrix tmp;
-    tmp.noalias() = ikh * p_;
-    p_.noalias() = tmp * ikh.transpose();
+    // Joseph form in factored order: A = (I − KH) P = P − K (PHᵀ)ᵀ (P is
+    // symmetric), then A (I − KH)ᵀ = A − (A Hᵀ) Kᵀ. The same product as the
+    // dense (I − KH) P (I − KH)ᵀ with N×M inner dimensions instead of N×N
+    // (M = 3 here), so no dense N³ product per update.
+    Matrix a = p_;
+    a.noalias() -= k * pht.transpose();
+    const Eigen::Matrix<double, N, M> aht = a * h.transpose();
+    p_ = a;
+    p_.noalias() -= aht * k.transpose();
     p_.noalias() += k * r * k.transpose();
     p_ = (0.5 * (p_ + p_.transpose())).eval();
     out.accepted = true;

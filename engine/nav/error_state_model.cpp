@@ -1,5 +1,6 @@
 #include "engine/nav/error_state_model.hpp"
 
+#include <array>
 #include <cmath>
 
 #include "engine/earth/earth.hpp"
@@ -183,11 +184,26 @@ ErrorVector process_noise_density(const LinearizationPoint& p, const ErrorModelC
 }
 
 ErrorMatrix discrete_process_noise(const ErrorMatrix& phi, const ErrorVector& q, double dt_s) {
-  // Φ diag(q) Φᵀ = Σ_k q_k φ_k φ_kᵀ over the (≤ 15) non-zero densities.
+  // Φ diag(q) Φᵀ = Σ_k q_k φ_k φ_kᵀ over the (≤ 15) non-zero densities. Each
+  // column φ_k of Φ has few non-zero rows (≈ 9 of 24: the state itself and
+  // what it drives), so each outer product touches only those rows and
+  // columns: ≈ 1/7 of the dense work, and the same sums (the skipped terms
+  // are exact zeros).
   ErrorMatrix qd = ErrorMatrix::Zero();
+  std::array<int, kNumErrorStates> rows{};
   for (int k = 0; k < kNumErrorStates; ++k) {
     if (q(k) == 0.0) continue;
-    qd.noalias() += q(k) * phi.col(k) * phi.col(k).transpose();
+    int n = 0;
+    for (int i = 0; i < kNumErrorStates; ++i)
+      if (phi(i, k) != 0.0) rows[static_cast<std::size_t>(n++)] = i;
+    for (int b = 0; b < n; ++b) {
+      const int j = rows[static_cast<std::size_t>(b)];
+      const double qphi_j = q(k) * phi(j, k);
+      for (int a = 0; a < n; ++a) {
+        const int i = rows[static_cast<std::size_t>(a)];
+        qd(i, j) += qphi_j * phi(i, k);
+      }
+    }
   }
   qd.diagonal() += q;
   qd *= 0.5 * dt_s;

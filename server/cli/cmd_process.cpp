@@ -3,6 +3,7 @@
 // the SHA-256 of every input) and product.json, with a summary on stdout.
 #include <chrono>
 #include <fstream>
+#include <future>
 #include <iostream>
 #include <optional>
 
@@ -84,6 +85,9 @@ void add_process(CLI::App& app, Registry& reg) {
     // The calibration is read before the (long) data so that a bad document fails at once.
     std::optional<CalibrationDocument> doc;
     if (!o->calibration.empty()) doc = read_calibration(o->calibration);
+    // The inputs' SHA-256 (a pass over every file) is computed beside the
+    // processing, on another core when there is one.
+    auto provenance = std::async(std::launch::async, [&o, &cfg] { return report_provenance(*o, cfg.gnss_csv); });
     const FlightData data = load_flight_data(o->imu, o->gnss, gnss_input_options(cfg));
     std::optional<CalibrationHook> hook;
     ImuCorrection correction;
@@ -101,7 +105,7 @@ void add_process(CLI::App& app, Registry& reg) {
       applied = calibration_summary(*hook);
       applied["file"] = o->calibration;
     }
-    nlohmann::json extra = report_provenance(*o, cfg.gnss_csv);
+    nlohmann::json extra = provenance.get();
     if (hook) extra["calibration"] = applied;
     write_process_outputs(r, cfg, o->out, extra);
     if (!o->quiet) {

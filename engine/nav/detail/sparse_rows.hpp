@@ -28,17 +28,18 @@ class SparseRows {
   /// Row-major dense matrix (the operands of the products).
   using RowMajorMatrix = Eigen::Matrix<double, N, N, Eigen::RowMajor>;
 
-  /// The non-zero entries of m (exact zeros are skipped).
+  /// The non-zero entries of m (exact zeros are skipped). Branch-free: every
+  /// entry is written and the cursor advances only past a non-zero, since the
+  /// pattern of a transition matrix gives a branch no regularity to predict.
   explicit SparseRows(const Matrix& m) {
     int k = 0;
     for (int r = 0; r < N; ++r) {
       start_[static_cast<std::size_t>(r)] = k;
       for (int c = 0; c < N; ++c) {
         const double v = m(r, c);
-        if (v == 0.0) continue;
         col_[static_cast<std::size_t>(k)] = c;
         val_[static_cast<std::size_t>(k)] = v;
-        ++k;
+        k += static_cast<int>(v != 0.0);
       }
     }
     start_[static_cast<std::size_t>(N)] = k;
@@ -48,7 +49,8 @@ class SparseRows {
   [[nodiscard]] int nonzeros() const { return start_[static_cast<std::size_t>(N)]; }
 
   /// out = S · x (row-major operands; out must not alias x).
-  void multiply(const RowMajorMatrix& x, RowMajorMatrix& out) const {
+  template <class RowMajorOperand>
+  void multiply(const RowMajorOperand& x, RowMajorMatrix& out) const {
     for (int r = 0; r < N; ++r) {
       auto row = out.row(r);
       row.setZero();
@@ -58,15 +60,17 @@ class SparseRows {
     }
   }
 
-  /// S · P · Sᵀ for a symmetric P (two sparse products; the result symmetrized).
+  /// S · P · Sᵀ for a symmetric P (two sparse products; the result
+  /// symmetrized). P's column-major storage is read as row-major, which is P
+  /// itself when P is exactly symmetric (Pᵀ otherwise: the same up to its
+  /// asymmetry), so no copy is made of it.
   [[nodiscard]] Matrix sandwich(const Matrix& p) const {
     RowMajorMatrix y;
-    multiply(RowMajorMatrix(p), y);        // Y = S P
-    const RowMajorMatrix yt = y.transpose();  // Yᵀ = P Sᵀ
+    multiply(Eigen::Map<const RowMajorMatrix>(p.data()), y);  // Y = S P
+    const RowMajorMatrix yt = y.transpose();                  // Yᵀ = P Sᵀ
     RowMajorMatrix out;
-    multiply(yt, out);                      // S P Sᵀ
-    Matrix m = out;
-    return 0.5 * (m + m.transpose());
+    multiply(yt, out);  // S P Sᵀ
+    return 0.5 * (out + out.transpose());
   }
 
  private:
