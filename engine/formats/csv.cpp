@@ -143,6 +143,8 @@ void CsvReader::read_header() {
     for (std::size_t i = 0; i < names_.size(); ++i)
       if (index_[i] < 0 && name == names_[i]) index_[i] = static_cast<int>(c);
   }
+  while (leading_columns_ < index_.size() && index_[leading_columns_] == static_cast<int>(leading_columns_))
+    ++leading_columns_;
   for (std::size_t i = 0; i < nrequired_; ++i) {
     if (index_[i] >= 0) continue;
     const bool named = i < dialect_.origins.size() && !dialect_.origins[i].empty();
@@ -246,7 +248,8 @@ std::size_t CsvReader::estimated_rows() const {
   return static_cast<std::size_t>(1.02 * static_cast<double>(file_bytes_) / per_line) + 16;
 }
 
-void CsvReader::split() {
+void CsvReader::split() const {
+  split_ = true;
   fields_.clear();
   const char* p = row_.data();
   const char* const e = p + row_.size();
@@ -273,22 +276,48 @@ void CsvReader::split() {
 bool CsvReader::next() {
   while (read_line()) {
     if (trim(row_).empty()) continue;
-    split();
+    split_ = false;
     return true;
   }
   return false;
 }
 
+const std::vector<std::string_view>& CsvReader::fields() const {
+  if (!split_) split();
+  return fields_;
+}
+
+bool CsvReader::plain_leading_values(std::size_t n, double* out) const {
+  if (n > leading_columns_ || dialect_.delimiter == ' ') return false;
+  const char sep = dialect_.delimiter;
+  const char* p = row_.data();
+  const char* const e = p + row_.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    // from_chars takes no leading blank or '+' and stops at the separator.
+    const auto r = std::from_chars(p, e, out[i]);
+    if (r.ec != std::errc() || !std::isfinite(out[i])) return false;
+    if (r.ptr == e) {
+      if (i + 1 < n) return false;
+    } else if (*r.ptr != sep) {
+      return false;
+    }
+    p = r.ptr + 1;
+  }
+  return true;
+}
+
 std::string_view CsvReader::text(std::size_t i) const {
   const int c = index_[i];
-  if (c < 0 || static_cast<std::size_t>(c) >= fields_.size()) return {};
-  return trim(fields_[static_cast<std::size_t>(c)]);
+  const auto& f = fields();
+  if (c < 0 || static_cast<std::size_t>(c) >= f.size()) return {};
+  return trim(f[static_cast<std::size_t>(c)]);
 }
 
 double CsvReader::value(std::size_t i) const {
   const int c = index_[i];
-  if (c >= 0 && static_cast<std::size_t>(c) >= fields_.size() && i < nrequired_)
-    fail("column '" + names_[i] + "': missing (row has " + std::to_string(fields_.size()) +
+  const auto& f = fields();
+  if (c >= 0 && static_cast<std::size_t>(c) >= f.size() && i < nrequired_)
+    fail("column '" + names_[i] + "': missing (row has " + std::to_string(f.size()) +
          " fields)");
   const std::string_view t = text(i);
   if (t.empty() || t == "nan" || t == "NaN" || t == "NAN") {

@@ -108,6 +108,18 @@ class CsvReader {
   /// @throws InputError "file:line: column 'x': …" on a malformed number or a
   ///         missing required value
   [[nodiscard]] double value(std::size_t i) const;
+  /**
+   * @brief The values of the first n requested columns in one pass over the
+   *        row, when they are the file's first n columns in that order and
+   *        each holds a plain finite number ending at the separator (what
+   *        strapgrav and most programs write): no split into fields.
+   * @return false when the row is not of that form (blanks, `+`, `nan`, a
+   *         short row, …); value() then gives each value or its error
+   */
+  [[nodiscard]] bool plain_leading_values(std::size_t n, double* out) const;
+  /// How many requested columns are the file's first columns in order (the
+  /// most plain_leading_values can take).
+  [[nodiscard]] std::size_t leading_columns() const { return leading_columns_; }
   /// Text of the i-th requested column (empty if absent).
   [[nodiscard]] std::string_view text(std::size_t i) const;
   /// True if the i-th requested column exists in the file.
@@ -140,14 +152,19 @@ class CsvReader {
   std::string_view row_;         // the current line, without its line break
   std::size_t file_bytes_ = 0;   // size of the file (0: a stream)
   std::size_t consumed_ = 0;     // bytes of the lines read so far
-  std::vector<std::string_view> fields_;
+  // The current row's fields, split on first use (plain_leading_values needs none).
+  mutable std::vector<std::string_view> fields_;
+  mutable bool split_ = false;
+  std::size_t leading_columns_ = 0;
   long line_ = 0;
+  /// fields_ of the current row.
+  const std::vector<std::string_view>& fields() const;
   bool read_line();
   /// Moves the unread bytes to the front and reads the next block.
   void refill();
   /// What the header holds, for the missing-column message.
   [[nodiscard]] std::string header_found() const;
-  void split();
+  void split() const;
   void read_header();
 };
 

@@ -1,10 +1,12 @@
 #include "engine/formats/series_io.hpp"
-#include "engine/core/units.hpp"
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 
-#include "engine/earth/earth.hpp"
 #include "engine/core/detail/huge_pages.hpp"
+#include "engine/core/units.hpp"
+#include "engine/earth/earth.hpp"
 
 namespace strapgrav {
 
@@ -35,11 +37,17 @@ bool ImuCsvReader::has_temperature() const { return r_.has_column(7); }
 
 bool ImuCsvReader::next(ImuSample& s) {
   if (!r_.next()) return false;
-  s.time_s = r_.value(0);
+  // The common row (strapgrav's own columns, plain numbers) in one pass; any
+  // other through value(), which names what is wrong.
+  std::array<double, 8> v{};
+  const std::size_t plain = std::min<std::size_t>(v.size(), r_.leading_columns());
+  const std::size_t done = r_.plain_leading_values(plain, v.data()) ? plain : 0;
+  for (std::size_t i = done; i < v.size(); ++i) v[i] = r_.value(i);
+  s.time_s = v[0];
   check_time(r_, s.time_s, last_t_);
-  s.dv_mps = {r_.value(1), r_.value(2), r_.value(3)};
-  s.dtheta_rad = {r_.value(4), r_.value(5), r_.value(6)};
-  s.temp_c = r_.value(7);
+  s.dv_mps = {v[1], v[2], v[3]};
+  s.dtheta_rad = {v[4], v[5], v[6]};
+  s.temp_c = v[7];
   return true;
 }
 

@@ -7,6 +7,9 @@
 #include <fstream>
 #include <sstream>
 #include <streambuf>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "engine/formats/series_io.hpp"
 #include "tests/unit/test_support.hpp"
@@ -135,4 +138,46 @@ TEST(SeriesIoStream, AFailingStreamIsAnErrorNotAShortFile) {
   ImuSample s;
   EXPECT_TRUE(r.next(s));
   EXPECT_EQ(error_of([&] { (void)r.next(s); }), "upload 4 (imu):3: read error");
+}
+
+// The one-pass parse of plain rows (CsvReader::plain_leading_values) and the
+// field-by-field path must agree on every row form: the plain path takes
+// only what it can, anything else falls back to value() and its checks.
+TEST(SeriesIoStream, PlainAndFieldByFieldRowsGiveTheSameValues) {
+  const std::string header = "time_s,dvx_mps,dvy_mps,dvz_mps,dthx_rad,dthy_rad,dthz_rad,temp_c\n";
+  const std::vector<std::string> rows = {
+      "100,1e-3,-2.5e-3,-0.0981,1e-6,2e-6,3e-6,25.5",            // plain
+      "100.01, 1e-3,-2.5e-3,-0.0981,1e-6,2e-6,3e-6,25.5",        // a blank before a field
+      "100.02,+1e-3,-2.5e-3,-0.0981,1e-6,2e-6,3e-6,25.5",        // a '+'
+      "100.03,1e-3,-2.5e-3,-0.0981,1e-6,2e-6,3e-6,nan",          // temperature nan
+      "100.04,1e-3,-2.5e-3,-0.0981,1e-6,2e-6,3e-6,",             // temperature empty
+      "100.05,1e-3,-2.5e-3,-0.0981,1e-6,2e-6,3e-6,25.5,extra",   // a trailing column
+      "100.06,1e-3,-2.5e-3,-0.0981,1e-6,2e-6,3e-6,25.5 \r",      // a blank and CR at the end
+  };
+  std::string text = header;
+  for (const auto& r : rows) text += r + "\n";
+  std::istringstream in(text);
+  const auto got = read_imu_csv(in, "rows");
+  ASSERT_EQ(got.size(), rows.size());
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    SCOPED_TRACE(rows[i]);
+    EXPECT_DOUBLE_EQ(got[i].time_s, 100.0 + 0.01 * static_cast<double>(i));
+    EXPECT_EQ(got[i].dv_mps.x(), 1e-3);
+    EXPECT_EQ(got[i].dv_mps.y(), -2.5e-3);
+    EXPECT_EQ(got[i].dtheta_rad.z(), 3e-6);
+    if (i == 3 || i == 4)
+      EXPECT_TRUE(std::isnan(got[i].temp_c));
+    else
+      EXPECT_EQ(got[i].temp_c, 25.5);
+  }
+  // Malformed values are still refused naming the column, on either path.
+  const std::vector<std::pair<std::string, std::string>> bad = {
+      {"100,1e-3,x,-0.0981,1e-6,2e-6,3e-6,25", "column 'dvy_mps': not a number"},
+      {"100,1e-3,inf,-0.0981,1e-6,2e-6,3e-6,25", "column 'dvy_mps': not finite"},
+      {"100,1e-3,,-0.0981,1e-6,2e-6,3e-6,25", "column 'dvy_mps': missing value"},
+      {"100,1e-3,-2.5e-3", "column 'dvz_mps': missing"}};
+  for (const auto& [row, message] : bad) {
+    std::istringstream b(header + row + "\n");
+    EXPECT_NE(error_of([&] { (void)read_imu_csv(b, "bad"); }).find(message), std::string::npos) << row;
+  }
 }
