@@ -730,6 +730,23 @@ components:
             the absolute tie (tie_to_reference) and the reference closure do
           type: array
           items: {$ref: "#/components/schemas/Reference"}
+        gnss: {$ref: "#/components/schemas/GnssFormat"}
+    GnssFormat:
+      description: |
+        optional: how the flight's GNSS CSV export (GrafNav / Inertial Explorer,
+        Waypoint) names its columns and separates its fields, as the processing
+        config's gnss.columns and gnss.delimiter. The GNSS upload is validated
+        with it, and the flight's jobs read the file with it unless their config
+        gives its own. Keys of columns are gnss.csv's column names, values the
+        file's header names; units stay gnss.csv's.
+      type: object
+      additionalProperties: false
+      properties:
+        columns:
+          type: object
+          additionalProperties: {type: string}
+          example: {time_s: GPSTime, lat_deg: Latitude, lon_deg: Longitude, h_m: H-Ell}
+        delimiter: {type: string, enum: [",", ";", "|", tab, space]}
     Flight:
       type: object
       properties:
@@ -740,6 +757,7 @@ components:
         reference:
           type: array
           items: {$ref: "#/components/schemas/Reference"}
+        gnss: {$ref: "#/components/schemas/GnssFormat"}
         uploads:
           type: object
           properties:

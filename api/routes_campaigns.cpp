@@ -4,6 +4,7 @@
 #include "api/detail/resource_json.hpp"
 #include "api/detail/route_helpers.hpp"
 #include "db/catalog.hpp"
+#include "engine/formats/gnss_columns.hpp"
 #include "engine/formats/json_reader.hpp"
 
 namespace strapgrav::api {
@@ -110,6 +111,16 @@ void Service::add_flight_routes() {
                      ref.finish();
                      refs.push_back(x);
                    }
+                 }
+                 // Optional: how the flight's GNSS CSV export names its columns
+                 // (its upload is validated, and its jobs read it, with it).
+                 if (o.has("gnss")) {
+                   JsonObject g = o.object("gnss");
+                   const GnssCsvLayout layout = gnss_csv_layout_from_json(g);
+                   g.finish();
+                   json format = json::object();
+                   add_to_json(layout, format);
+                   f.gnss_format_json = format.dump();
                  }
                  o.finish();
                  f.reference_json = refs.dump();

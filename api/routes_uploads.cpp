@@ -21,13 +21,13 @@ void Service::add_upload_routes() {
                  "upload (or resume uploading) the raw " + kind + " file",
                  {},
                  [&pool, opt, validators, kind](Request& r) -> std::unique_ptr<UploadSink> {
-                   std::int64_t flight = 0;
+                   db::Flight flight;
                    {
                      auto c = pool.acquire();
-                     flight = flight_for(*c, r).id;
+                     flight = flight_for(*c, r);
                    }
-                   return open_upload_sink(pool, flight, kind, r, opt.max_upload_bytes,
-                                           validators.file);
+                   return open_upload_sink(pool, flight.id, kind, r, opt.max_upload_bytes,
+                                           validators.file, json::parse(flight.gnss_format_json));
                  }});
     router_.add({"GET", "/v1/flights/{fid}/" + kind, Access::Read, BodyKind::None,
                  "state of the " + kind + " upload (size, SHA-256, resume offset)",

@@ -42,15 +42,22 @@
 namespace strapgrav::api {
 
 /**
- * Checks a stored raw file (`kind` imu | gnss) read from `in`; throws
- * strapgrav::InputError with the reader's message to refuse it (422); any
- * other exception is a failure of the check, not of the file (a
- * db::DbError of a lost connection: 503; others: 500). `name` is how the
- * message should name the upload ("flight 7 imu upload"); see
- * api/file_validator.hpp for the engine's.
+ * What a file validator is told of the upload it checks.
  */
-using FileValidator =
-    std::function<void(std::istream& in, const std::string& kind, const std::string& name)>;
+struct UploadedFile {
+  std::string kind;  ///< imu | gnss
+  std::string name;  ///< how a message names the upload ("flight 7 imu upload")
+  /// The flight's GNSS CSV layout, {"columns", "delimiter"} as the
+  /// processing config's "gnss" has them; empty object: gnss.csv.
+  nlohmann::json gnss_format = nlohmann::json::object();
+};
+/**
+ * Checks a stored raw file read from `in`; throws strapgrav::InputError with
+ * the reader's message to refuse it (422); any other exception is a failure
+ * of the check, not of the file (a db::DbError of a lost connection: 503;
+ * others: 500). See api/file_validator.hpp for the engine's.
+ */
+using FileValidator = std::function<void(std::istream& in, const UploadedFile& file)>;
 /// Checks a processing configuration; throws strapgrav::InputError naming the field to refuse it.
 using ConfigValidator = std::function<void(const nlohmann::json& config)>;
 /// Checks a calibration document; throws strapgrav::InputError naming the field to refuse it.

@@ -98,9 +98,10 @@ class ValidationFeed : public std::streambuf {
 class DbUploadSink final : public UploadSink {
  public:
   DbUploadSink(db::Pool& pool, db::UploadInfo upload, std::uint64_t body_bytes,
-               FileValidator validator)
+               FileValidator validator, nlohmann::json gnss_format)
       : pool_(pool), u_(std::move(upload)), offset_(u_.received_bytes), seq_(u_.chunks),
-        body_bytes_(body_bytes), validator_(std::move(validator)) {
+        body_bytes_(body_bytes), validator_(std::move(validator)),
+        gnss_format_(std::move(gnss_format)) {
     buf_.reserve(db::kChunkBytes);
     if (validator_) start_validation();
     try {
@@ -213,6 +214,7 @@ class DbUploadSink final : public UploadSink {
   std::uint64_t body_bytes_;
   std::uint64_t received_ = 0;
   FileValidator validator_;
+  nlohmann::json gnss_format_;
   std::string buf_;
   Sha256 whole_;
   bool done_ = false;
@@ -294,7 +296,8 @@ class DbUploadSink final : public UploadSink {
     validation_ = std::thread([this] {
       try {
         std::istream in(feed_.get());
-        validator_(in, u_.kind, "flight " + std::to_string(u_.flight_id) + " " + u_.kind + " upload");
+        validator_(in, UploadedFile{u_.kind, "flight " + std::to_string(u_.flight_id) + " " + u_.kind + " upload",
+                                    gnss_format_});
       } catch (...) {
         validation_error_ = std::current_exception();
       }
@@ -338,7 +341,8 @@ ApiError offset_mismatch(const std::string& kind, const db::UploadInfo& partial)
 std::unique_ptr<UploadSink> open_upload_sink(db::Pool& pool, std::int64_t flight,
                                              const std::string& kind, const Request& r,
                                              std::uint64_t max_upload_bytes,
-                                             const FileValidator& validator) {
+                                             const FileValidator& validator,
+                                             const nlohmann::json& gnss_format) {
   if (!r.content_length)
     throw ApiError(411, "length_required", "uploads need a Content-Length header");
   const std::uint64_t length = *r.content_length;
@@ -406,7 +410,7 @@ std::unique_ptr<UploadSink> open_upload_sink(db::Pool& pool, std::int64_t flight
                          std::to_string(partial->total_bytes) + " bytes", "Content-Length");
     u = *partial;
   }
-  return std::make_unique<DbUploadSink>(pool, u, length, validator);
+  return std::make_unique<DbUploadSink>(pool, u, length, validator, gnss_format);
 }
 
 }  // namespace strapgrav::api

@@ -20,10 +20,12 @@ namespace strapgrav::api {
  *        the stored state and opens its sink (ApiError 400/409/411/413 on
  *        refusal). The request body has not been read yet.
  * @param flight flight id (access already checked); @param kind imu | gnss
+ * @param gnss_format the flight's GNSS CSV layout, handed to the validator
  */
 std::unique_ptr<UploadSink> open_upload_sink(db::Pool& pool, std::int64_t flight,
                                              const std::string& kind, const Request& request,
                                              std::uint64_t max_upload_bytes,
-                                             const FileValidator& validator);
+                                             const FileValidator& validator,
+                                             const nlohmann::json& gnss_format = nlohmann::json::object());
 
 }  // namespace strapgrav::api

@@ -49,6 +49,7 @@ Flight read_flight(const Result& r, int i) {
   f.date = r.text(i, 4);
   f.reference_json = r.text(i, 5);
   f.created_at = r.text(i, 6);
+  f.gnss_format_json = r.text(i, 7);
   return f;
 }
 
@@ -59,7 +60,7 @@ std::string campaign_select() {
 
 std::string flight_select() {
   return "SELECT f.id, f.campaign_id, c.org, f.name, to_char(f.flight_date, 'YYYY-MM-DD'),"
-         " f.reference::text, " + iso("f.created_at") +
+         " f.reference::text, " + iso("f.created_at") + ", f.gnss_format::text" +
          " FROM flights f JOIN campaigns c ON c.id = f.campaign_id";
 }
 
@@ -90,9 +91,10 @@ std::vector<Campaign> list_campaigns(Connection& c, const std::optional<std::str
 
 std::int64_t create_flight(Connection& c, const Flight& f) {
   return c
-      .exec("INSERT INTO flights (campaign_id, name, flight_date, reference)"
-            " VALUES ($1, $2, $3::date, $4::jsonb) RETURNING id",
-            Params().int64(f.campaign_id).text(f.name).text(f.date).text(f.reference_json))
+      .exec("INSERT INTO flights (campaign_id, name, flight_date, reference, gnss_format)"
+            " VALUES ($1, $2, $3::date, $4::jsonb, $5::jsonb) RETURNING id",
+            Params().int64(f.campaign_id).text(f.name).text(f.date).text(f.reference_json).text(
+                f.gnss_format_json))
       .int64(0, 0);
 }
 

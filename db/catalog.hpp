@@ -36,6 +36,10 @@ struct Flight {
   std::string name;              ///< flight name
   std::string date;              ///< YYYY-MM-DD
   std::string reference_json;    ///< parking-position reference gravity (JSON array)
+  /// How the flight's GNSS CSV export names its columns and separates its
+  /// fields (JSON object {"columns", "delimiter"} as the processing config's
+  /// "gnss" has them; "{}": gnss.csv or a format found by its content).
+  std::string gnss_format_json = "{}";
   std::string created_at;        ///< ISO 8601
 };
 

@@ -163,12 +163,19 @@ ALTER TABLE uploads ADD CONSTRAINT uploads_state_check
 CREATE INDEX uploads_superseded ON uploads (flight_id, kind) WHERE state = 'superseded';
 )SQL";
 
+// A flight may say how its GNSS CSV export names its columns (the upload is
+// validated, and its jobs read it, with that layout).
+const char* kV3 = R"SQL(
+ALTER TABLE flights ADD COLUMN gnss_format jsonb NOT NULL DEFAULT '{}'::jsonb;
+)SQL";
+
 }  // namespace
 
 const std::vector<Migration>& migrations() {
   static const std::vector<Migration> all = {
       {1, "campaigns, flights, chunked uploads, jobs, results, tokens", kV1},
       {2, "superseded uploads, deleted after the replacing upload completes", kV2},
+      {3, "the GNSS CSV layout of a flight", kV3},
   };
   return all;
 }

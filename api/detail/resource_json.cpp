@@ -44,6 +44,7 @@ json flight_json(db::Connection& c, const db::Flight& f) {
             {"name", f.name},
             {"date", f.date},
             {"reference", json::parse(f.reference_json)},
+            {"gnss", json::parse(f.gnss_format_json)},
             {"created_at", f.created_at}};
   j["uploads"] = {{"imu", upload_status(c, f.id, "imu")}, {"gnss", upload_status(c, f.id, "gnss")}};
   auto latest = db::latest_result_job(c, f.id);

@@ -112,12 +112,15 @@ class KalmanFilter {
     // symmetric), then A (I − KH)ᵀ = A − (A Hᵀ) Kᵀ. The same product as the
     // dense (I − KH) P (I − KH)ᵀ with N×M inner dimensions instead of N×N
     // (M = 3 here), so no dense N³ product per update.
+    // (Coefficient-based products: with an inner dimension of M, the
+    // blocked GEMM kernel costs more in packing than it saves.)
     Matrix a = p_;
-    a.noalias() -= k * pht.transpose();
-    const Eigen::Matrix<double, N, M> aht = a * h.transpose();
+    a.noalias() -= k.lazyProduct(pht.transpose());
+    const Eigen::Matrix<double, N, M> aht = a.lazyProduct(h.transpose());
     p_ = a;
-    p_.noalias() -= aht * k.transpose();
-    p_.noalias() += k * r * k.transpose();
+    p_.noalias() -= aht.lazyProduct(k.transpose());
+    const Eigen::Matrix<double, N, M> kr = k * r;
+    p_.noalias() += kr.lazyProduct(k.transpose());
     p_ = (0.5 * (p_ + p_.transpose())).eval();
     out.accepted = true;
     return out;

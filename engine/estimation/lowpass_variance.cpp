@@ -62,7 +62,7 @@ void LowpassVariance::add_backward(double time_s, const Eigen::Quaterniond& q_nb
     const double u = (time_s - a.time_s) / sigma_t_s_;
     const double w = cut ? 0.0 : std::exp(-0.5 * u * u);
     Eigen::Matrix<double, kNumErrorStates, 3> acc = Eigen::Matrix<double, kNumErrorStates, 3>::Zero();
-    if (a.started) acc.noalias() = gain * a.v;  // U_i = A_i (w_{i+1} P_{i+1} h_{i+1} + U_{i+1})
+    if (a.started) acc.noalias() = gain.lazyProduct(a.v);  // U_i = A_i (w_{i+1} P_{i+1} h_{i+1} + U_{i+1})
     const Eigen::Matrix3d cross = h.transpose() * acc;
     for (int c = 0; c < 3; ++c) a.var[c] += w * w * hph(c, c) + 2.0 * w * cross(c, c);
     a.v = w * ph + acc;

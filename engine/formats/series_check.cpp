@@ -63,9 +63,10 @@ SeriesCheck check_imu_stream(std::istream& in, const std::string& name) {
   return finished(t, name, to_string(format));
 }
 
-SeriesCheck check_gnss_stream(std::istream& in, const std::string& name, const PosReadOptions& pos) {
+SeriesCheck check_gnss_stream(std::istream& in, const std::string& name, const PosReadOptions& pos,
+                              const GnssCsvLayout& layout) {
   std::string head = read_head(in, name);
-  const GnssFormat format = detect_gnss_format(head, name);
+  const GnssFormat format = detect_gnss_format(head, name, layout);
   detail::PrefixedStreambuf buf(std::move(head), in.rdbuf());
   std::istream all(&buf);
   Tally t;
@@ -73,7 +74,7 @@ SeriesCheck check_gnss_stream(std::istream& in, const std::string& name, const P
     // A .pos file is a few MB per flight (1-10 Hz): its fixes are kept while it is read.
     for (const GnssFix& f : read_rtklib_pos(all, name, pos).fixes) t.add(f.time_s);
   } else {
-    GnssCsvReader r(all, name);
+    GnssCsvReader r(all, name, layout);
     for (GnssFix f; r.next(f);) t.add(f.time_s);
   }
   return finished(t, name, to_string(format));

@@ -35,8 +35,11 @@ struct SeriesCheck {
 /**
  * @brief Reads a GNSS stream to its end: format by content (csv, RTKLIB
  *        .pos with `pos` as the processing reads it), every fix checked.
+ * @param layout how a CSV export names its columns and separates its fields
+ *        (the processing config's gnss.columns / gnss.delimiter)
  * @throws InputError as check_imu_stream
  */
-[[nodiscard]] SeriesCheck check_gnss_stream(std::istream& in, const std::string& name, const PosReadOptions& pos = {});
+[[nodiscard]] SeriesCheck check_gnss_stream(std::istream& in, const std::string& name, const PosReadOptions& pos = {},
+                                            const GnssCsvLayout& layout = {});
 
 }  // namespace strapgrav

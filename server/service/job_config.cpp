@@ -37,6 +37,12 @@ json effective_job_config(db::Connection& c, const db::ClaimedJob& job) {
   if (!flight) throw PermanentJobError("flight " + std::to_string(*job.flight_id) + " was deleted");
   auto campaign = db::get_campaign(c, flight->campaign_id);
   if (campaign && !cfg.contains("lever_arm_m")) cfg["lever_arm_m"] = campaign->lever_arm_m;
+  // The flight's GNSS CSV layout, unless the job's config gives its own.
+  const json format = json::parse(flight->gnss_format_json);
+  for (const auto& [key, value] : format.items()) {
+    json& gnss = cfg["gnss"];
+    if (!gnss.contains(key)) gnss[key] = value;
+  }
   if (!cfg.contains("reference")) {
     json refs = json::array();
     for (const json& r : json::parse(flight->reference_json)) refs.push_back(reference_for_config(r));

@@ -60,10 +60,10 @@ class Http : public ::testing::Test {
     api::ServiceOptions so;
     so.max_upload_bytes = kUploadLimit;
     api::Validators v;
-    v.file = [](std::istream& in, const std::string& kind, const std::string&) {
+    v.file = [](std::istream& in, const api::UploadedFile& file) {
       std::string line;
       std::getline(in, line);
-      if (line.rfind("BAD", 0) == 0) throw InputError(kind + " line 1: expected the header 'time_s,...'");
+      if (line.rfind("BAD", 0) == 0) throw InputError(file.kind + " line 1: expected the header 'time_s,...'");
       if (line.rfind("DBDOWN", 0) == 0) throw db::DbError("server closed the connection unexpectedly", "08006");
     };
     service = new api::Service(*pool, so, v);

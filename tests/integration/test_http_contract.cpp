@@ -232,4 +232,44 @@ TEST_F(HttpContract, AFlightReferenceTakesTheHorizontalDisturbanceAndIsOptional)
   EXPECT_EQ(server::effective_job_config(*k, job)["reference"], json::array());
 }
 
+// A flight's GNSS CSV layout (issue 12, a GrafNav / Waypoint export) goes to
+// its jobs' config, unless the job's config gives its own keys.
+TEST_F(HttpContract, AFlightsGnssLayoutReachesItsJobs) {
+  Client c(port, crew);
+  const std::int64_t cid = make_campaign(c);
+  const json layout = {{"columns", {{"time_s", "GPSTime"}, {"h_m", "H-Ell"}}}, {"delimiter", "tab"}};
+  Reply r = post_flight(c, cid, {{"name", "F"}, {"date", "2024-06-01"}, {"gnss", layout}});
+  ASSERT_EQ(r.status, 201) << r.body;
+  const std::int64_t fid = r.json().value("id", std::int64_t{0});
+  EXPECT_EQ(c.get("/v1/flights/" + std::to_string(fid)).json()["gnss"], layout);
+
+  auto k = pool->acquire();
+  db::ClaimedJob job;
+  job.flight_id = fid;
+  job.config_json = "{}";
+  json cfg = server::effective_job_config(*k, job);
+  EXPECT_EQ(cfg["gnss"], layout) << cfg.dump();
+  job.config_json = R"({"gnss":{"delimiter":";","use_velocity":false}})";
+  cfg = server::effective_job_config(*k, job);
+  EXPECT_EQ(cfg["gnss"]["delimiter"], ";");
+  EXPECT_EQ(cfg["gnss"]["use_velocity"], false);
+  EXPECT_EQ(cfg["gnss"]["columns"], layout["columns"]);
+
+  // A flight without one: the job's config is left alone.
+  r = post_flight(c, cid, {{"name", "G"}, {"date", "2024-06-02"}});
+  ASSERT_EQ(r.status, 201) << r.body;
+  job.flight_id = r.json().value("id", std::int64_t{0});
+  job.config_json = "{}";
+  EXPECT_FALSE(server::effective_job_config(*k, job).contains("gnss"));
+  EXPECT_EQ(c.get("/v1/flights/" + std::to_string(*job.flight_id)).json()["gnss"], json::object());
+
+  // A layout the reader could not use is refused naming the field.
+  r = post_flight(c, cid, {{"name", "H"}, {"date", "2024-06-02"}, {"gnss", {{"columns", {{"tme_s", "T"}}}}}});
+  EXPECT_TRUE(is_error(r, 400, "bad_request"));
+  EXPECT_EQ(r.field(), "gnss.columns.tme_s") << r.body;
+  r = post_flight(c, cid, {{"name", "H"}, {"date", "2024-06-02"}, {"gnss", {{"delimiter", "#"}}}});
+  EXPECT_TRUE(is_error(r, 400, "bad_request"));
+  EXPECT_EQ(r.field(), "gnss.delimiter") << r.body;
+}
+
 STRAPGRAV_PG_TEST_MAIN()

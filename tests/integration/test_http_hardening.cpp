@@ -42,9 +42,9 @@ class HttpHardening : public ::testing::Test {
     // The engine's readers check IMU files (their messages quote the bad
     // cell); a GNSS file starting "BOOM" makes the check itself fail (500).
     const api::FileValidator engine = api::engine_file_validator();
-    v.file = [engine](std::istream& in, const std::string& kind, const std::string& name) {
-      if (kind == "gnss" && in.peek() == 'B') throw std::runtime_error("validator broke");
-      engine(in, kind, name);
+    v.file = [engine](std::istream& in, const api::UploadedFile& file) {
+      if (file.kind == "gnss" && in.peek() == 'B') throw std::runtime_error("validator broke");
+      engine(in, file);
     };
     svc = new strapgrav::testing::InProcessService(v);
     pool = svc->pool.get();
@@ -280,6 +280,36 @@ TEST_F(HttpHardening, AJobErrorQuotingRawBytesIsStoredAndServed) {
   const json j = r.json();
   EXPECT_EQ(j.value("state", ""), "failed");
   EXPECT_EQ(j.value("error", ""), "imu.csv:3: 20 \xC2\xB0" "C, not a number: '\xEF\xBF\xBD\xEF\xBF\xBD\xEF\xBF\xBDtail'");
+}
+
+// A GNSS CSV export with its own column names and separator is validated at
+// upload with the flight's layout (issue 12), and refused without it,
+// saying what the file is.
+TEST_F(HttpHardening, AGnssExportIsValidatedWithItsFlightsLayout) {
+  Client c(port, crew);
+  const std::int64_t cid = make_campaign(c);
+  const json layout = {{"columns", {{"time_s", "GPSTime"}, {"lat_deg", "Latitude"}, {"lon_deg", "Longitude"}, {"h_m", "H-Ell"}}},
+                       {"delimiter", ";"}};
+  Reply made = c.post("/v1/campaigns/" + std::to_string(cid) + "/flights",
+                      {{"name", "F1"}, {"date", "2024-06-01"}, {"gnss", layout}});
+  ASSERT_EQ(made.status, 201) << made.body;
+  const std::string mapped = "/v1/flights/" + std::to_string(made.json().value("id", std::int64_t{0}));
+  const std::string plain = "/v1/flights/" + std::to_string(make_flight(c, cid));
+  const std::string export_text =
+      "GPSTime;Latitude;Longitude;H-Ell\n"
+      "345600;50.1;8.6;300.0\n"
+      "345601;50.1001;8.6;300.5\n";
+  Reply r = c.send("PUT", mapped + "/gnss", export_text);
+  EXPECT_EQ(r.status / 100, 2) << r.body;
+  EXPECT_EQ(c.get(mapped + "/gnss").json()["complete"]["total_bytes"], export_text.size());
+  r = c.send("PUT", plain + "/gnss", export_text);
+  EXPECT_TRUE(is_error(r, 422));
+  EXPECT_NE(r.body.find("not a GNSS file of a known format"), std::string::npos) << r.body;
+  EXPECT_NE(r.body.find("';'-separated"), std::string::npos) << r.body;
+  // The layout is the reader's: a file without a mapped column is refused naming where the name came from.
+  r = c.send("PUT", mapped + "/gnss", "GPSTime;Latitude;Longitude;Height\n345600;50.1;8.6;300\n");
+  EXPECT_TRUE(is_error(r, 422));
+  EXPECT_NE(r.body.find("'H-Ell'"), std::string::npos) << r.body;
 }
 
 STRAPGRAV_PG_TEST_MAIN()
