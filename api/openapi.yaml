@@ -218,6 +218,104 @@ paths:
         "401": {$ref: "#/components/responses/Unauthorized"}
         "404": {$ref: "#/components/responses/NotFound"}
 
+  /v1/campaigns/{cid}/crossovers:
+    parameters:
+      - $ref: "#/components/parameters/cid"
+      - name: model
+        in: query
+        description: correction per line, bias or bias and drift (400 naming "model" otherwise)
+        schema: {type: string, enum: [bias, bias-drift], default: bias}
+    get:
+      summary: crossovers of the campaign's lines and their least-squares adjustment
+      description: >-
+        Computed from each flight's latest successful job, as `strapgrav
+        crossovers` computes them from product directories (the same engine
+        pipeline; per line, mean datum, 3-sigma rejection). A flight is named
+        by its id (the decimal text of the flight id, in flight_a/flight_b
+        and adjustment.lines[].flight), as the command line names it by its
+        product directory. Flights without a successful job are listed with
+        skipped true, not an error; a campaign whose lines do not cross
+        answers zero crossovers.
+      responses:
+        "200":
+          description: crossovers.csv rows and adjustment.json (DESIGN.md) as JSON
+          content:
+            application/json:
+              schema:
+                type: object
+                properties:
+                  campaign_id: {type: integer}
+                  model: {type: string, enum: [bias, bias-drift]}
+                  flights:
+                    type: array
+                    items: {$ref: "#/components/schemas/CampaignFlight"}
+                  lines: {type: integer, description: line pieces searched}
+                  columns:
+                    type: array
+                    description: the columns of crossovers.csv, the keys of each crossover
+                    items: {type: string}
+                  crossovers:
+                    type: array
+                    items: {$ref: "#/components/schemas/Crossover"}
+                  adjustment:
+                    type: object
+                    description: >-
+                      adjustment.json: model, unit, datum, crossovers, used,
+                      rejected, rms_before_mgal, rms_after_mgal,
+                      single_line_before_mgal, single_line_after_mgal, sigma0,
+                      lines [{flight, line, bias_mgal, drift_mgal_per_h,
+                      sigma_mgal, t_mid_s, crossovers, connected}]
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "404": {$ref: "#/components/responses/NotFound"}
+
+  /v1/campaigns/{cid}/products:
+    parameters:
+      - $ref: "#/components/parameters/cid"
+      - name: format
+        in: query
+        description: csv, Geosoft XYZ line data or GeoJSON (400 naming "format" otherwise)
+        schema: {type: string, enum: [csv, xyz, geojson], default: csv}
+      - name: adjusted
+        in: query
+        description: >-
+          true: each row with the crossover adjustment of
+          /v1/campaigns/{cid}/crossovers subtracted (δg_D − b − d·(t − t_mid),
+          the bias σ added to sdgd_mgal); false: the products as processed
+          (400 naming "adjusted" for any other value)
+        schema: {type: boolean, default: false}
+      - name: model
+        in: query
+        description: the adjustment's model when adjusted (400 naming "model" otherwise)
+        schema: {type: string, enum: [bias, bias-drift], default: bias}
+    get:
+      summary: every flight's product of the campaign, streamed
+      description: >-
+        Each flight's latest successful job (flights without one are skipped,
+        named in the XYZ header and the GeoJSON member), streamed one flight
+        at a time with chunked transfer encoding. csv: gravity.csv's columns
+        and a trailing column flight (the flight id); xyz: a campaign header,
+        then per flight the Geosoft statements //flight ID and //date
+        YYYY/MM/DD, its metadata comments and its LINE/TIE sections (line ids
+        repeat across flights); geojson: one FeatureCollection of every
+        flight's lines (properties.flight is the flight id) with the foreign
+        member strapgrav (campaign, adjustment, each flight's metadata) after
+        the features. A body without its last chunk was cut off by a
+        server-side failure.
+      responses:
+        "200":
+          description: the campaign's products
+          content:
+            text/csv:
+              schema: {type: string}
+            text/plain:
+              schema: {type: string, description: Geosoft XYZ}
+            application/geo+json:
+              schema: {type: object}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "404": {$ref: "#/components/responses/NotFound"}
+
   /v1/flights/{fid}:
     parameters:
       - $ref: "#/components/parameters/fid"
@@ -817,6 +915,35 @@ components:
         created_at: {type: string, format: date-time}
         started_at: {type: string, format: date-time, nullable: true}
         finished_at: {type: string, format: date-time, nullable: true}
+    CampaignFlight:
+      type: object
+      properties:
+        flight_id: {type: integer}
+        flight: {type: string, description: the flight's name in the crossovers (its id as text)}
+        name: {type: string}
+        date: {type: string, format: date}
+        job_id: {type: integer, nullable: true, description: the latest successful job used}
+        skipped: {type: boolean, description: true when the flight has no successful job}
+        reason: {type: string, nullable: true}
+    Crossover:
+      type: object
+      description: one row of crossovers.csv (diff = a − b)
+      properties:
+        flight_a: {type: string}
+        line_a: {type: string}
+        flight_b: {type: string}
+        line_b: {type: string}
+        lat_deg: {type: number}
+        lon_deg: {type: number}
+        time_a_s: {type: number}
+        time_b_s: {type: number}
+        h_a_m: {type: number, nullable: true}
+        h_b_m: {type: number, nullable: true}
+        dgd_a_mgal: {type: number}
+        dgd_b_mgal: {type: number}
+        diff_mgal: {type: number}
+        diff_adjusted_mgal: {type: number, nullable: true}
+        rejected: {type: boolean}
     ClosureRow:
       type: object
       properties:

@@ -228,6 +228,7 @@ void Service::build_routes() {
   add_calibration_routes();
   add_job_routes();
   add_result_routes();
+  add_campaign_product_routes();
 }
 
 }  // namespace strapgrav::api

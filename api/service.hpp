@@ -162,6 +162,7 @@ class Service {
   void add_calibration_routes();  ///< /v1/calibrations[/{kid}]
   void add_job_routes();          ///< /v1/flights/{fid}/jobs, /v1/jobs/{jid}[/events|/cancel]
   void add_result_routes();       ///< gravity, closure, lines of a flight; closures of a campaign
+  void add_campaign_product_routes();  ///< crossovers and products of a campaign
 };
 
 /// A token just made: its id (to revoke it by) and its secret (shown once, stored hashed).

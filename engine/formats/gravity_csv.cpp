@@ -1,15 +1,50 @@
 #include "engine/formats/gravity_csv.hpp"
 
+#include <charconv>
 #include <cmath>
+#include <optional>
 #include <string_view>
 
 #include "engine/formats/csv.hpp"
 
 namespace strapgrav {
 
+namespace {
+
+void append_number(std::string& out, double v, std::optional<int> decimals) {
+  if (std::isnan(v)) return;
+  char tmp[64];
+  const auto r = decimals ? std::to_chars(tmp, tmp + sizeof tmp, v, std::chars_format::fixed, *decimals)
+                          : std::to_chars(tmp, tmp + sizeof tmp, v);
+  out.append(tmp, r.ptr);
+}
+
+}  // namespace
+
+const std::vector<std::string>& gravity_csv_header() {
+  static const std::vector<std::string> h{"time_s",   "lat_deg",  "lon_deg",  "h_m",       "line",     "dgn_mgal",
+                                          "dge_mgal", "dgd_mgal", "sdgn_mgal", "sdge_mgal", "sdgd_mgal"};
+  return h;
+}
+
+void append_gravity_csv_row(std::string& out, const ProductRow& r) {
+  // The digits of write_gravity_csv (CsvWriter::num and ::fixed);
+  // test_gravity_csv checks that both write the same bytes.
+  append_number(out, r.time_s, std::nullopt);
+  out += ',';
+  append_number(out, r.lat_deg, 9);
+  out += ',';
+  append_number(out, r.lon_deg, 9);
+  out += ',';
+  append_number(out, r.h_m, 3);
+  out += ',';
+  out += r.line;
+  for (int k = 0; k < 3; ++k) out += ',', append_number(out, r.dg_mgal[k], 4);
+  for (int k = 0; k < 3; ++k) out += ',', append_number(out, r.sdg_mgal[k], 4);
+}
+
 void write_gravity_csv(const std::vector<ProductRow>& rows, const std::string& path) {
-  CsvWriter w(path, {"time_s", "lat_deg", "lon_deg", "h_m", "line", "dgn_mgal", "dge_mgal", "dgd_mgal",
-                     "sdgn_mgal", "sdge_mgal", "sdgd_mgal"});
+  CsvWriter w(path, gravity_csv_header());
   for (const ProductRow& r : rows) {
     w.num(r.time_s);
     w.fixed(r.lat_deg, 9);

@@ -9,6 +9,7 @@
 
 #include <Eigen/Core>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace strapgrav {
@@ -25,6 +26,15 @@ struct ProductRow {
 
 /// Writes gravity.csv.
 void write_gravity_csv(const std::vector<ProductRow>& rows, const std::string& path);
+/// gravity.csv's header names, in order.
+[[nodiscard]] const std::vector<std::string>& gravity_csv_header();
+/**
+ * @brief Appends one row as write_gravity_csv writes it (same digits: time
+ *        shortest round trip, degrees 9 decimals, height 3, mGal 4; NaN
+ *        empty), without the line break, so that a caller can add trailing
+ *        columns (a campaign's flight) and stream rows without a file.
+ */
+void append_gravity_csv_row(std::string& out, const ProductRow& row);
 /// Reads gravity.csv (as written by write_gravity_csv). @throws InputError with file:line
 [[nodiscard]] std::vector<ProductRow> read_gravity_csv(const std::string& path);
 

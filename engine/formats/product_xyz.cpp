@@ -32,21 +32,12 @@ void append_row(std::string& out, const ProductRow& r) {
 }
 
 std::string header(const std::vector<ProductRow>& rows, const ProductMetadata& meta, const std::string& flight) {
-  std::size_t off_lines = 0;
-  for (const ProductRow& r : rows) off_lines += r.line.empty() ? 1 : 0;
   std::string h = "/ strapgrav gravity product: Geosoft XYZ line data\n";
   h.append("/ flight: ").append(flight).append("\n");
-  for (const std::string& l : metadata_text_lines(meta)) h.append("/ ").append(l).append("\n");
-  for (const ProductColumn& c : meta.columns) {
-    if (c.name == "line") continue;
-    h.append("/ column ").append(c.name).append(" [").append(c.unit).append("]: ").append(c.meaning).append("\n");
-  }
-  h.append("/ sections: LINE <id> per survey line, TIE <id> per tie line (id starting with T)\n");
-  h.append("/ dummy: * (no value)\n");
-  h.append("/ rows off the lines left out: ").append(std::to_string(off_lines)).append("\n");
-  h.append("/");
-  for (const std::string& c : xyz_columns()) h.append(" ").append(c);
-  h.append("\n");
+  h.append(xyz_metadata_comments(meta));
+  h.append(xyz_conventions_comments());
+  h.append("/ rows off the lines left out: ").append(std::to_string(xyz_rows_off_lines(rows))).append("\n");
+  h.append(xyz_column_names_comment());
   return h;
 }
 
@@ -58,8 +49,34 @@ const std::vector<std::string>& xyz_columns() {
   return columns;
 }
 
-std::string product_xyz(const std::vector<ProductRow>& rows, const ProductMetadata& meta, const std::string& flight) {
-  std::string out = header(rows, meta, flight);
+std::string xyz_metadata_comments(const ProductMetadata& meta) {
+  std::string h;
+  for (const std::string& l : metadata_text_lines(meta)) h.append("/ ").append(l).append("\n");
+  for (const ProductColumn& c : meta.columns) {
+    if (c.name == "line") continue;
+    h.append("/ column ").append(c.name).append(" [").append(c.unit).append("]: ").append(c.meaning).append("\n");
+  }
+  return h;
+}
+
+std::string xyz_conventions_comments() {
+  return "/ sections: LINE <id> per survey line, TIE <id> per tie line (id starting with T)\n"
+         "/ dummy: * (no value)\n";
+}
+
+std::string xyz_column_names_comment() {
+  std::string h = "/";
+  for (const std::string& c : xyz_columns()) h.append(" ").append(c);
+  return h.append("\n");
+}
+
+std::size_t xyz_rows_off_lines(const std::vector<ProductRow>& rows) {
+  std::size_t off_lines = 0;
+  for (const ProductRow& r : rows) off_lines += r.line.empty() ? 1 : 0;
+  return off_lines;
+}
+
+void append_xyz_sections(std::string& out, const std::vector<ProductRow>& rows) {
   out.reserve(out.size() + rows.size() * 110);
   const std::string* current = nullptr;
   for (const ProductRow& r : rows) {
@@ -73,6 +90,11 @@ std::string product_xyz(const std::vector<ProductRow>& rows, const ProductMetada
     }
     append_row(out, r);
   }
+}
+
+std::string product_xyz(const std::vector<ProductRow>& rows, const ProductMetadata& meta, const std::string& flight) {
+  std::string out = header(rows, meta, flight);
+  append_xyz_sections(out, rows);
   return out;
 }
 

@@ -29,6 +29,7 @@
  */
 #pragma once
 
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -39,6 +40,17 @@ namespace strapgrav {
 
 /// The columns of the XYZ data, in order (gravity.csv's without `line`).
 [[nodiscard]] const std::vector<std::string>& xyz_columns();
+
+/// The metadata as XYZ comment lines ("/ key: value", then "/ column NAME [unit]: meaning").
+[[nodiscard]] std::string xyz_metadata_comments(const ProductMetadata& meta);
+/// The comment lines that explain the sections and the dummy.
+[[nodiscard]] std::string xyz_conventions_comments();
+/// The comment line naming the columns (the last comment line before data).
+[[nodiscard]] std::string xyz_column_names_comment();
+/// The rows that no section holds (empty line id).
+[[nodiscard]] std::size_t xyz_rows_off_lines(const std::vector<ProductRow>& rows);
+/// Appends one LINE/TIE section per run of consecutive rows with one line id (rows off the lines left out).
+void append_xyz_sections(std::string& out, const std::vector<ProductRow>& rows);
 
 /**
  * @brief The XYZ text of the product: the metadata header, then one

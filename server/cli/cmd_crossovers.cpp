@@ -6,6 +6,7 @@
 #include <iomanip>
 #include <iostream>
 
+#include "engine/campaign/campaign_crossovers.hpp"
 #include "engine/campaign/crossover_files.hpp"
 #include "engine/core/error.hpp"
 #include "server/cli/commands.hpp"
@@ -28,42 +29,32 @@ std::string flight_of(const std::string& dir) {
   return p.filename().string();
 }
 
-/// Largest time step inside a line: 3 median steps of the product (1 Hz: 3 s).
-double default_max_gap_s(const std::vector<ProductRow>& rows) {
-  std::vector<double> dt;
-  for (std::size_t i = 1; i < rows.size(); ++i) dt.push_back(rows[i].time_s - rows[i - 1].time_s);
-  if (dt.empty()) return 3.0;
-  std::nth_element(dt.begin(), dt.begin() + static_cast<std::ptrdiff_t>(dt.size() / 2), dt.end());
-  return 3.0 * dt[dt.size() / 2];
-}
-
 int run_crossovers(const CrossoverOpts& o) {
-  std::vector<std::string> flights;
-  std::vector<std::vector<ProductRow>> products;
-  std::vector<ProductMetadata> metadata;  // read first: a bad product.json fails before anything is written
-  std::vector<SurveyLine> lines;
-  for (const std::string& dir : o.products) {
-    const std::string flight = flight_of(dir);
-    if (std::find(flights.begin(), flights.end(), flight) != flights.end())
-      throw InputError("--products: two product directories are both named '" + flight +
-                       "' (the flight is the directory's base name)");
-    products.push_back(read_gravity_csv((std::filesystem::path(dir) / "gravity.csv").string()));
-    metadata.push_back(read_product_metadata(dir));
-    flights.push_back(flight);
-    const double gap = o.max_gap_s > 0.0 ? o.max_gap_s : default_max_gap_s(products.back());
-    for (SurveyLine& l : split_into_lines(flight, products.back(), gap)) lines.push_back(std::move(l));
-  }
-  CrossoverOptions xo;
-  xo.min_time_separation_s = o.min_separation_s;
-  const std::vector<Crossover> xs = find_crossovers(lines, xo);
-  AdjustmentOptions ao;
+  CampaignCrossoverOptions co;
+  co.max_gap_s = o.max_gap_s;
+  co.search.min_time_separation_s = o.min_separation_s;
+  AdjustmentOptions& ao = co.adjustment;
   ao.model = adjustment_model_from_string(o.model, "--model");
   ao.unit = o.per == "flight" ? AdjustmentUnit::kFlight : AdjustmentUnit::kLine;
   ao.datum = o.datum == "mean" ? std::string() : o.datum;
   ao.weighted = !o.unweighted;
   ao.reject_k = o.reject_k;
   ao.drift_prior_mgal_per_h = o.drift_prior;
-  const AdjustmentResult r = adjust_crossovers(lines, xs, ao);
+  // The pipeline the service runs too (engine/campaign/campaign_crossovers);
+  // the flight is the directory's base name.
+  CampaignCrossoverBuilder builder(co);
+  std::vector<std::vector<ProductRow>> products;
+  std::vector<ProductMetadata> metadata;  // read first: a bad product.json fails before anything is written
+  for (const std::string& dir : o.products) {
+    products.push_back(read_gravity_csv((std::filesystem::path(dir) / "gravity.csv").string()));
+    metadata.push_back(read_product_metadata(dir));
+    builder.add_flight(flight_of(dir), products.back(), "--products (the flight is the directory's base name)");
+  }
+  const CampaignCrossovers campaign = std::move(builder).finish();
+  const std::vector<std::string>& flights = campaign.flights;
+  const std::vector<SurveyLine>& lines = campaign.lines;
+  const std::vector<Crossover>& xs = campaign.crossovers;
+  const AdjustmentResult& r = campaign.adjustment;
 
   std::filesystem::create_directories(o.out);
   const std::filesystem::path out(o.out);

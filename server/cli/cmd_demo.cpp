@@ -3,8 +3,9 @@
 // simulates a small campaign of survey flights, creates the campaign and
 // flights and uploads the files through the HTTP API as a field crew would,
 // queues a processing job per flight, polls them to completion, and prints
-// the campaign's closure table and the accuracy of each product against the
-// simulated truth, then where to look at the results.
+// the campaign's closure table, the crossovers of its lines before and after
+// their adjustment, and the accuracy of each product against the simulated
+// truth, then where to look at the results.
 #include <array>
 #include <atomic>
 #include <chrono>
@@ -37,6 +38,7 @@
 #include "engine/calibration/static_detection.hpp"
 #include "server/cli/commands.hpp"
 #include "server/cli/demo_client.hpp"
+#include "server/cli/demo_crossovers.hpp"
 #include "server/service/http_server.hpp"
 #include "server/service/service_database.hpp"
 #include "server/service/service_log.hpp"
@@ -52,6 +54,9 @@ using nlohmann::json;
 using Clock = std::chrono::steady_clock;
 using demo::DemoClient;
 using demo::expect;
+using demo::fmt;
+using demo::make_cross_line;
+using demo::print_crossovers;
 using demo::Reply;
 
 /// The demonstration flight: a short version of tests/data/short_survey.json
@@ -120,6 +125,7 @@ struct DemoFlight {
 /// Simulates flight `n` of the campaign (its own seed, day and sensor warm-up).
 DemoFlight simulate_flight(const Scenario& base, int n, const fs::path& root) {
   Scenario s = base;
+  make_cross_line(s, n);
   s.seed = base.seed + static_cast<unsigned>(n) * 101u;
   s.name = base.name + ", day " + std::to_string(n);
   s.start_gps_s = base.start_gps_s + 86400.0 * (n - 1) + 3600.0 * (n - 1);
@@ -173,16 +179,6 @@ CalibrationDocument lab_thermal_calibration(const Scenario& s, const std::string
   d.source = {{"demo", lab.name}, {"lab_hours", sim.duration_s() / 3600.0}};
   d.thermal = t;
   return d;
-}
-
-std::string fmt(const json& v, int decimals, int width) {
-  std::ostringstream s;
-  s << std::setw(width);
-  if (v.is_number())
-    s << std::fixed << std::setprecision(decimals) << v.get<double>();
-  else
-    s << "-";
-  return s.str();
 }
 
 /// The closure table (layout of METHODS.md's campaign table) with summary rows.
@@ -447,7 +443,7 @@ void poll_jobs(DemoClient& api, std::vector<DemoFlight>& flights, int workers) {
                                  (*st)["error"].dump());
 }
 
-/// Step 6: the accuracy of each product (downloaded through the API) against
+/// Step 7: the accuracy of each product (downloaded through the API) against
 /// the simulated truth; returns the worst RMS error with the thermal correction.
 double print_accuracy(DemoClient& api, const std::vector<DemoFlight>& flights) {
   std::cout << "\n== accuracy of the products against the simulated truth (on the lines; truth filtered like the"
@@ -477,7 +473,7 @@ double print_accuracy(DemoClient& api, const std::vector<DemoFlight>& flights) {
   return worst;
 }
 
-/// Step 7: where to look (URLs and tokens).
+/// Step 8: where to look (URLs and tokens).
 void print_where_to_look(const fs::path& data, const std::string& base_url, const DemoService& svc,
                          const DemoCampaign& campaign) {
   const std::vector<DemoFlight>& flights = campaign.flights;
@@ -489,6 +485,9 @@ void print_where_to_look(const fs::path& data, const std::string& base_url, cons
             << "   viewer token:   " << viewer << "\n"
             << "   crew token:     " << crew << "\n"
             << "   closures:       " << base_url << "/v1/campaigns/" << k << "/closures\n"
+            << "   crossovers:     " << base_url << "/v1/campaigns/" << k << "/crossovers[?model=bias-drift]\n"
+            << "   products:       " << base_url << "/v1/campaigns/" << k
+            << "/products?format=csv|xyz|geojson[&adjusted=true]\n"
             << "   flights:        " << base_url << "/v1/campaigns/" << k << "/flights\n";
   for (const DemoFlight& f : flights)
     std::cout << "   " << std::left << std::setw(16) << (f.name + ":") << std::right << base_url << "/v1/flights/"
@@ -548,10 +547,15 @@ void add_demo(CLI::App& app, Registry& reg) {
         expect(api.get("/v1/campaigns/" + std::to_string(campaign.id) + "/closures"), 200, "closures").parsed();
     print_closures(table);
 
-    // 6. Accuracy of each product (downloaded through the API) against the simulated truth.
+    // 6. The crossovers of the flights' lines, before and after the adjustment.
+    std::map<std::string, std::string> names;  // the crossovers name a flight by its id
+    for (const DemoFlight& f : campaign.flights) names[std::to_string(f.flight_id)] = f.name;
+    print_crossovers(api, campaign.id, names);
+
+    // 7. Accuracy of each product (downloaded through the API) against the simulated truth.
     const double worst = print_accuracy(api, campaign.flights);
 
-    // 7. Where to look.
+    // 8. Where to look.
     print_where_to_look(data, base_url, svc, campaign);
     std::cout << "demo finished in " << std::setprecision(0) << seconds_since(t_start) << " s (worst RMS dgd error with the thermal correction "
               << std::setprecision(3) << worst << " mGal)\n";

@@ -11,7 +11,9 @@
 #include <boost/beast/http.hpp>
 
 #include <filesystem>
+#include <iomanip>
 #include <optional>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 
@@ -113,6 +115,17 @@ inline const Reply& expect(const Reply& r, int status, const std::string& what) 
   if (r.status != status)
     throw std::runtime_error(what + ": HTTP " + std::to_string(r.status) + ": " + r.body.substr(0, 400));
   return r;
+}
+
+/// A JSON number with `decimals` decimals in `width` columns, "-" when it is not a number (null).
+inline std::string fmt(const nlohmann::json& v, int decimals, int width) {
+  std::ostringstream s;
+  s << std::setw(width);
+  if (v.is_number())
+    s << std::fixed << std::setprecision(decimals) << v.get<double>();
+  else
+    s << "-";
+  return s.str();
 }
 
 }  // namespace strapgrav::cli::demo

@@ -60,6 +60,13 @@ if(TARGET test_end_to_end)
   add_dependencies(test_end_to_end strapgrav)
 endif()
 
+# The campaign routes (crossovers, products) on two flights processed by
+# `strapgrav process` through the worker pool.
+strapgrav_integration_test(test_campaign_products LIBS ${SERVICE_LIBS})
+if(TARGET test_campaign_products)
+  add_dependencies(test_campaign_products strapgrav)
+endif()
+
 # `strapgrav demo --quick` end to end (the README's first command, bounded).
 strapgrav_integration_test(test_demo LIBS ${SERVICE_LIBS} TIMEOUT 600)
 if(TARGET test_demo)

@@ -1,0 +1,406 @@
+// GET /v1/campaigns/{cid}/crossovers and /products (issue 14, item 5) on two
+// small simulated flights processed by the real worker pool (`strapgrav
+// process`): flight A flies lines 1 and 2, flight B line 2 and the tie that
+// crosses both lines; a third flight has no job. The route's crossovers and
+// adjustment must be the command line's (`strapgrav crossovers` on the same
+// products, the flight directory named by the flight id), diff = a − b, the
+// adjusted products differ from the raw ones by each line's bias, every
+// format parses, and the access rules and parameter checks hold.
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include "api/service.hpp"
+#include "engine/formats/gravity_csv.hpp"
+#include "engine/formats/json_reader.hpp"
+#include "engine/simulation/scenario.hpp"
+#include "engine/simulation/simulator.hpp"
+#include "server/service/process_runner.hpp"
+#include "server/service/worker_pool.hpp"
+#include "tests/integration/http_client.hpp"
+#include "tests/integration/in_process_service.hpp"
+#include "tests/integration/pg_fixture.hpp"
+
+using namespace strapgrav;
+using namespace std::chrono_literals;
+using nlohmann::json;
+using strapgrav::testing::Client;
+using strapgrav::testing::PgEnvironment;
+using strapgrav::testing::Reply;
+namespace fs = std::filesystem;
+
+namespace {
+
+/// The small grid: two 12-km lines 8 km apart and one tie across both
+/// (lines of ≥ 120 s straight flight, what line detection keeps), 100 Hz,
+/// 2-minute parked periods; `part` picks what one flight flies.
+json scenario(unsigned seed, double start_gps_s, const json& part) {
+  json pattern = {{"start_lat_deg", 50.03}, {"start_lon_deg", 10.03}, {"lines", 2},       {"length_km", 12},
+                  {"spacing_km", 8},        {"ties", 1},              {"altitude_m", 1500}, {"tie_altitude_m", 1500},
+                  {"run_in_km", 1.5}};
+  pattern.update(part);
+  return {{"name", "crossover test"},
+          {"seed", seed},
+          {"start_gps_s", start_gps_s},
+          {"imu_rate_hz", 100},
+          {"airport", {{"static_pre_s", 120}, {"static_post_s", 120}, {"taxi_m", 200}}},
+          {"pattern", pattern},
+          {"gravity_field", {{"origin_lat_deg", 50.1}, {"origin_lon_deg", 10.1}, {"extent_km", 40}}}};
+}
+
+int run(const std::vector<std::string>& argv) {
+  pid_t pid = ::fork();
+  if (pid == 0) {
+    std::vector<char*> a;
+    for (auto& s : argv) a.push_back(const_cast<char*>(s.c_str()));
+    a.push_back(nullptr);
+    ::execv(a[0], a.data());
+    ::_exit(127);
+  }
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+/// A simulated flight as the test uploads it.
+struct TestFlight {
+  fs::path dir;        ///< imu.csv, gnss.csv
+  json reference;      ///< parking-position gravity
+  std::int64_t id = 0; ///< flight id
+  std::int64_t job = 0;
+};
+
+TestFlight simulate(const json& s, const fs::path& dir) {
+  const Simulation sim(scenario_from_json(s));
+  simulate_to_directory(sim, dir.string());
+  TestFlight f;
+  f.dir = dir;
+  f.reference = json::array();
+  for (const ReferencePoint& r : sim.references())
+    f.reference.push_back({{"lat_deg", r.lat_deg}, {"lon_deg", r.lon_deg}, {"h_m", r.h_m}, {"dg_mgal", r.dg_mgal.z()}});
+  return f;
+}
+
+/// The CSV body split into lines.
+std::vector<std::string> lines_of(const std::string& text) {
+  std::vector<std::string> out;
+  std::istringstream in(text);
+  for (std::string l; std::getline(in, l);) out.push_back(l);
+  return out;
+}
+
+class CampaignProducts : public ::testing::Test {
+ protected:
+  static inline strapgrav::testing::InProcessService* svc = nullptr;
+  static inline server::WorkerPool* workers = nullptr;
+  static inline std::string crew, viewer_b, admin;
+  static inline std::int64_t cid = 0, empty_cid = 0, skipped_fid = 0;
+  static inline std::vector<TestFlight> flights;
+  static inline fs::path root;
+
+  static void SetUpTestSuite() {
+    svc = new strapgrav::testing::InProcessService(api::Validators{});
+    crew = svc->token(api::Role::Crew, "org-a", "crew a");
+    viewer_b = svc->token(api::Role::Viewer, "org-b", "viewer b");
+    admin = svc->token(api::Role::Admin, "ops", "admin");
+    server::WorkerOptions w;
+    w.workers = 2;
+    w.lease_s = 30;
+    w.heartbeat_s = 0.5;
+    w.poll_s = 0.2;
+    server::ProcessRunnerOptions ro;
+    ro.executable = STRAPGRAV_EXE;
+    workers = new server::WorkerPool(*svc->pool, w, server::make_process_runner(ro));
+    workers->start();
+    root = PgEnvironment::dir() / "campaign-products";
+    fs::create_directories(root);
+    flights.push_back(simulate(scenario(31, 1047384000, {{"fly_ties", false}}), root / "sim-a"));
+    flights.push_back(simulate(
+        scenario(32, 1047384000 + 90000, {{"first_line", 2}, {"last_line", 2}, {"fly_ties", true}}), root / "sim-b"));
+
+    Client c(svc->port, crew);
+    const json campaign = {{"name", "grid"}, {"imu", {{"model", "sim"}, {"serial", "SIM"}}}, {"lever_arm_m", {0.0, 0.0, -1.5}}};
+    cid = c.post("/v1/campaigns", campaign).json()["id"];
+    empty_cid = c.post("/v1/campaigns", campaign).json()["id"];
+    const std::string flights_path = "/v1/campaigns/" + std::to_string(cid) + "/flights";
+    const json config = {{"imu", {{"profile", "navigation-grade"}}}, {"filter", {{"length_s", 120}}}};
+    int n = 0;
+    for (TestFlight& f : flights) {
+      ++n;
+      const json body = {{"name", "flight " + std::to_string(n)}, {"date", "2013-03-1" + std::to_string(4 + n)},
+                         {"reference", f.reference}};
+      f.id = c.post(flights_path, body).json()["id"];
+      const std::string fp = "/v1/flights/" + std::to_string(f.id);
+      for (const char* kind : {"imu", "gnss"})
+        ASSERT_EQ(c.send("PUT", fp + "/" + kind, slurp(f.dir / (std::string(kind) + ".csv"))).status, 201);
+      f.job = c.post(fp + "/jobs", {{"config", config}}).json()["job_id"];
+    }
+    // A flight without a job: listed as skipped, in both campaigns.
+    skipped_fid = c.post(flights_path, {{"name", "not flown"}, {"date", "2013-03-20"}}).json()["id"];
+    c.post("/v1/campaigns/" + std::to_string(empty_cid) + "/flights", {{"name", "not flown"}, {"date", "2013-03-20"}});
+    for (const TestFlight& f : flights) {
+      json st;
+      for (auto t0 = std::chrono::steady_clock::now(); std::chrono::steady_clock::now() - t0 < 240s;) {
+        st = c.get("/v1/jobs/" + std::to_string(f.job)).json();
+        const std::string s = st.value("state", "");
+        if (s == "succeeded" || s == "failed" || s == "cancelled") break;
+        std::this_thread::sleep_for(200ms);
+      }
+      ASSERT_EQ(st.value("state", ""), "succeeded") << st.dump();
+    }
+  }
+
+  static void TearDownTestSuite() {
+    if (workers) workers->stop();
+    delete workers;
+    workers = nullptr;
+    delete svc;
+    svc = nullptr;
+  }
+
+  static std::string campaign(const std::string& what) { return "/v1/campaigns/" + std::to_string(cid) + "/" + what; }
+
+  /// Each flight's product (GET /v1/flights/{fid}/gravity?format=csv) in ROOT/products/FID/gravity.csv.
+  static std::vector<std::string> product_dirs() {
+    Client c(svc->port, crew);
+    std::vector<std::string> dirs;
+    for (const TestFlight& f : flights) {
+      const fs::path d = root / "products" / std::to_string(f.id);
+      fs::create_directories(d);
+      Reply g = c.get("/v1/flights/" + std::to_string(f.id) + "/gravity?format=csv");
+      EXPECT_EQ(g.status, 200);
+      std::ofstream(d / "gravity.csv", std::ios::binary) << g.body;
+      dirs.push_back(d.string());
+    }
+    return dirs;
+  }
+};
+
+TEST_F(CampaignProducts, CrossoversAreTheCommandLinesOnTheSameProducts) {
+  Client c(svc->port, crew);
+  Reply r = c.get(campaign("crossovers"));
+  ASSERT_EQ(r.status, 200) << r.body;
+  const json x = r.json();
+  ASSERT_EQ(x["flights"].size(), 3u);
+  EXPECT_EQ(x["flights"][2]["flight_id"], skipped_fid);
+  EXPECT_TRUE(x["flights"][2]["skipped"].get<bool>());
+  EXPECT_TRUE(x["flights"][2]["job_id"].is_null());
+  EXPECT_FALSE(x["flights"][0]["skipped"].get<bool>());
+  EXPECT_EQ(x["flights"][0]["job_id"], flights[0].job);
+  EXPECT_EQ(x["model"], "bias");
+
+  // The tie of B crosses line 1 and line 2 of A and B's own line 2.
+  const json& rows = x["crossovers"];
+  ASSERT_GE(rows.size(), 3u) << r.body;
+  std::size_t across = 0;
+  double sum2 = 0.0, sum2_after = 0.0;
+  std::size_t used = 0;
+  for (const json& row : rows) {
+    EXPECT_NEAR(row["diff_mgal"].get<double>(), row["dgd_a_mgal"].get<double>() - row["dgd_b_mgal"].get<double>(),
+                1e-9);
+    across += row["flight_a"] != row["flight_b"] ? 1 : 0;
+    for (const char* f : {"flight_a", "flight_b"}) {
+      const std::string id = row[f];
+      EXPECT_TRUE(id == std::to_string(flights[0].id) || id == std::to_string(flights[1].id)) << id;
+    }
+    if (row["rejected"].get<bool>()) continue;
+    ++used;
+    sum2 += std::pow(row["diff_mgal"].get<double>(), 2);
+    sum2_after += std::pow(row["diff_adjusted_mgal"].get<double>(), 2);
+  }
+  EXPECT_GE(across, 2u);
+  const json& adj = x["adjustment"];
+  EXPECT_EQ(adj["crossovers"], rows.size());
+  EXPECT_EQ(adj["used"], used);
+  EXPECT_NEAR(adj["rms_before_mgal"].get<double>(), std::sqrt(sum2 / static_cast<double>(used)), 1e-9);
+  EXPECT_NEAR(adj["rms_after_mgal"].get<double>(), std::sqrt(sum2_after / static_cast<double>(used)), 1e-9);
+  EXPECT_LT(adj["rms_after_mgal"].get<double>(), adj["rms_before_mgal"].get<double>());
+
+  // The command line on the same products gives the same crossovers and adjustment.
+  const std::vector<std::string> dirs = product_dirs();
+  const fs::path out = root / "cli-crossovers";
+  std::vector<std::string> argv = {STRAPGRAV_EXE, "crossovers", "--out", out.string(), "--products"};
+  argv.insert(argv.end(), dirs.begin(), dirs.end());
+  ASSERT_EQ(run(argv), 0);
+  const json cli = read_json_file((out / "adjustment.json").string());
+  EXPECT_EQ(cli["crossovers"], adj["crossovers"]);
+  EXPECT_EQ(cli["used"], adj["used"]);
+  EXPECT_NEAR(cli["rms_before_mgal"].get<double>(), adj["rms_before_mgal"].get<double>(), 1e-9);
+  EXPECT_NEAR(cli["rms_after_mgal"].get<double>(), adj["rms_after_mgal"].get<double>(), 1e-9);
+  ASSERT_EQ(cli["lines"].size(), adj["lines"].size());
+  for (std::size_t i = 0; i < adj["lines"].size(); ++i) {
+    EXPECT_EQ(cli["lines"][i]["flight"], adj["lines"][i]["flight"]);
+    EXPECT_EQ(cli["lines"][i]["line"], adj["lines"][i]["line"]);
+    EXPECT_NEAR(cli["lines"][i]["bias_mgal"].get<double>(), adj["lines"][i]["bias_mgal"].get<double>(), 1e-9);
+  }
+  EXPECT_EQ(lines_of(slurp(out / "crossovers.csv")).size(), rows.size() + 1);
+
+  // The drift model is another adjustment of the same crossovers.
+  Reply d = c.get(campaign("crossovers?model=bias-drift"));
+  ASSERT_EQ(d.status, 200) << d.body;
+  EXPECT_EQ(d.json()["model"], "bias-drift");
+  EXPECT_EQ(d.json()["adjustment"]["model"], "bias-drift");
+  EXPECT_EQ(d.json()["crossovers"].size(), rows.size());
+}
+
+TEST_F(CampaignProducts, CsvIsEveryFlightsProductAndAdjustedDiffersByTheBias) {
+  Client c(svc->port, crew);
+  Reply raw = c.get(campaign("products?format=csv"));
+  ASSERT_EQ(raw.status, 200) << raw.body.substr(0, 300);
+  EXPECT_EQ(raw.headers["content-type"], "text/csv");
+  EXPECT_EQ(raw.headers["transfer-encoding"], "chunked");
+  Reply adjusted = c.get(campaign("products?format=csv&adjusted=true"));
+  ASSERT_EQ(adjusted.status, 200);
+  const json adj = c.get(campaign("crossovers")).json()["adjustment"];
+
+  // Both parse as gravity.csv (the trailing flight column is ignored) ...
+  const fs::path d = root / "products-csv";
+  fs::create_directories(d);
+  std::ofstream(d / "raw.csv", std::ios::binary) << raw.body;
+  std::ofstream(d / "adjusted.csv", std::ios::binary) << adjusted.body;
+  const std::vector<ProductRow> r = read_gravity_csv((d / "raw.csv").string());
+  const std::vector<ProductRow> a = read_gravity_csv((d / "adjusted.csv").string());
+  ASSERT_EQ(r.size(), a.size());
+  const std::vector<std::string> text = lines_of(raw.body);
+  EXPECT_EQ(text.front(), "time_s,lat_deg,lon_deg,h_m,line,dgn_mgal,dge_mgal,dgd_mgal,sdgn_mgal,sdge_mgal,sdgd_mgal,flight");
+  // ... and hold each flight's product in order, named by the flight id.
+  std::size_t row = 0;
+  for (const TestFlight& f : flights) {
+    Reply g = c.get("/v1/flights/" + std::to_string(f.id) + "/gravity?format=csv");
+    const std::size_t n = lines_of(g.body).size() - 1;
+    ASSERT_GT(n, 100u);
+    for (std::size_t i = 0; i < n; ++i, ++row) {
+      const std::string& l = text[row + 1];
+      ASSERT_EQ(l.substr(l.rfind(',') + 1), std::to_string(f.id)) << l;
+    }
+  }
+  EXPECT_EQ(row, r.size());
+
+  // adjusted = raw − bias of the row's line (σ of the bias in quadrature), unchanged off the lines.
+  std::map<std::pair<std::string, std::string>, double> bias;
+  for (const json& u : adj["lines"])
+    if (u["connected"].get<bool>()) bias[{u["flight"], u["line"]}] = u["bias_mgal"];
+  ASSERT_GE(bias.size(), 3u);
+  std::size_t corrected = 0;
+  for (std::size_t i = 0; i < r.size(); ++i) {
+    const std::string& l = text[i + 1];
+    const std::string flight = l.substr(l.rfind(',') + 1);
+    auto it = bias.find({flight, r[i].line});
+    const double b = it == bias.end() ? 0.0 : it->second;
+    if (!std::isfinite(r[i].dg_mgal.z())) continue;
+    ASSERT_NEAR(r[i].dg_mgal.z() - a[i].dg_mgal.z(), b, 1.01e-4) << l;  // both rounded to 4 decimals
+    EXPECT_EQ(r[i].dg_mgal.x(), a[i].dg_mgal.x());
+    if (it != bias.end() && std::abs(b) > 1e-3) ++corrected;
+  }
+  EXPECT_GT(corrected, 100u);
+}
+
+TEST_F(CampaignProducts, XyzAndGeoJsonParse) {
+  Client c(svc->port, crew);
+  for (const char* adjusted : {"false", "true"}) {
+    SCOPED_TRACE(adjusted);
+    Reply xyz = c.get(campaign(std::string("products?format=xyz&adjusted=") + adjusted));
+    ASSERT_EQ(xyz.status, 200);
+    // Geosoft XYZ: comments, //flight and //date statements, LINE/TIE
+    // sections, rows of the 10 columns ('*' the dummy).
+    std::size_t flight_statements = 0, sections = 0, data = 0;
+    std::set<std::string> flights_seen;
+    for (const std::string& l : lines_of(xyz.body)) {
+      if (l.rfind("//flight ", 0) == 0) {
+        ++flight_statements;
+        flights_seen.insert(l.substr(9));
+      } else if (l.rfind("//date ", 0) == 0) {
+        EXPECT_EQ(l.size(), 17u) << l;  // //date YYYY/MM/DD
+      } else if (l.rfind("/", 0) == 0) {
+        continue;
+      } else if (l.rfind("LINE ", 0) == 0 || l.rfind("TIE ", 0) == 0) {
+        ++sections;
+      } else {
+        std::istringstream in(l);
+        std::size_t fields = 0;
+        for (std::string v; in >> v; ++fields)
+          if (v != "*") (void)std::stod(v);
+        ASSERT_EQ(fields, 10u) << l;
+        ++data;
+      }
+    }
+    EXPECT_EQ(flight_statements, 2u);
+    EXPECT_EQ(flights_seen, (std::set<std::string>{std::to_string(flights[0].id), std::to_string(flights[1].id)}));
+    EXPECT_GE(sections, 4u);
+    EXPECT_GT(data, 200u);
+    EXPECT_NE(xyz.body.find("/ skipped: flight " + std::to_string(skipped_fid)), std::string::npos);
+    EXPECT_EQ(xyz.body.find("/ adjustment: none") != std::string::npos, std::string(adjusted) == "false");
+
+    Reply geo = c.get(campaign(std::string("products?format=geojson&adjusted=") + adjusted));
+    ASSERT_EQ(geo.status, 200);
+    EXPECT_EQ(geo.headers["content-type"], "application/geo+json");
+    const json g = geo.json();
+    ASSERT_TRUE(g.is_object()) << geo.body.substr(0, 300);
+    EXPECT_EQ(g["type"], "FeatureCollection");
+    EXPECT_EQ(g["features"].size(), sections);
+    std::set<std::string> in_features;
+    for (const json& f : g["features"]) {
+      EXPECT_EQ(f["type"], "Feature");
+      EXPECT_EQ(f["geometry"]["type"], "LineString");
+      EXPECT_EQ(f["properties"]["time_s"].size(), f["geometry"]["coordinates"].size());
+      in_features.insert(f["properties"]["flight"].get<std::string>());
+    }
+    EXPECT_EQ(in_features, flights_seen);
+    EXPECT_EQ(g["strapgrav"]["flights"].size(), 2u);
+    EXPECT_EQ(g["strapgrav"]["skipped"].size(), 1u);
+    EXPECT_EQ(g["strapgrav"]["adjusted"].get<bool>(), std::string(adjusted) == "true");
+  }
+}
+
+TEST_F(CampaignProducts, ACampaignWithoutCrossingLinesAnswersZeroCrossovers) {
+  Client c(svc->port, crew);
+  Reply r = c.get("/v1/campaigns/" + std::to_string(empty_cid) + "/crossovers");
+  ASSERT_EQ(r.status, 200) << r.body;
+  EXPECT_TRUE(r.json()["crossovers"].empty());
+  EXPECT_EQ(r.json()["adjustment"]["crossovers"], 0);
+  EXPECT_EQ(r.json()["adjustment"]["rms_before_mgal"], 0.0);
+  EXPECT_TRUE(r.json()["flights"][0]["skipped"].get<bool>());
+  Reply p = c.get("/v1/campaigns/" + std::to_string(empty_cid) + "/products?adjusted=true");
+  ASSERT_EQ(p.status, 200) << p.body;
+  EXPECT_EQ(lines_of(p.body).size(), 1u);  // the header alone
+  Reply g = c.get("/v1/campaigns/" + std::to_string(empty_cid) + "/products?format=geojson");
+  ASSERT_EQ(g.status, 200);
+  EXPECT_TRUE(g.json()["features"].empty());
+}
+
+TEST_F(CampaignProducts, OtherOrganizationsGet404AndBadParameters400NamingThem) {
+  for (const char* what : {"crossovers", "products"}) {
+    SCOPED_TRACE(what);
+    EXPECT_EQ(Client(svc->port, viewer_b).get(campaign(what)).status, 404);
+    EXPECT_EQ(Client(svc->port).get(campaign(what)).status, 401);
+    EXPECT_EQ(Client(svc->port, admin).get(campaign(what)).status, 200);
+    EXPECT_EQ(Client(svc->port, crew).get("/v1/campaigns/999999/" + std::string(what)).status, 404);
+  }
+  Client c(svc->port, crew);
+  for (auto [target, field] : {std::pair{"crossovers?model=drift", "model"}, std::pair{"products?format=shp", "format"},
+                               std::pair{"products?adjusted=yes", "adjusted"},
+                               std::pair{"products?adjusted=true&model=x", "model"}}) {
+    Reply r = c.get(campaign(target));
+    EXPECT_EQ(r.status, 400) << target;
+    EXPECT_EQ(r.field(), field) << target << " " << r.body;
+  }
+}
+
+}  // namespace
+
+STRAPGRAV_PG_TEST_MAIN()
