@@ -167,6 +167,14 @@ int row_of(const Observation& o, const Layout& lay, int idx[4], double c[4]) {
 /// Solves one round: the parameters and, when asked, the datum-constrained inverse of N.
 void solve(const std::vector<Observation>& obs, const std::vector<bool>& rejected, const Layout& lay,
            double drift_prior_mgal_per_h, Eigen::VectorXd& x, Eigen::MatrixXd* n_inv) {
+  if (lay.size == 0) {
+    // No kept crossover reaches any unit (lines that do not cross): nothing
+    // to solve, and maxCoeff() of an empty diagonal below is undefined
+    // (it crashed the campaign routes on such a campaign).
+    x.resize(0);
+    if (n_inv) n_inv->resize(0, 0);
+    return;
+  }
   Eigen::MatrixXd n = Eigen::MatrixXd::Zero(lay.size, lay.size);
   Eigen::VectorXd rhs = Eigen::VectorXd::Zero(lay.size);
   int idx[4];
