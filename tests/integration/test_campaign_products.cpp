@@ -13,6 +13,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <map>
 #include <set>
 #include <sstream>
@@ -39,13 +40,14 @@ namespace fs = std::filesystem;
 
 namespace {
 
-/// The small grid: two 12-km lines 8 km apart and one tie across both
-/// (lines of ≥ 120 s straight flight, what line detection keeps), 100 Hz,
-/// 2-minute parked periods; `part` picks what one flight flies.
+/// The small grid: two 16-km lines 12 km apart and one tie across both
+/// (each ≥ 200 s of straight flight with the run-ins: line detection keeps
+/// 120 s after trimming and smoothing the ends), 100 Hz, 2-minute parked
+/// periods; `part` picks what one flight flies.
 json scenario(unsigned seed, double start_gps_s, const json& part) {
-  json pattern = {{"start_lat_deg", 50.03}, {"start_lon_deg", 10.03}, {"lines", 2},       {"length_km", 12},
-                  {"spacing_km", 8},        {"ties", 1},              {"altitude_m", 1500}, {"tie_altitude_m", 1500},
-                  {"run_in_km", 1.5}};
+  json pattern = {{"start_lat_deg", 50.03}, {"start_lon_deg", 10.03}, {"lines", 2},       {"length_km", 16},
+                  {"spacing_km", 12},       {"ties", 1},              {"altitude_m", 1500}, {"tie_altitude_m", 1500},
+                  {"run_in_km", 2}};
   pattern.update(part);
   return {{"name", "crossover test"},
           {"seed", seed},
@@ -230,6 +232,9 @@ TEST_F(CampaignProducts, CrossoversAreTheCommandLinesOnTheSameProducts) {
   EXPECT_NEAR(adj["rms_before_mgal"].get<double>(), std::sqrt(sum2 / static_cast<double>(used)), 1e-9);
   EXPECT_NEAR(adj["rms_after_mgal"].get<double>(), std::sqrt(sum2_after / static_cast<double>(used)), 1e-9);
   EXPECT_LT(adj["rms_after_mgal"].get<double>(), adj["rms_before_mgal"].get<double>());
+  std::cout << "[ measure ] " << rows.size() << " crossovers (" << across << " across flights) of " << x["lines"]
+            << " line pieces: RMS " << adj["rms_before_mgal"] << " mGal before, " << adj["rms_after_mgal"]
+            << " after the bias adjustment\n";
 
   // The command line on the same products gives the same crossovers and adjustment.
   const std::vector<std::string> dirs = product_dirs();
