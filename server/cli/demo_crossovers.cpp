@@ -35,11 +35,12 @@ std::string name_of(const std::map<std::string, std::string>& names, const json&
 
 void print_rows(const json& rows, const std::map<std::string, std::string>& names) {
   constexpr std::size_t kShown = 12;
-  std::cout << std::left << std::setw(18) << "line a" << std::setw(18) << "line b" << std::right << std::setw(12)
+  // Indented: the table's rows are not flight rows (which start with the flight's name).
+  std::cout << "   " << std::left << std::setw(18) << "line a" << std::setw(18) << "line b" << std::right << std::setw(12)
             << "a - b mGal" << std::setw(12) << "adjusted" << "\n";
   for (std::size_t i = 0; i < rows.size() && i < kShown; ++i) {
     const json& r = rows[i];
-    std::cout << std::left << std::setw(18) << name_of(names, r["flight_a"]) + " " + r["line_a"].get<std::string>()
+    std::cout << "   " << std::left << std::setw(18) << name_of(names, r["flight_a"]) + " " + r["line_a"].get<std::string>()
               << std::setw(18) << name_of(names, r["flight_b"]) + " " + r["line_b"].get<std::string>() << std::right
               << fmt(r["diff_mgal"], 2, 12) << fmt(r["diff_adjusted_mgal"], 2, 12)
               << (r["rejected"].get<bool>() ? "  (rejected)" : "") << "\n";

@@ -150,6 +150,23 @@ TEST(Demo, QuickCampaignThroughTheServiceWithClosuresAndAccuracy) {
   }
   EXPECT_EQ(lines_starting(closure_part, "RMS").size(), 1u) << closure_part;
 
+  // The crossovers (the second flight's line crosses the first's), between
+  // the closure table and the accuracy: RMS before and after, both models.
+  const std::size_t crossovers = out.find("== crossovers");
+  ASSERT_NE(crossovers, std::string::npos) << out;
+  EXPECT_LT(table, crossovers);
+  EXPECT_LT(crossovers, accuracy);
+  const auto rms = lines_starting(out.substr(crossovers, accuracy - crossovers), "crossover RMS");
+  ASSERT_EQ(rms.size(), 2u) << out.substr(crossovers, accuracy - crossovers);
+  for (const std::string& row : rms) {
+    std::smatch x;
+    ASSERT_TRUE(std::regex_search(row, x, std::regex("\\(([0-9]+) of ([0-9]+) crossovers.*before ([0-9.]+) mGal.*"
+                                                      "per line ([0-9.]+) mGal"))) << row;
+    EXPECT_GE(std::stoi(x[2]), 1) << row;
+    EXPECT_GT(std::stod(x[3]), 0.0) << row;
+    EXPECT_LE(std::stod(x[4]), std::stod(x[3])) << row;
+  }
+
   // Where to look: data directory, tokens, URLs; the service can be restarted on it.
   std::smatch m;
   const std::string where = out.substr(look);
@@ -187,6 +204,10 @@ TEST(Demo, QuickCampaignThroughTheServiceWithClosuresAndAccuracy) {
   EXPECT_TRUE(table_json["closures"][0]["closure_thermal_mgal"].is_number());
   EXPECT_EQ(table_json["closures"][0]["calibration_method"], "thermal");
   EXPECT_EQ(c.get("/v1/flights/1/gravity?format=csv").status, 200);
+  const std::string campaign = closures.substr(0, closures.rfind('/'));
+  auto x = c.get(campaign + "/crossovers").json();
+  EXPECT_GE(x["crossovers"].size(), 1u) << x.dump();
+  EXPECT_EQ(c.get(campaign + "/products?format=xyz&adjusted=true").status, 200);
   ::kill(serve, SIGTERM);
   int status = 0;
   ::waitpid(serve, &status, 0);
