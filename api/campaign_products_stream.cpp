@@ -67,6 +67,17 @@ class CampaignProductsBody final : public BodySource {
     return m;
   }
 
+  /// The metadata comments, saying why the metadata is unknown: the
+  /// engine's text for a product without product.json speaks of an old
+  /// product directory, which a job's results are not.
+  std::string metadata_comments() const {
+    std::string text = xyz_metadata_comments(metadata());
+    const std::string old_product = "none (no product.json: a product older than it)";
+    if (auto at = text.find(old_product); at != std::string::npos)
+      text.replace(at, old_product.size(), "none (the service keeps no product.json with a job's results)");
+    return text;
+  }
+
   std::string adjustment_text() const {
     if (!what_.adjustment) return "none (the products as processed)";
     const AdjustmentOptions& o = what_.adjustment->options;
@@ -109,7 +120,7 @@ class CampaignProductsBody final : public BodySource {
       out.append("//flight ").append(name).append("\n//date ").append(date).append("\n");
       out.append("/ flight ").append(name).append(": ").append(one_line(f.flight.name));
       out.append(", job ").append(std::to_string(*f.job)).append("\n");
-      out.append(xyz_metadata_comments(metadata()));
+      out.append(metadata_comments());
       out.append("/ rows off the lines left out: ").append(std::to_string(xyz_rows_off_lines(rows))).append("\n");
       out.append(xyz_column_names_comment());
       append_xyz_sections(out, rows);
