@@ -109,7 +109,7 @@ class Autopilot {
     const Local along{std::cos(lh), std::sin(lh)};
     const Local right{-std::sin(lh), std::cos(lh)};
     bool first = true;
-    for (int i = p.first_line; i <= last; ++i) {
+    for (int i = p.first_line; p.fly_lines && i <= last; ++i) {
       const double off = (i - 1) * sp;
       const bool fwd = ((i - 1) % 2) == 0;
       Local a{start1.n + off * right.n, start1.e + off * right.e};
@@ -175,6 +175,7 @@ class Autopilot {
 
   double first_altitude() const {
     const auto& p = s_.pattern;
+    if (!p.fly_lines) return p.tie_altitude_m;
     if (p.first_line - 1 < static_cast<int>(p.line_altitudes_m.size()) && p.first_line >= 1)
       return p.line_altitudes_m[static_cast<std::size_t>(p.first_line - 1)];
     return p.altitude_m;

@@ -61,7 +61,9 @@ PatternSpec pattern_from(JsonObject o) {
   p.run_in_km = o.number_or("run_in_km", p.run_in_km, 0.5, 50.0);
   p.first_line = static_cast<int>(o.integer_or("first_line", p.first_line, 1, 500));
   p.last_line = static_cast<int>(o.integer_or("last_line", p.last_line, 0, 500));
+  p.fly_lines = o.boolean_or("fly_lines", p.fly_lines);
   p.fly_ties = o.boolean_or("fly_ties", p.fly_ties);
+  if (!p.fly_lines && (!p.fly_ties || p.ties == 0)) o.fail("fly_lines", "false and no tie lines flown: the flight flies nothing");
   if (p.first_line > p.lines) o.fail("first_line", "exceeds the number of lines");
   if (p.last_line != 0 && p.last_line < p.first_line) o.fail("last_line", "is before first_line");
   o.finish();
@@ -121,6 +123,11 @@ Scenario scenario_from_json(const nlohmann::json& j) {
     JsonObject g = o.object("gnss");
     s.gnss = gnss_error_spec_from_json(g);
   }
+  // scenario.json, as `simulate` writes it, records what was flown (the
+  // lines' times, the static periods, the reference gravity) under "truth".
+  // It is output, not input: reading the file back ignores it, so that
+  // `simulate --scenario DIR/scenario.json` flies the same flight again.
+  (void)o.raw("truth");
   const double ratio = s.imu_rate_hz / s.truth_rate_hz;
   if (std::abs(ratio - std::round(ratio)) > 1e-9)
     o.fail("truth_rate_hz", "must divide imu_rate_hz (truth epochs fall on IMU epochs)");
@@ -170,7 +177,7 @@ nlohmann::json to_json(const Scenario& s) {
         {"line_altitudes_m", p.line_altitudes_m}, {"ties", p.ties},
         {"tie_spacing_km", p.tie_spacing_km}, {"tie_altitude_m", p.tie_altitude_m},
         {"run_in_km", p.run_in_km}, {"first_line", p.first_line}, {"last_line", p.last_line},
-        {"fly_ties", p.fly_ties}}},
+        {"fly_lines", p.fly_lines}, {"fly_ties", p.fly_ties}}},
       {"turbulence",
        {{"vertical_accel_rms_mps2", t.vertical_accel_rms_mps2}, {"roll_rms_deg", t.roll_rms_deg},
         {"pitch_rms_deg", t.pitch_rms_deg}, {"yaw_rms_deg", t.yaw_rms_deg},
@@ -231,6 +238,7 @@ const std::string& scenario_example_text() {
     "ties": 1, "tie_spacing_km": 20.0, "tie_altitude_m": 3000.0,
     "run_in_km": 4.0,                   // straight run-in and run-out at each end
     "first_line": 1, "last_line": 0,    // fly a subset (0 = to the last line)
+    "fly_lines": true,                  // false: tie lines only (with fly_ties)
     "fly_ties": true
   },
 

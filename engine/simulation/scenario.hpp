@@ -68,6 +68,7 @@ struct PatternSpec {
   double run_in_km = 4.0;          ///< straight run-in and run-out beyond each line end
   int first_line = 1;              ///< first line flown (several flights share a pattern)
   int last_line = 0;               ///< last line flown (0 = all)
+  bool fly_lines = true;           ///< fly lines first_line … last_line (false: tie lines only)
   bool fly_ties = true;            ///< fly the tie lines after the lines
 };
 

@@ -16,6 +16,7 @@ void register_commands(CLI::App& app) {
   add_worker(app, reg);
   add_token(app, reg);
   add_simulate(app, reg);
+  add_simulate_campaign(app, reg);
   add_navcheck(app, reg);
   add_simulate_lab(app, reg);
   add_calibrate(app, reg);

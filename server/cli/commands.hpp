@@ -47,6 +47,8 @@ void add_worker(CLI::App& app, Registry& reg);
 void add_token(CLI::App& app, Registry& reg);
 
 void add_simulate(CLI::App& app, Registry& reg);
+/// `simulate-campaign` (server/cli/cmd_simulate_campaign.cpp): several flights of one survey.
+void add_simulate_campaign(CLI::App& app, Registry& reg);
 void add_navcheck(CLI::App& app, Registry& reg);
 /// `simulate-lab`, `calibrate`, `correct` (server/cli/cmd_simulate_lab.cpp, cmd_calibrate.cpp, cmd_correct.cpp).
 void add_simulate_lab(CLI::App& app, Registry& reg);
