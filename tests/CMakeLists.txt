@@ -6,15 +6,23 @@ include(GoogleTest)
 # (the folders mirror engine/), each discovered test by test (so a file under
 # work never blocks the others).
 file(GLOB_RECURSE UNIT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/test_*.cpp)
+# Unit test files whose tests are long: CTest label "long" (deploy/test.sh
+# runs them in their bounded form unless STRAPGRAV_LONG=1; `ctest -LE long`
+# leaves them out).
+set(LONG_UNIT_TESTS test_campaign_acceptance)
 foreach(src ${UNIT_SOURCES})
   get_filename_component(name ${src} NAME_WE)
+  set(labels "")
+  if(name IN_LIST LONG_UNIT_TESTS)
+    set(labels LABELS long)
+  endif()
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE strapgrav_engine GTest::gtest GTest::gtest_main)
   target_compile_options(${name} PRIVATE ${STRAPGRAV_WARNINGS})
   target_compile_definitions(${name} PRIVATE STRAPGRAV_EXE="$<TARGET_FILE:strapgrav>"
                              STRAPGRAV_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   add_dependencies(${name} strapgrav)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900 ${labels})
 endforeach()
 
 # Benchmarks: built always, run by `strapgrav-bench` / deploy/bench.sh, never

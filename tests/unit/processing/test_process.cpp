@@ -19,6 +19,7 @@
 #include "engine/analysis/product_evaluation.hpp"
 #include "engine/simulation/simulator.hpp"
 #include "engine/calibration/static_detection.hpp"
+#include "tests/unit/lab_bsc.hpp"
 
 using namespace strapgrav;
 
@@ -164,27 +165,12 @@ TEST(Process, PpkGnssWithAnErrorFreeImu) {
 namespace {
 
 /// What a survey crew does before the campaign: a BSC of the flight's IMU
-/// from the 26 face/edge/corner poses, 1 min each (tests/data/lab_bsc_26.json),
-/// at the sensor's operating temperature, packaged as process_flight's
-/// per-sample correction (the hook of `strapgrav process --calibration`).
+/// at the sensor's operating temperature (tests/unit/lab_bsc.hpp), packaged
+/// as process_flight's per-sample correction (the hook of `strapgrav process
+/// --calibration`).
 CalibrationHook lab_bsc_of(const Scenario& flight, unsigned lab_seed) {
-  LabScenario lab = read_lab_scenario_file(STRAPGRAV_SOURCE_DIR "/tests/data/lab_bsc_26.json");
-  lab.imu = flight.imu;
-  lab.lab_errors = flight.lab_errors;
-  lab.seed = lab_seed;
-  lab.oven.temperatures_c = {flight.temperature.operating_c};
-  const LabSimulation sim(lab);
-  const StaticIntervalDetector det = run_static_detector(sim);
-  BscOptions o;
-  o.gravity_mps2 = lab.gravity_mps2();
-  o.latitude_rad = lab.site.lat_deg * M_PI / 180.0;
-  CalibrationDocument doc;
-  doc.method = CalibrationMethod::Bsc;
-  doc.imu_serial = lab.serial;
-  doc.bsc = fit_bsc(det.intervals(), o);
-  doc.bsc->gyro_applied = doc.bsc->gyro_observable;  // --gyro auto
-  doc.temp_min_c = doc.bsc->temp_min_c;
-  doc.temp_max_c = doc.bsc->temp_max_c;
+  const CalibrationDocument doc =
+      test::lab_bsc(flight.imu, flight.lab_errors, flight.temperature.operating_c, lab_seed);
   return make_calibration_hook(doc, 1.0 / flight.imu_rate_hz);
 }
 
