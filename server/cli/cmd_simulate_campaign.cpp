@@ -31,7 +31,14 @@ void add_simulate_campaign(CLI::App& app, Registry& reg) {
     if (o->out.empty()) throw InputError("simulate-campaign: --out is required");
     const auto t0 = std::chrono::steady_clock::now();
     // Every flight is flown (paths, schedule) before anything is written.
-    const CampaignSimulation sim(read_campaign_scenario_file(o->scenario));
+    CampaignScenario campaign = read_campaign_scenario_file(o->scenario);
+    const CampaignSimulation sim = [&] {
+      try {
+        return CampaignSimulation(std::move(campaign));
+      } catch (const InputError& e) {
+        throw InputError(o->scenario + ": " + e.what());  // a flight that cannot be flown, or the schedule
+      }
+    }();
     ProgressBar bar("simulate-campaign", o->quiet);
     sim.write(o->out, [&](double f) { bar.update(f); });
     bar.done();
