@@ -27,6 +27,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <map>
 #include <stdexcept>
 
 #include "engine/analysis/product_evaluation.hpp"
@@ -172,6 +173,32 @@ struct AdjustedFigures {
   PooledAccuracy truth;       ///< the adjusted products against the truth
 };
 
+/**
+ * @brief The best any bias per line could do: RMS of product − filtered
+ *        truth over the line samples of all flights with each line's own
+ *        mean error removed (the truth tells the bias; the crossovers only
+ *        estimate it).
+ */
+double oracle_line_bias_rms_mgal(const std::vector<ProcessedFlight>& flights) {
+  double sq = 0.0;
+  std::size_t n = 0;
+  for (const ProcessedFlight& f : flights) {
+    const std::vector<ProductRow> truth = filtered_truth_product(f);
+    std::map<std::string, std::vector<double>> errors;
+    for (std::size_t i = 0; i < f.rows.size(); ++i) {
+      const double e = f.rows[i].dg_mgal.z() - truth[i].dg_mgal.z();
+      if (!f.rows[i].line.empty() && std::isfinite(e)) errors[f.rows[i].line].push_back(e);
+    }
+    for (const auto& [line, e] : errors) {
+      double mean = 0.0;
+      for (double x : e) mean += x / static_cast<double>(e.size());
+      for (double x : e) sq += (x - mean) * (x - mean);
+      n += e.size();
+    }
+  }
+  return std::sqrt(sq / static_cast<double>(std::max<std::size_t>(1, n)));
+}
+
 /// The figures of one campaign run.
 struct CampaignFigures {
   std::size_t lines = 0, crossovers = 0;
@@ -179,6 +206,7 @@ struct CampaignFigures {
   std::vector<AdjustedFigures> adjusted;  ///< in the order of adjustment_choices()
   double truth_crossover_rms_mgal = 0.0;  ///< crossovers of the truth filtered along each track
   double truth_crossover_after_bias_mgal = 0.0;  ///< … after a bias per line (signal absorbed)
+  double oracle_line_bias_rms_mgal = 0.0;  ///< against the truth with each line's true mean error removed
   /// The figures of the adjustment named `name`.
   [[nodiscard]] const AdjustedFigures& of(const std::string& name) const {
     for (const AdjustedFigures& a : adjusted)
@@ -214,12 +242,15 @@ CampaignFigures run_campaign(const CampaignScenario& c, const CalibrationDocumen
   const Levelling p = level(perfect, adjustment_choices()[0]);
   r.truth_crossover_rms_mgal = p.result.rms_before_mgal;
   r.truth_crossover_after_bias_mgal = p.result.rms_after_mgal;
+  r.oracle_line_bias_rms_mgal = oracle_line_bias_rms_mgal(flights);
 
   std::printf("%s: %zu line pieces, %zu crossovers; RMS against the truth before the adjustment %.3f mGal "
               "(mean %+.3f, %zu samples)\n",
               what, r.lines, r.crossovers, r.before.rms_mgal, r.before.mean_mgal, r.before.samples);
   std::printf("  the truth filtered along each track: crossover RMS %.3f mGal, %.3f after a bias per line\n",
               r.truth_crossover_rms_mgal, r.truth_crossover_after_bias_mgal);
+  std::printf("  each line's true mean error removed (the best a bias per line can do): %.3f mGal\n",
+              r.oracle_line_bias_rms_mgal);
   for (const AdjustedFigures& a : r.adjusted)
     std::printf("  %-22s crossovers %zu used, RMS %.3f -> %.3f mGal (single line %.3f -> %.3f); "
                 "against the truth %.3f mGal (mean %+.3f)\n",
@@ -251,15 +282,45 @@ CampaignScenario acceptance_campaign() {
 }  // namespace
 
 // Bounded form (default, CI): the example campaign at 100 Hz instead of its
-// 300 Hz. STRAPGRAV_LONG=1: at 300 Hz.
+// 300 Hz (about 25 s per test on one core). STRAPGRAV_LONG=1: at 300 Hz.
+//
+// Measured (100 Hz; STRAPGRAV_LONG in the README), 62 crossovers (the 48 of
+// lines and ties, and the straight transit legs home, which detection takes
+// for lines):
+//  - lab BSC at 20 °C: closures −16.5 … −18.2 mGal, products −2.33 mGal
+//    off the truth on average (the warm-up is exponential, the drift
+//    correction linear: what is left bows the same way on every flight),
+//    2.52 mGal RMS. Crossovers 2.12 → 1.39 mGal (bias per line); against
+//    the truth 2.60 mGal after it: a common offset has no crossover.
+//  - thermal BSC (10/20/30/40 °C): closures −1.27 … +0.06 mGal, 0.89 mGal
+//    RMS against the truth; crossovers 1.98 → 1.46 mGal (bias per line),
+//    against the truth 1.07 after it, 0.82 after a bias per flight.
+// The target (≤ 0.5 mGal after adjustment) is not met. What bounds it:
+//  - within a line the product's error is the noise floor of a single
+//    flight at L = 120 s (LESSONS.md: 4 µg/√Hz → 0.45 mGal, this GNSS
+//    model 0.59 mGal, together ≈ 0.74): with each line's true mean error
+//    removed the products are still 0.70 mGal off. No levelling goes below;
+//  - the crossovers compare the field filtered along two directions: the
+//    truth itself, filtered along each track as the products are, has a
+//    crossover RMS of 1.13 mGal (0.66 after a bias per line, i.e. signal
+//    put into the biases). That is why a bias per line makes the products
+//    worse against the truth, and a bias per flight (3 unknowns, not 23)
+//    better.
 TEST(CampaignAcceptance, NavigationGradeCampaignWithFixedTemperatureBsc) {
   const CampaignScenario c = acceptance_campaign();
   ASSERT_GE(c.flights.size(), 3u);
   const CampaignFigures r =
       run_campaign(c, test::lab_bsc(c.survey.imu, c.survey.lab_errors, 20.0, 4242u), "lab BSC at 20 degC");
   record("bsc20_", r);
-  EXPECT_GE(r.crossovers, 40u);  // a real network: every line crosses every tie of F2 and of F3
+  EXPECT_GE(r.crossovers, 48u);  // a real network: every line crosses every tie of F2 and of F3
   EXPECT_GT(r.before.samples, 10000u);
+  for (const AdjustedFigures& a : r.adjusted) {
+    EXPECT_LT(a.result.rms_after_mgal, a.result.rms_before_mgal) << a.name;
+    // The thermal residual common to all flights: the crossovers cannot see
+    // it, so no adjustment (mean datum) moves the campaign's mean error much.
+    EXPECT_NEAR(a.truth.mean_mgal, r.before.mean_mgal, 0.5) << a.name;
+  }
+  EXPECT_LT(r.before.mean_mgal, -1.0);
 }
 
 TEST(CampaignAcceptance, NavigationGradeCampaignWithThermalBsc) {
@@ -267,6 +328,21 @@ TEST(CampaignAcceptance, NavigationGradeCampaignWithThermalBsc) {
   const CampaignFigures r =
       run_campaign(c, test::lab_thermal_bsc(c.survey.imu, c.survey.lab_errors, 4243u), "lab BSC at 10/20/30/40 degC");
   record("thermal_bsc_", r);
-  EXPECT_GE(r.crossovers, 40u);
-
+  EXPECT_GE(r.crossovers, 48u);
+  EXPECT_LT(r.before.rms_mgal, 1.2);
+  double best = r.before.rms_mgal;
+  for (const AdjustedFigures& a : r.adjusted) {
+    EXPECT_LT(a.result.rms_after_mgal, a.result.rms_before_mgal) << a.name;
+    best = std::min(best, a.truth.rms_mgal);
+  }
+  // A bias per flight levels without fitting the directional signal.
+  EXPECT_LT(r.of("bias per flight").truth.rms_mgal, 1.0);
+  // The target, once the floor of a single flight's product lets it
+  // be reached (today it does not: the floor is printed above).
+  if (r.oracle_line_bias_rms_mgal <= 0.5) {
+    EXPECT_LE(best, 0.5);
+  } else {
+    std::printf("target 0.5 mGal: not reachable by levelling, the products' within-line error is %.3f mGal "
+                "(best after adjustment %.3f)\n", r.oracle_line_bias_rms_mgal, best);
+  }
 }
