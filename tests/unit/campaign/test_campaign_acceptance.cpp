@@ -295,6 +295,8 @@ CampaignScenario acceptance_campaign() {
 //  - thermal BSC (10/20/30/40 °C): closures −1.27 … +0.06 mGal, 0.89 mGal
 //    RMS against the truth; crossovers 1.98 → 1.46 mGal (bias per line),
 //    against the truth 1.07 after it, 0.82 after a bias per flight.
+// At 300 Hz: 2.44 → 2.59 (bias per line) / 2.32 (per flight) mGal with the
+// BSC at 20 °C; 0.83 → 1.42 / 0.81 mGal with the thermal BSC.
 // The target (≤ 0.5 mGal after adjustment) is not met. What bounds it:
 //  - within a line the product's error is the noise floor of a single
 //    flight at L = 120 s (LESSONS.md: 4 µg/√Hz → 0.45 mGal, this GNSS
