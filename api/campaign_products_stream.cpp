@@ -57,25 +57,21 @@ class CampaignProductsBody final : public BodySource {
            to_string(what_.adjustment->options.model);
   }
 
-  /// The product's metadata: unknown (the service keeps no product.json),
-  /// with the adjustment recorded when applied.
-  ProductMetadata metadata() const {
+  /// A flight's product metadata: the job's product.json (unknown for a
+  /// result set stored before the service kept it), with the adjustment
+  /// recorded when applied.
+  ProductMetadata metadata(std::int64_t job) const {
     ProductMetadata m;
+    std::optional<std::string> doc;
+    {
+      auto c = pool_.acquire();
+      doc = db::product_document(*c, job);
+    }
+    if (doc) m = product_metadata_from_json(json::parse(*doc), "job " + std::to_string(job) + " product.json");
     if (!what_.adjustment) return m;
     m = adjusted_product_metadata(m, *what_.adjustment);
     m.adjustment->file = adjustment_source();
     return m;
-  }
-
-  /// The metadata comments, saying why the metadata is unknown: the
-  /// engine's text for a product without product.json speaks of an old
-  /// product directory, which a job's results are not.
-  std::string metadata_comments() const {
-    std::string text = xyz_metadata_comments(metadata());
-    const std::string old_product = "none (no product.json: a product older than it)";
-    if (auto at = text.find(old_product); at != std::string::npos)
-      text.replace(at, old_product.size(), "none (the service keeps no product.json with a job's results)");
-    return text;
   }
 
   std::string adjustment_text() const {
@@ -120,7 +116,7 @@ class CampaignProductsBody final : public BodySource {
       out.append("//flight ").append(name).append("\n//date ").append(date).append("\n");
       out.append("/ flight ").append(name).append(": ").append(one_line(f.flight.name));
       out.append(", job ").append(std::to_string(*f.job)).append("\n");
-      out.append(metadata_comments());
+      out.append(xyz_metadata_comments(metadata(*f.job)));
       out.append("/ rows off the lines left out: ").append(std::to_string(xyz_rows_off_lines(rows))).append("\n");
       out.append(xyz_column_names_comment());
       append_xyz_sections(out, rows);
@@ -139,7 +135,7 @@ class CampaignProductsBody final : public BodySource {
       if (auto doc = db::lines_document(*c, *f.job)) lines = json::parse(*doc, nullptr, false);
       if (lines.is_discarded()) lines = nullptr;
     }
-    json collection = product_geojson(rows, metadata(), name, lines);
+    json collection = product_geojson(rows, metadata(*f.job), name, lines);
     for (const json& feature : collection["features"]) {
       if (!first_feature_) out += ',';
       first_feature_ = false;

@@ -164,9 +164,11 @@ CREATE INDEX uploads_superseded ON uploads (flight_id, kind) WHERE state = 'supe
 )SQL";
 
 // A flight may say how its GNSS CSV export names its columns (the upload is
-// validated, and its jobs read it, with that layout).
+// validated, and its jobs read it, with that layout); a result set keeps
+// the product's metadata (product.json; none for older result sets).
 const char* kV3 = R"SQL(
 ALTER TABLE flights ADD COLUMN gnss_format jsonb NOT NULL DEFAULT '{}'::jsonb;
+ALTER TABLE result_sets ADD COLUMN product jsonb;
 )SQL";
 
 }  // namespace
@@ -175,7 +177,7 @@ const std::vector<Migration>& migrations() {
   static const std::vector<Migration> all = {
       {1, "campaigns, flights, chunked uploads, jobs, results, tokens", kV1},
       {2, "superseded uploads, deleted after the replacing upload completes", kV2},
-      {3, "the GNSS CSV layout of a flight", kV3},
+      {3, "the GNSS CSV layout of a flight, the product metadata of a result set", kV3},
   };
   return all;
 }

@@ -31,6 +31,7 @@ struct JobResults {
   std::filesystem::path gravity_csv;        ///< gravity.csv (DESIGN.md columns; extra columns ignored)
   std::optional<std::string> closure_json;  ///< closure.json text
   std::optional<std::string> lines_json;    ///< lines.json text
+  std::optional<std::string> product_json;  ///< product.json text (the product's metadata)
   std::string report;                       ///< free-text report
 };
 
@@ -66,6 +67,10 @@ std::optional<std::string> closure_document(Connection& c, std::int64_t job_id);
 
 /// The lines document of a job, if stored.
 std::optional<std::string> lines_document(Connection& c, std::int64_t job_id);
+
+/// The product metadata (product.json) of a job, if stored (result sets of
+/// schema version 3 on).
+std::optional<std::string> product_document(Connection& c, std::int64_t job_id);
 
 /**
  * @brief Per-flight closure summary of a campaign: the closure of the

@@ -25,12 +25,24 @@
 
 namespace strapgrav {
 
+/// Smallest crossing angle of a campaign's crossovers by default, deg: below
+/// it a crossover's position, hence its difference, is ill-determined
+/// (CrossoverOptions::min_angle_deg); grid lines and ties meet at ≈ 90°.
+inline constexpr double kCampaignMinCrossingAngle_deg = 20.0;
+
+/// The search of a campaign's crossovers by default.
+[[nodiscard]] inline CrossoverOptions campaign_search_defaults() {
+  CrossoverOptions o;
+  o.min_angle_deg = kCampaignMinCrossingAngle_deg;
+  return o;
+}
+
 /// What the campaign pipeline is asked for.
 struct CampaignCrossoverOptions {
   /// Largest time step inside a line, s (0: 3 median steps of each product,
   /// `default_max_gap_s`).
   double max_gap_s = 0.0;
-  CrossoverOptions search;         ///< which intersections count
+  CrossoverOptions search = campaign_search_defaults();  ///< which intersections count
   AdjustmentOptions adjustment;    ///< model, datum, unit, weights, rejection
 };
 

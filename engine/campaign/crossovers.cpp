@@ -7,6 +7,8 @@
 #include <limits>
 #include <utility>
 
+#include "engine/core/units.hpp"
+
 namespace strapgrav {
 
 namespace {
@@ -77,6 +79,15 @@ double cell_size_of(const std::vector<Segment>& segs) {
   const double extent = std::max(x_max - x_min, y_max - y_min);
   // At most ~2^20 cells a side, whatever the segments.
   return std::max({kCellPerSegment * len[len.size() / 2], extent * 1e-6, 1e-9});
+}
+
+/// Sine of the angle at which two segments cross, on the ground (east
+/// scaled by the cosine of the latitude).
+double crossing_sine(const Segment& a, const Segment& b) {
+  const double c = std::cos(0.25 * (a.y0 + a.y1 + b.y0 + b.y1) * kDeg_rad);
+  const double rx = (a.x1 - a.x0) * c, ry = a.y1 - a.y0;
+  const double sx = (b.x1 - b.x0) * c, sy = b.y1 - b.y0;
+  return std::abs(rx * sy - ry * sx) / (std::hypot(rx, ry) * std::hypot(sx, sy));
 }
 
 /// Where two segments intersect: parameters t (on a) and u (on b), or false.
@@ -180,6 +191,7 @@ std::vector<Crossover> find_crossovers(const std::vector<SurveyLine>& lines, con
   }
   std::sort(cells.begin(), cells.end());
 
+  const double min_sine = std::sin(std::clamp(options.min_angle_deg, 0.0, 90.0) * kDeg_rad);
   std::vector<Found> found;
   for (std::size_t g0 = 0; g0 < cells.size();) {
     std::size_t g1 = g0;
@@ -198,6 +210,7 @@ std::vector<Crossover> find_crossovers(const std::vector<SurveyLine>& lines, con
         // pair of segments sharing several cells is tested but kept once.
         const double x = a.x0 + t * (a.x1 - a.x0), y = a.y0 + t * (a.y1 - a.y0);
         if (key_of(cell_of(x), cell_of(y)) != cells[g0].first) continue;
+        if (crossing_sine(a, b) < min_sine) continue;
         Found f = make_crossover(lines, a, t, b, u);
         if (std::abs(f.x.a.time_s - f.x.b.time_s) < options.min_time_separation_s) continue;
         found.push_back(f);

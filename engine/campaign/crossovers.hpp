@@ -70,6 +70,12 @@ struct CrossoverOptions {
   /// keep all; a line crossing the next line of a turn within seconds is
   /// not an independent comparison).
   double min_time_separation_s = 0.0;
+  /// Skip crossovers whose lines meet at less than this angle, deg (0: keep
+  /// all, as x2sys_cross does). Where two lines are nearly parallel (a line
+  /// re-flown on the same track), a few metres of cross-track wander move the
+  /// intersection by hundreds of metres along both, and one pair of lines
+  /// can cross many times: those are not independent point comparisons.
+  double min_angle_deg = 0.0;
 };
 
 /**

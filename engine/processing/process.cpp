@@ -69,15 +69,14 @@ FilterStart align_on_parked_period(const FlightData& data, const TimeInterval& s
   FilterStart s0;
   NavState& init = s0.init;
   const GnssFix& f0 = data.gnss.front();
-  std::vector<ImuSample> still;
-  for (const ImuSample& s : data.imu) {
-    if (s.time_s > st.t1_s) break;
-    if (s.time_s >= st.t0_s) {
-      ImuSample c = s;
-      if (correction) correction(c, 0.0, 0.0);
-      still.push_back(c);
-    }
-  }
+  // The samples of the parked period (the IMU times increase: found by bisection).
+  const auto by_time = [](const ImuSample& s, double t) { return s.time_s < t; };
+  const auto b = std::lower_bound(data.imu.begin(), data.imu.end(), st.t0_s, by_time);
+  const auto e = std::upper_bound(b, data.imu.end(), st.t1_s,
+                                  [](double t, const ImuSample& s) { return t < s.time_s; });
+  std::vector<ImuSample> still(b, e);
+  if (correction)
+    for (ImuSample& c : still) correction(c, 0.0, 0.0);
   StaticAlignment al;
   try {
     al = align_static(still, f0.lat_rad, f0.h_m, fc.model.sensor);

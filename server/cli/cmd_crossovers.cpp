@@ -19,6 +19,7 @@ struct CrossoverOpts {
   std::vector<std::string> products;
   std::string out, model = "bias", datum = "mean", per = "line";
   double reject_k = 3.0, max_gap_s = 0.0, min_separation_s = 0.0, drift_prior = 1.0;
+  double min_angle_deg = kCampaignMinCrossingAngle_deg;
   bool unweighted = false, json = false;
 };
 
@@ -33,6 +34,7 @@ int run_crossovers(const CrossoverOpts& o) {
   CampaignCrossoverOptions co;
   co.max_gap_s = o.max_gap_s;
   co.search.min_time_separation_s = o.min_separation_s;
+  co.search.min_angle_deg = o.min_angle_deg;
   AdjustmentOptions& ao = co.adjustment;
   ao.model = adjustment_model_from_string(o.model, "--model");
   ao.unit = o.per == "flight" ? AdjustmentUnit::kFlight : AdjustmentUnit::kLine;
@@ -107,6 +109,9 @@ void add_crossovers(CLI::App& app, Registry& reg) {
   c->add_option("--max-gap-s", o->max_gap_s, "a larger time step splits a line (default: 3 median steps)");
   c->add_option("--min-time-separation-s", o->min_separation_s,
                 "skip crossovers of two passes closer in time than this")
+      ->capture_default_str();
+  c->add_option("--min-angle-deg", o->min_angle_deg,
+                "skip crossovers of lines meeting at less than this angle (re-flown lines; 0: all, as x2sys)")
       ->capture_default_str();
   c->add_flag("--unweighted", o->unweighted, "equal weights (default: 1/(sigma_a^2 + sigma_b^2) from sdgd_mgal)");
   c->add_flag("--json", o->json, "print adjustment.json");

@@ -235,6 +235,7 @@ JobRunner make_process_runner(ProcessRunnerOptions options) {
     if (!fs::exists(r.gravity_csv)) throw PermanentJobError("strapgrav process wrote no gravity.csv");
     r.closure_json = read_text(dir / "out" / "closure.json");
     r.lines_json = read_text(dir / "out" / "lines.json");
+    r.product_json = read_text(dir / "out" / "product.json");
     for (const char* name : {"report.json", "report.txt", "report.md"})
       if (auto t = read_text(dir / "out" / name)) {
         r.report = *t;

@@ -350,7 +350,10 @@ TEST_F(CampaignProducts, XyzAndGeoJsonParse) {
     EXPECT_GT(data, 200u);
     EXPECT_NE(xyz.body.find("/ skipped: flight " + std::to_string(skipped_fid)), std::string::npos);
     EXPECT_EQ(xyz.body.find("/ adjustment: none") != std::string::npos, std::string(adjusted) == "false");
-    EXPECT_NE(xyz.body.find("/ metadata: none (the service keeps no product.json"), std::string::npos);
+    // Each flight's metadata is its job's product.json, kept with its results.
+    EXPECT_NE(xyz.body.find("/ metadata: product.json"), std::string::npos);
+    EXPECT_NE(xyz.body.find("/ software: strapgrav "), std::string::npos);
+    EXPECT_EQ(xyz.body.find("/ metadata: none"), std::string::npos);
 
     Reply geo = c.get(campaign(std::string("products?format=geojson&adjusted=") + adjusted));
     ASSERT_EQ(geo.status, 200);

@@ -6,6 +6,7 @@
 #include <set>
 
 #include "engine/campaign/crossover_adjustment.hpp"
+#include "engine/campaign/campaign_crossovers.hpp"
 #include "engine/campaign/crossovers.hpp"
 #include "engine/core/error.hpp"
 
@@ -86,6 +87,28 @@ TEST(Crossovers, CollinearRepeatedLinesGiveNoCrossoverButTheirTiesDo) {
   const auto xs = find_crossovers(lines);
   ASSERT_EQ(xs.size(), 2u);
   for (const Crossover& x : xs) EXPECT_EQ(x.line_b, 2u);
+}
+
+// A line re-flown on the same track wanders a few metres across it and
+// crosses the first pass again and again at small angles: kept when asked
+// for every intersection (x2sys's convention), skipped by the campaign's
+// minimum crossing angle, which keeps the tie's crossovers.
+TEST(Crossovers, ReflownLinesAtSmallAnglesAreSkippedByTheMinimumAngle) {
+  SurveyLine wander = straight("f2", "L1", 50.0, 10.0, 50.0, 10.4, 401);
+  for (std::size_t i = 0; i < wander.points.size(); ++i)
+    wander.points[i].lat_deg += 3e-5 * std::sin(0.2 * static_cast<double>(i));  // ±3 m
+  const std::vector<SurveyLine> lines{straight("f1", "L1", 50.0, 10.0, 50.0, 10.4, 401), wander,
+                                      straight("f2", "T1", 49.9, 10.25, 50.1, 10.25, 21)};
+  const auto all = find_crossovers(lines);
+  std::size_t repeats = 0;
+  for (const Crossover& x : all) repeats += x.line_b == 1u ? 1 : 0;
+  EXPECT_GT(repeats, 10u);  // the wander crosses the straight pass every ~16 samples
+  const auto kept = find_crossovers(lines, campaign_search_defaults());
+  ASSERT_EQ(kept.size(), 2u);
+  for (const Crossover& x : kept) EXPECT_EQ(x.line_b, 2u);
+  CrossoverOptions none;
+  none.min_angle_deg = 90.0;  // only a perfectly square crossing: the straight pass's with the tie
+  EXPECT_LE(find_crossovers(lines, none).size(), 1u);
 }
 
 TEST(Crossovers, LineEndingOnAnotherIsACrossover) {
