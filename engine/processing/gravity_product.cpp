@@ -197,7 +197,7 @@ GravityProducts build_products(const std::vector<SmoothedEpoch>& epochs,
   if (c.hold_vertical_bias && !c.raw) add_held_bias_variance(series.sd[2], grid, statics, c, out.closure.valid);
   std::vector<TrackSample> track;
   out.rows = product_rows(grid, series, out.closure, c, track);
-  out.lines = summarize_lines(track, c.lines, out.rows);
+  out.lines = summarize_lines(track, c.lines, c.line_plan, out.rows, &out.line_plan);
   return out;
 }
 

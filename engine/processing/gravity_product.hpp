@@ -22,6 +22,7 @@ namespace strapgrav {
 struct GravityProducts {
   std::vector<ProductRow> rows;       ///< gravity.csv
   std::vector<LineSummary> lines;     ///< lines.json
+  LinePlanOutcome line_plan;          ///< what became of the crew's line plan (lines.json "plan")
   Closure closure;                    ///< closure.json
 };
 

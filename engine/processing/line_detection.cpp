@@ -15,21 +15,22 @@ double wrap_pi(double a) {
 }
 }  // namespace
 
-std::vector<DetectedLine> detect_lines(const std::vector<TrackSample>& s,
-                                       const LineDetectionConfig& c) {
-  std::vector<DetectedLine> out;
+std::vector<double> unwrapped_track_rad(const std::vector<TrackSample>& s) {
+  std::vector<double> track(s.size());
+  for (std::size_t i = 0; i < s.size(); ++i) track[i] = std::atan2(s[i].ve_mps, s[i].vn_mps);
+  // Unwrap so that rates over the window are differences.
+  for (std::size_t i = 1; i < s.size(); ++i) track[i] = track[i - 1] + wrap_pi(track[i] - track[i - 1]);
+  return track;
+}
+
+std::vector<char> straight_level_samples(const std::vector<TrackSample>& s, const LineDetectionConfig& c) {
   const std::size_t n = s.size();
-  if (n < 3) return out;
+  std::vector<char> ok(n, 0);
+  if (n < 3) return ok;
   const double dt = (s.back().time_s - s.front().time_s) / static_cast<double>(n - 1);
   if (!(dt > 0.0)) throw std::invalid_argument("detect_lines: time must increase");
   const auto half = static_cast<std::size_t>(std::max(1.0, std::round(0.5 * c.window_s / dt)));
-
-  std::vector<double> track(n);
-  for (std::size_t i = 0; i < n; ++i) track[i] = std::atan2(s[i].ve_mps, s[i].vn_mps);
-  // Unwrap so that rates over the window are differences.
-  for (std::size_t i = 1; i < n; ++i) track[i] = track[i - 1] + wrap_pi(track[i] - track[i - 1]);
-
-  std::vector<char> ok(n, 0);
+  const std::vector<double> track = unwrapped_track_rad(s);
   for (std::size_t i = 0; i < n; ++i) {
     const std::size_t a = i >= half ? i - half : 0, b = std::min(n - 1, i + half);
     const double span = s[b].time_s - s[a].time_s;
@@ -41,6 +42,17 @@ std::vector<DetectedLine> detect_lines(const std::vector<TrackSample>& s,
     ok[i] = speed >= c.min_speed_mps && rate <= c.max_track_rate_deg_s * kDeg_rad &&
             std::abs(vd) <= c.max_vertical_speed_mps;
   }
+  return ok;
+}
+
+std::vector<DetectedLine> detect_lines(const std::vector<TrackSample>& s,
+                                       const LineDetectionConfig& c) {
+  std::vector<DetectedLine> out;
+  const std::size_t n = s.size();
+  if (n < 3) return out;
+  const double dt = (s.back().time_s - s.front().time_s) / static_cast<double>(n - 1);
+  const std::vector<char> ok = straight_level_samples(s, c);
+  const std::vector<double> track = unwrapped_track_rad(s);
 
   std::size_t i = 0;
   int count = 0;

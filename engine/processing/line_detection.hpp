@@ -1,7 +1,9 @@
 /**
  * @file line_detection.hpp
- * @brief Automatic detection of survey lines: straight and level segments of
- *        the navigation solution, with ids in order of flight.
+ * @brief The straight and level legs of the navigation solution: the
+ *        candidates from which the survey lines are chosen (automatically,
+ *        line_classification.hpp, or along a crew's plan,
+ *        line_plan_matching.hpp).
  *
  * A sample is "on a line" when the ground speed exceeds min_speed_mps, the
  * track rate (over a centred window of window_s) stays below
@@ -27,6 +29,11 @@ struct LineDetectionConfig {
   double min_duration_s = 120.0;        ///< shortest line kept
   double trim_s = 10.0;                 ///< trimmed at both ends
   double max_track_dev_deg = 5.0;       ///< deviation from the line's mean track
+  // Which legs are survey lines (line_classification.hpp, no plan):
+  double max_axis_dev_deg = 3.0;        ///< a leg's mean track from the pattern's main or cross axis
+  double max_height_drop_m = 300.0;     ///< first/last legs this far below the survey height: departure/approach
+  double min_length_fraction = 0.3;     ///< shortest leg of a direction, as a fraction of its longest
+  double max_gap_s = 60.0;              ///< pieces of one line this close in time are one pass
 };
 
 /// A sample of the trajectory the detector looks at.
@@ -37,15 +44,24 @@ struct TrackSample {
   double vd_mps;   ///< down velocity
 };
 
-/// One detected line.
+/// One detected leg or line.
 struct DetectedLine {
-  std::string id;        ///< "L1", "L2", … in order of flight
+  std::string id;        ///< the candidate legs: "L1", "L2", … in order of flight; lines: their ids
   std::size_t first;     ///< index of the first sample
   std::size_t last;      ///< index of the last sample (inclusive)
   double track_deg;      ///< mean track, [0, 360)
+  double coverage = -1.0;  ///< with a plan: fraction of the planned line flown; −1 without
 };
 
-/// Detects the lines of a regularly sampled trajectory (spacing ≥ 0.01 s).
+/// The track angle of each sample (atan2(ve, vn)), unwrapped, rad.
+[[nodiscard]] std::vector<double> unwrapped_track_rad(const std::vector<TrackSample>& samples);
+
+/// Per sample: fast, straight and level by the config's speed, track-rate
+/// and vertical-speed tests (over the centred window), 1, else 0.
+[[nodiscard]] std::vector<char> straight_level_samples(const std::vector<TrackSample>& samples,
+                                                       const LineDetectionConfig& config);
+
+/// The straight and level legs of a regularly sampled trajectory (spacing ≥ 0.01 s).
 [[nodiscard]] std::vector<DetectedLine> detect_lines(const std::vector<TrackSample>& samples,
                                                      const LineDetectionConfig& config);
 

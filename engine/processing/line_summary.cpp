@@ -4,12 +4,28 @@
 
 namespace strapgrav {
 
-std::vector<LineSummary> summarize_lines(const std::vector<TrackSample>& track, const LineDetectionConfig& config,
-                                         std::vector<ProductRow>& rows) {
+std::vector<LineSummary> summarize_lines(const std::vector<TrackSample>& track, const LineDetectionConfig& detection,
+                                         const LinePlanConfig& plan, std::vector<ProductRow>& rows,
+                                         LinePlanOutcome* outcome) {
+  std::vector<TrackPosition> positions;
+  positions.reserve(rows.size());
+  for (const ProductRow& r : rows) positions.push_back({r.lat_deg, r.lon_deg, r.h_m});
+  std::vector<DetectedLine> found;
+  if (plan.enabled()) {
+    PlanMatch m = match_line_plan(plan, track, positions, detection);
+    found = std::move(m.lines);
+    if (outcome != nullptr)
+      *outcome = {true, plan.path, line_plan_form_name(plan.plan.form), plan.plan.lines.size(), std::move(m.not_flown)};
+  } else {
+    found = classify_lines(detect_lines(track, detection), track, positions, detection);
+    if (outcome != nullptr) *outcome = {};
+  }
   std::vector<LineSummary> lines;
-  for (const DetectedLine& l : detect_lines(track, config)) {
+  for (const DetectedLine& l : found) {
     LineSummary s;
     s.id = l.id;
+    s.source = plan.enabled() ? "plan" : "detected";
+    s.coverage = l.coverage;
     s.heading_deg = l.track_deg;
     const ProductRow& a = rows[l.first];
     const ProductRow& b = rows[l.last];
@@ -42,13 +58,14 @@ std::vector<LineSummary> summarize_lines(const std::vector<TrackSample>& track, 
   return lines;
 }
 
-nlohmann::json to_json(const std::vector<LineSummary>& lines) {
+nlohmann::json to_json(const std::vector<LineSummary>& lines, const LinePlanOutcome& plan) {
   nlohmann::json a = nlohmann::json::array();
   for (const LineSummary& l : lines) {
     // Labelled components (issue 12): {"n":…,"e":…,"d":…}, not a bare array
     // whose order a reader must know.
     auto v3 = [](const Eigen::Vector3d& v) { return nlohmann::json{{"n", v.x()}, {"e", v.y()}, {"d", v.z()}}; };
-    a.push_back({{"id", l.id},
+    nlohmann::json e{{"id", l.id},
+                 {"source", l.source},
                  {"t_start", l.t_start_s},
                  {"t_end", l.t_end_s},
                  {"start", {{"lat_deg", l.lat0_deg}, {"lon_deg", l.lon0_deg}}},
@@ -58,9 +75,14 @@ nlohmann::json to_json(const std::vector<LineSummary>& lines) {
                  {"mean_h_m", l.mean_h_m},
                  {"mean_dg_mgal", v3(l.mean_mgal)},
                  {"rms_dg_mgal", v3(l.rms_mgal)},
-                 {"mean_sigma_mgal", v3(l.mean_sigma_mgal)}});
+                 {"mean_sigma_mgal", v3(l.mean_sigma_mgal)}};
+    if (l.coverage >= 0.0) e["coverage"] = l.coverage;
+    a.push_back(std::move(e));
   }
-  return {{"lines", a}};
+  nlohmann::json j{{"lines", a}};
+  if (plan.used)
+    j["plan"] = {{"path", plan.path}, {"form", plan.form}, {"planned", plan.planned}, {"not_flown", plan.not_flown}};
+  return j;
 }
 
 }  // namespace strapgrav

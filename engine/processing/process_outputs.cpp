@@ -15,6 +15,24 @@
 
 namespace strapgrav {
 
+namespace {
+
+/// report.json "line_plan": null without a plan.
+nlohmann::json line_plan_report(const LinePlanOutcome& p) {
+  if (!p.used) return nullptr;
+  return {{"path", p.path}, {"form", p.form}, {"planned", p.planned}, {"not_flown", p.not_flown}};
+}
+
+}  // namespace
+
+std::vector<std::string> warnings(const ProcessResult& r) {
+  std::vector<std::string> w;
+  for (const std::string& name : r.products.line_plan.not_flown)
+    w.push_back("lines.plan: planned line " + name + " was not flown (no pass covering " +
+                "lines.plan_min_coverage of it within the tolerances)");
+  return w;
+}
+
 nlohmann::json process_report(const ProcessResult& r, const ProcessingConfig& config) {
   const auto& st = r.statistics;
   nlohmann::json rejected = nlohmann::json::array();
@@ -53,7 +71,9 @@ nlohmann::json process_report(const ProcessResult& r, const ProcessingConfig& co
             {"time_offset", r.time_offset_cost_s}}},
           {"rejected_measurements", rejected},
           {"closure", to_json(r.products.closure)},
-          {"lines", to_json(r.products.lines)["lines"]}};
+          {"lines", to_json(r.products.lines)["lines"]},
+          {"line_plan", line_plan_report(r.products.line_plan)},
+          {"warnings", warnings(r)}};
 }
 
 void write_process_outputs(const ProcessResult& r, const ProcessingConfig& config, const std::string& dir,
@@ -68,7 +88,7 @@ void write_process_outputs(const ProcessResult& r, const ProcessingConfig& confi
     if (!out) throw InputError(dir + "/" + name + ": write failed");
   };
   write_json("closure.json", to_json(r.products.closure));
-  write_json("lines.json", to_json(r.products.lines));
+  write_json("lines.json", to_json(r.products.lines, r.products.line_plan));
   nlohmann::json report = process_report(r, config);
   for (const auto& [key, value] : report_extra.items()) report[key] = value;
   write_json("report.json", report);
@@ -104,6 +124,7 @@ std::string process_summary(const ProcessResult& r, const ProcessingConfig& conf
        << l.mean_h_m << " m  dgd mean " << std::setprecision(2) << std::setw(8) << l.mean_mgal.z()
        << " rms " << std::setw(7) << l.rms_mgal.z() << "  sigma " << std::setw(5) << l.mean_sigma_mgal.z()
        << " mGal\n";
+  for (const std::string& w : warnings(r)) os << "warning: " << w << "\n";
   const Closure& c = r.products.closure;
   if (c.valid)
     os << "closure: " << std::setprecision(2) << c.closure_mgal << " mGal over " << c.duration_h

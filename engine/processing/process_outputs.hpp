@@ -8,6 +8,7 @@
 
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "engine/processing/process.hpp"
 #include "engine/processing/processing_config.hpp"
@@ -20,6 +21,10 @@ namespace strapgrav {
 /// "inputs" also go into product.json).
 void write_process_outputs(const ProcessResult& r, const ProcessingConfig& config,
                            const std::string& dir, const nlohmann::json& report_extra = nlohmann::json::object());
+
+/// What the user should know about the run (report.json "warnings", one
+/// "warning:" line each in the summary): planned lines not flown.
+[[nodiscard]] std::vector<std::string> warnings(const ProcessResult& r);
 
 /// The run's report (what report.json holds).
 [[nodiscard]] nlohmann::json process_report(const ProcessResult& r, const ProcessingConfig& config);

@@ -3,11 +3,13 @@
 
 #include <GeographicLib/NormalGravity.hpp>
 #include <cmath>
+#include <filesystem>
 #include <limits>
 
 #include "engine/earth/earth.hpp"
 #include "engine/sensors/imu_error_spec.hpp"
 #include "engine/formats/json_reader.hpp"
+#include "engine/formats/line_plan.hpp"
 
 namespace strapgrav {
 
@@ -84,6 +86,41 @@ ReferenceGravity reference_from_json(JsonObject& r) {
   return g;
 }
 
+/// The "lines" object: the detector, the classification and the crew's plan.
+void lines_from_json(JsonObject& l, ProcessingConfig& c, const std::string& base_dir) {
+  auto& d = c.lines;
+  d.min_speed_mps = l.number_or("min_speed_mps", d.min_speed_mps, 1.0, 500.0);
+  d.max_track_rate_deg_s = l.number_or("max_track_rate_deg_s", d.max_track_rate_deg_s, 1e-3, 10.0);
+  d.max_vertical_speed_mps = l.number_or("max_vertical_speed_mps", d.max_vertical_speed_mps, 0.01, 50.0);
+  d.window_s = l.number_or("window_s", d.window_s, 1.0, 600.0);
+  d.min_duration_s = l.number_or("min_duration_s", d.min_duration_s, 1.0, 86400.0);
+  d.trim_s = l.number_or("trim_s", d.trim_s, 0.0, 3600.0);
+  d.max_track_dev_deg = l.number_or("max_track_dev_deg", d.max_track_dev_deg, 0.1, 90.0);
+  d.max_axis_dev_deg = l.number_or("max_axis_dev_deg", d.max_axis_dev_deg, 0.1, 44.0);
+  d.max_height_drop_m = l.number_or("max_height_drop_m", d.max_height_drop_m, 0.0, 20000.0);
+  d.min_length_fraction = l.number_or("min_length_fraction", d.min_length_fraction, 0.0, 1.0);
+  d.max_gap_s = l.number_or("max_gap_s", d.max_gap_s, 0.0, 3600.0);
+  auto& p = c.line_plan;
+  p.max_cross_track_m = l.number_or("plan_max_cross_track_m", p.max_cross_track_m, 1.0, 1e5);
+  p.max_heading_dev_deg = l.number_or("plan_max_heading_dev_deg", p.max_heading_dev_deg, 0.1, 89.0);
+  p.min_coverage = l.number_or("plan_min_coverage", p.min_coverage, 0.0, 1.0);
+  if (l.has("plan")) {
+    const std::string given = l.string("plan");
+    if (given.empty()) l.fail("plan", "empty: the path of a line plan (CSV or GeoJSON)");
+    // Relative to the config file's directory (a config and its plan travel together).
+    const std::filesystem::path path(given);
+    p.path = (path.is_relative() && !base_dir.empty() ? std::filesystem::path(base_dir) / path : path)
+                 .lexically_normal()
+                 .string();
+    try {
+      p.plan = read_line_plan(p.path);
+      check_line_plan_geometry(p.plan, p.max_cross_track_m);
+    } catch (const InputError& e) {
+      throw InputError(l.path_of("plan"), e.what());
+    }
+  }
+}
+
 }  // namespace
 
 FilterImuModel filter_imu_model(const std::string& profile) {
@@ -130,7 +167,7 @@ ProcessingConfig default_processing_config() {
   return c;
 }
 
-ProcessingConfig processing_config_from_json(const nlohmann::json& j) {
+ProcessingConfig processing_config_from_json(const nlohmann::json& j, const std::string& base_dir) {
   JsonObject o(j, "config");
   ProcessingConfig c = default_processing_config();
   c.lever_arm_m = o.numbers_or("lever_arm_m", c.lever_arm_m);
@@ -178,14 +215,7 @@ ProcessingConfig processing_config_from_json(const nlohmann::json& j) {
   }
   if (o.has("lines")) {
     JsonObject l = o.object("lines");
-    auto& d = c.lines;
-    d.min_speed_mps = l.number_or("min_speed_mps", d.min_speed_mps, 1.0, 500.0);
-    d.max_track_rate_deg_s = l.number_or("max_track_rate_deg_s", d.max_track_rate_deg_s, 1e-3, 10.0);
-    d.max_vertical_speed_mps = l.number_or("max_vertical_speed_mps", d.max_vertical_speed_mps, 0.01, 50.0);
-    d.window_s = l.number_or("window_s", d.window_s, 1.0, 600.0);
-    d.min_duration_s = l.number_or("min_duration_s", d.min_duration_s, 1.0, 86400.0);
-    d.trim_s = l.number_or("trim_s", d.trim_s, 0.0, 3600.0);
-    d.max_track_dev_deg = l.number_or("max_track_dev_deg", d.max_track_dev_deg, 0.1, 90.0);
+    lines_from_json(l, c, base_dir);
     l.finish();
   }
   c.drift_correction = o.boolean_or("drift_correction", c.drift_correction);
@@ -203,7 +233,7 @@ ProcessingConfig processing_config_from_json(const nlohmann::json& j) {
 ProcessingConfig read_processing_config(const std::string& path) {
   const nlohmann::json j = read_json_file(path);
   try {
-    return processing_config_from_json(j);
+    return processing_config_from_json(j, std::filesystem::path(path).parent_path().string());
   } catch (const InputError& e) {
     throw InputError(path + ": " + e.what());
   }
@@ -220,11 +250,12 @@ nlohmann::json to_json(const ProcessingConfig& c) {
   }
   const auto& m = c.imu;
   const auto& l = c.lines;
+  const auto& p = c.line_plan;
   nlohmann::json gnss{{"sigma_pos_m", c.gnss_sigma_pos_m}, {"sigma_vel_mps", c.gnss_sigma_vel_mps},
                       {"use_velocity", c.use_gnss_velocity}, {"gate_chi2", c.gate_chi2},
                       {"time_offset_s", c.gnss_time_offset_s}, {"time_offset_check", c.gnss_time_offset_check}};
   add_to_json(c.gnss_csv, gnss);
-  return {{"lever_arm_m", c.lever_arm_m},
+  nlohmann::json j{{"lever_arm_m", c.lever_arm_m},
           {"imu",
            {{"profile", m.profile},
             {"vrw_ug_per_rthz", m.vrw_mps_per_rts / kMicroG_mps2},
@@ -251,11 +282,16 @@ nlohmann::json to_json(const ProcessingConfig& c) {
            {{"min_speed_mps", l.min_speed_mps}, {"max_track_rate_deg_s", l.max_track_rate_deg_s},
             {"max_vertical_speed_mps", l.max_vertical_speed_mps}, {"window_s", l.window_s},
             {"min_duration_s", l.min_duration_s}, {"trim_s", l.trim_s},
-            {"max_track_dev_deg", l.max_track_dev_deg}}},
+            {"max_track_dev_deg", l.max_track_dev_deg}, {"max_axis_dev_deg", l.max_axis_dev_deg},
+            {"max_height_drop_m", l.max_height_drop_m}, {"min_length_fraction", l.min_length_fraction},
+            {"max_gap_s", l.max_gap_s}, {"plan_max_cross_track_m", p.max_cross_track_m},
+            {"plan_max_heading_dev_deg", p.max_heading_dev_deg}, {"plan_min_coverage", p.min_coverage}}},
           {"drift_correction", c.drift_correction},
           {"tie_to_reference", c.tie_to_reference},
           {"hold_vertical_bias", c.hold_vertical_bias},
           {"output", {{"rate_hz", c.output_rate_hz}}}};
+  if (!p.path.empty()) j["lines"]["plan"] = p.path;
+  return j;
 }
 
 }  // namespace strapgrav

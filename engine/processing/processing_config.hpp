@@ -36,7 +36,15 @@
  * | static.max_speed_mps | m/s | 0.05 | GNSS speed below which the aircraft is parked |
  * | static.min_duration_s | s | 60 | shortest static period used (ZUPT, closure) |
  * | static.zupt_sigma_mps | m/s | 0.001 | zero-velocity update σ |
- * | lines.* | | | see engine/line_detection.hpp |
+ * | lines.min_speed_mps, max_track_rate_deg_s, max_vertical_speed_mps, window_s, min_duration_s, trim_s, max_track_dev_deg | | 30, 0.3, 2, 40, 120, 10, 5 | straight and level legs (line_detection.hpp) |
+ * | lines.max_axis_dev_deg | ° | 3 | without a plan: a leg's track from the pattern's main or cross axis (line_classification.hpp) |
+ * | lines.max_height_drop_m | m | 300 | without a plan: first/last legs this far below the survey height are departure/approach |
+ * | lines.min_length_fraction | 0…1 | 0.3 | without a plan: shortest leg of a direction, fraction of the longest |
+ * | lines.max_gap_s | s | 60 | pieces of one line this close in time are one pass |
+ * | lines.plan | path | none | the crew's line plan (formats/line_plan.hpp: CSV end points or time windows, GeoJSON), relative to the config file's directory; the line ids are its names (line_plan_matching.hpp) |
+ * | lines.plan_max_cross_track_m | m | 200 | with a plan: farthest from the planned line |
+ * | lines.plan_max_heading_dev_deg | ° | 10 | with a plan: track from the line's direction (either way) |
+ * | lines.plan_min_coverage | 0…1 | 0.25 | with a plan: a pass covers this much of the planned line (or window) |
  * | drift_correction | bool | false | remove the closure drift linearly from the product |
  * | tie_to_reference | bool | true | shift δg_D so the pre-flight static estimate equals its reference |
  * | hold_vertical_bias | bool | true | hold the vertical accelerometer bias at its pre-flight static value in the product (gravity_product.hpp hold_vertical_bias); false keeps the filter's prior-driven split |
@@ -51,6 +59,7 @@
 #include "engine/formats/gnss_columns.hpp"
 #include "engine/nav/sensor_noise.hpp"
 #include "engine/processing/line_detection.hpp"
+#include "engine/processing/line_plan_matching.hpp"
 #include "engine/processing/reference_gravity.hpp"
 
 namespace strapgrav {
@@ -90,17 +99,23 @@ struct ProcessingConfig {
   double static_max_speed_mps = 0.05;               ///< parked threshold
   double static_min_duration_s = 60.0;              ///< shortest static period
   double zupt_sigma_mps = 0.001;                    ///< ZUPT σ
-  LineDetectionConfig lines;                        ///< line detection
+  LineDetectionConfig lines;                        ///< line detection and classification
+  LinePlanConfig line_plan;                         ///< the crew's line plan (lines.plan*)
   bool drift_correction = false;                    ///< linear drift removal
   bool tie_to_reference = true;                     ///< level tie to the pre-flight reference
   bool hold_vertical_bias = true;                   ///< vertical bias held at its pre-flight value
   double output_rate_hz = 1.0;                      ///< gravity.csv rate
 };
 
-/// Parses a config (strict); InputError names the field ("config.filter.length_s: …").
-[[nodiscard]] ProcessingConfig processing_config_from_json(const nlohmann::json& j);
+/**
+ * @brief Parses a config (strict); InputError names the field ("config.filter.length_s: …").
+ * @param base_dir directory a relative lines.plan is read from (the config
+ *        file's); empty: as given (the working directory). The plan is read
+ *        here, so that a bad plan stops the run before anything is written.
+ */
+[[nodiscard]] ProcessingConfig processing_config_from_json(const nlohmann::json& j, const std::string& base_dir = "");
 
-/// Reads a config file (comments allowed); errors name the file.
+/// Reads a config file (comments allowed); errors name the file; a relative lines.plan is read from its directory.
 [[nodiscard]] ProcessingConfig read_processing_config(const std::string& path);
 
 /// The defaults (no config file).

@@ -69,15 +69,36 @@ const std::string& processing_config_example_text() {
     "zupt_sigma_mps": 0.001  // zero-velocity update 1-σ
   },
 
-  // Survey-line detection from the track.
+  // Survey lines. With a plan from the crew ("plan"), the lines are the
+  // plan's, with its names; without one, the straight and level legs of the
+  // survey pattern, named L101, L102, ... across the main direction and
+  // T1, T2, ... along it (ties); a line flown again gets .2, .3.
   "lines": {
+    // "plan": "lines_plan.csv",    // the crew's line plan, relative to this file's directory:
+    //                              // CSV name,lat1_deg,lon1_deg,lat2_deg,lon2_deg (end points),
+    //                              // CSV name,start_s,end_s (time windows, the product's time base),
+    //                              // or a GeoJSON FeatureCollection of LineStrings with a "name"
+    "plan_max_cross_track_m": 200,  // with a plan: farthest from the planned line, m
+    "plan_max_heading_dev_deg": 10, // with a plan: track from the line's direction (either way), deg
+    "plan_min_coverage": 0.25,      // with a plan: a pass covers this fraction of the line (or window);
+                                    // planned lines without one are reported as not flown
+
+    // Straight and level legs (with and without a plan).
     "min_speed_mps": 30,           // slower is ground or a turn
     "max_track_rate_deg_s": 0.3,   // straight
     "max_vertical_speed_mps": 2,   // level (mean over the window)
     "window_s": 40,                // smoothing window of the rates
-    "min_duration_s": 120,         // shortest line kept
-    "trim_s": 10,                  // trimmed at both ends
-    "max_track_dev_deg": 5         // deviation from the line's mean track
+    "min_duration_s": 120,         // shortest leg kept (no plan)
+    "trim_s": 10,                  // trimmed at both ends (no plan)
+    "max_track_dev_deg": 5,        // deviation from the leg's mean track (no plan)
+    "max_gap_s": 60,               // pieces of one line this close in time are one pass
+
+    // Which legs are survey lines (no plan).
+    "max_axis_dev_deg": 3,         // a leg's mean track from the pattern's main or cross axis (lines keep
+                                   // their track within ~1 deg; map convergence across a 200-km block adds 1)
+    "max_height_drop_m": 300,      // first/last legs this far below the survey height are
+                                   // departure/approach legs
+    "min_length_fraction": 0.3     // shortest leg of a direction, as a fraction of its longest
   },
 
   "drift_correction": false,    // remove the closure's drift linearly from the product
