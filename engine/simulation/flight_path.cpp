@@ -8,17 +8,11 @@
 
 #include "engine/earth/earth.hpp"
 #include "engine/formats/json_reader.hpp"
+#include "engine/simulation/survey_pattern.hpp"
 
 namespace strapgrav {
 
 namespace {
-
-/// "L3", "T1": the id of a line or tie line.
-std::string line_id(char kind, int n) {
-  std::string id(1, kind);
-  id += std::to_string(n);
-  return id;
-}
 
 /// Wraps an angle to (−π, π].
 double wrap_pi(double a) {
@@ -58,11 +52,11 @@ class Autopilot {
  public:
   explicit Autopilot(const Scenario& s) : s_(s) {
     const auto& ap = s.airport;
-    lat0_ = ap.lat_deg * kDeg_rad;
-    lon0_ = ap.lon_deg * kDeg_rad;
-    const auto r = earth::radii(lat0_);
-    rn_ = r.meridian_m + ap.ground_h_m;
-    re_ = (r.prime_vertical_m + ap.ground_h_m) * std::cos(lat0_);
+    const PatternFrame f = pattern_frame(s);
+    lat0_ = f.lat0_rad;
+    lon0_ = f.lon0_rad;
+    rn_ = f.rn_m;
+    re_ = f.re_m;
     ground_ = ap.ground_h_m + ap.imu_height_m;
     a_.lat = lat0_;
     a_.lon = lon0_;
@@ -99,39 +93,14 @@ class Autopilot {
       return a_.airborne && a_.h > ground_ + 150.0;
     }, 600.0, "take-off");
 
-    // Lines (alternating direction), then tie lines.
+    // Lines (alternating direction), then tie lines (survey_pattern.hpp).
     const auto& p = s_.pattern;
-    const double lh = p.heading_deg * kDeg_rad;
-    const Local start1 = to_local(p.start_lat_deg * kDeg_rad, p.start_lon_deg * kDeg_rad);
-    const double len = p.length_km * 1000.0;
-    const double sp = p.spacing_km * 1000.0;
     const int last = p.last_line > 0 ? std::min(p.last_line, p.lines) : p.lines;
-    const Local along{std::cos(lh), std::sin(lh)};
-    const Local right{-std::sin(lh), std::cos(lh)};
     bool first = true;
-    for (int i = p.first_line; i <= last; ++i) {
-      const double off = (i - 1) * sp;
-      const bool fwd = ((i - 1) % 2) == 0;
-      Local a{start1.n + off * right.n, start1.e + off * right.e};
-      Local b{a.n + len * along.n, a.e + len * along.e};
-      if (!fwd) std::swap(a, b);
-      const double alt = i - 1 < static_cast<int>(p.line_altitudes_m.size())
-                             ? p.line_altitudes_m[static_cast<std::size_t>(i - 1)]
-                             : p.altitude_m;
-      fly_line(line_id('L', i), a, b, alt, ac.speed_mps, first);
+    for (const PatternLine& l : survey_pattern(s_)) {
+      if (l.tie ? !p.fly_ties : (l.number < p.first_line || l.number > last)) continue;
+      fly_line(l, {l.a_n_m, l.a_e_m}, {l.b_n_m, l.b_e_m}, ac.speed_mps, first || l.tie);
       first = false;
-    }
-    if (p.fly_ties) {
-      for (int j = 0; j < p.ties; ++j) {
-        const double d = 0.5 * len + (j - 0.5 * (p.ties - 1)) * p.tie_spacing_km * 1000.0;
-        const double dd = std::clamp(d, 0.0, len);
-        const double w = (p.lines - 1) * sp;
-        Local a{start1.n + dd * along.n - 1500.0 * right.n, start1.e + dd * along.e - 1500.0 * right.e};
-        Local b{a.n + (w + 3000.0) * right.n, a.e + (w + 3000.0) * right.e};
-        if (j % 2 == 1) std::swap(a, b);
-        fly_line(line_id('T', j + 1), a, b, p.tie_altitude_m, ac.speed_mps, true);
-        first = false;
-      }
     }
 
     // Return: final-approach fix 12 km before the threshold, 3° glide path,
@@ -315,8 +284,8 @@ class Autopilot {
 
   /// Flies one line from a to b with a run-in and a run-out, recording the
   /// times the aircraft passes a and b.
-  void fly_line(const std::string& id, const Local& a, const Local& b, double alt, double speed,
-                bool first) {
+  void fly_line(const PatternLine& line, const Local& a, const Local& b, double speed, bool first) {
+    const double alt = line.altitude_m;
     const double len = std::hypot(b.n - a.n, b.e - a.e);
     const Local dir{(b.n - a.n) / len, (b.e - a.e) / len};
     const double chi_line = std::atan2(dir.e, dir.n);
@@ -338,7 +307,7 @@ class Autopilot {
       if (t_start >= 0 && t_end < 0 && at >= len) t_end = t_;
       return at >= len + run_in;
     }, 4.0 * 3600.0, "survey line");
-    path_.lines.push_back({id, t_start, t_end, alt});
+    path_.lines.push_back({line.id, t_start, t_end, alt, line.plan_name});
   }
 
   /// Band-limited turbulence as sums of sinusoids with random phases and

@@ -23,6 +23,7 @@ struct FlownLine {
   double t_start_s;     ///< the aircraft passes the line's start
   double t_end_s;       ///< the aircraft passes the line's end
   double altitude_m;    ///< commanded height
+  std::string plan_name;  ///< its name in the pattern's line plan (survey_pattern.hpp): "L101", "T1", …
 };
 
 /// A static ground period (times relative to the scenario start).

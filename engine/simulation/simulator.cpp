@@ -1,4 +1,5 @@
 #include "engine/simulation/simulator.hpp"
+#include "engine/simulation/survey_pattern.hpp"
 #include "engine/core/units.hpp"
 
 #include <cmath>
@@ -118,7 +119,7 @@ std::vector<ReferencePoint> Simulation::references() const {
 nlohmann::json Simulation::truth_summary() const {
   nlohmann::json lines = nlohmann::json::array();
   for (const FlownLine& l : path_.lines)
-    lines.push_back({{"id", l.id}, {"t_start_s", s_.start_gps_s + l.t_start_s},
+    lines.push_back({{"id", l.id}, {"plan_name", l.plan_name}, {"t_start_s", s_.start_gps_s + l.t_start_s},
                      {"t_end_s", s_.start_gps_s + l.t_end_s}, {"altitude_m", l.altitude_m}});
   nlohmann::json refs = nlohmann::json::array();
   nlohmann::json statics = nlohmann::json::array();
@@ -207,6 +208,8 @@ void simulate_to_directory(const Simulation& sim, const std::string& dir,
   std::ofstream out(dir + "/scenario.json");
   out << j.dump(2) << "\n";
   if (!out) throw InputError(dir + "/scenario.json: write failed");
+  // The crew's line plan of the pattern (issue 14), for `process` with lines.plan.
+  write_pattern_plan(sim.scenario(), dir + "/lines_plan.csv");
   std::ofstream cfg(dir + "/config.json");
   cfg << processing_config_for(sim).dump(2) << "\n";
   if (!cfg) throw InputError(dir + "/config.json: write failed");

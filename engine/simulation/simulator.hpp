@@ -85,8 +85,12 @@ class Simulation {
  */
 [[nodiscard]] nlohmann::json processing_config_for(const Simulation& sim);
 
-/// Writes imu.csv, gnss.csv, truth.csv, scenario.json and the matching
-/// processing config (config.json) into `dir` (created).
+/// Writes imu.csv, gnss.csv, truth.csv, scenario.json, the matching
+/// processing config (config.json) and the line plan of the scenario's whole
+/// pattern (lines_plan.csv: name,lat1_deg,lon1_deg,lat2_deg,lon2_deg, names as
+/// automatic detection calls them, survey_pattern.hpp) into `dir` (created).
+/// config.json does not name the plan: `process` uses it when the config's
+/// lines.plan says so.
 void simulate_to_directory(const Simulation& sim, const std::string& dir,
                            const std::function<void(double)>& progress = {});
 

@@ -1,4 +1,4 @@
-// `strapgrav simulate`: writes imu.csv gnss.csv truth.csv scenario.json.
+// `strapgrav simulate`: writes imu.csv gnss.csv truth.csv scenario.json config.json lines_plan.csv.
 #include <chrono>
 #include <iostream>
 
@@ -14,7 +14,12 @@ void add_simulate(CLI::App& app, Registry& reg) {
     bool example = false, ideal = false, quiet = false;
   };
   auto o = std::make_shared<Opts>();
-  CLI::App* c = app.add_subcommand("simulate", "Simulate a survey flight: imu.csv gnss.csv truth.csv scenario.json");
+  CLI::App* c = app.add_subcommand(
+      "simulate",
+      "Simulate a survey flight: imu.csv gnss.csv truth.csv scenario.json, config.json (the matching processing "
+      "config) and lines_plan.csv (the line plan of the scenario's whole pattern, "
+      "name,lat1_deg,lon1_deg,lat2_deg,lon2_deg, named L101... across and T1... along the pattern as automatic "
+      "detection names them; process uses it with \"lines\": {\"plan\": \"lines_plan.csv\"} in its config)");
   c->add_option("--scenario", o->scenario, "scenario JSON (see --example)");
   c->add_option("--out", o->out, "output directory");
   c->add_flag("--example", o->example, "print a complete, commented example scenario and exit");
