@@ -2,13 +2,17 @@
 // (process --example-config) and the strict reader's messages.
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
 #include <functional>
+#include <unistd.h>
 #include <string>
 
 #include "engine/core/error.hpp"
 #include "engine/formats/json_reader.hpp"
 #include "engine/processing/processing_config.hpp"
 #include "engine/processing/processing_config_example.hpp"
+#include "tests/unit/test_support.hpp"
 
 namespace strapgrav {
 namespace {
@@ -70,4 +74,37 @@ TEST(ProcessingConfig, MisspeltKeyIsNamedWithTheKeyMeant) {
 }
 
 }  // namespace
+}  // namespace strapgrav
+
+namespace strapgrav {
+
+// lines.plan is read relative to the config file's directory, when the config
+// is read (a bad plan stops the run before anything is written), and echoed.
+TEST(ProcessingConfig, LinePlanIsReadBesideTheConfig) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("strapgrav-cfgplan-" + std::to_string(::getpid()));
+  fs::create_directories(dir / "plans");
+  std::ofstream(dir / "plans" / "p.csv") << "name,lat1_deg,lon1_deg,lat2_deg,lon2_deg\nL101,50,10,50.2,10\n";
+  std::ofstream(dir / "c.json") << R"({"lines": {"plan": "plans/p.csv", "plan_max_cross_track_m": 150}})";
+  const ProcessingConfig c = read_processing_config((dir / "c.json").string());
+  ASSERT_TRUE(c.line_plan.enabled());
+  EXPECT_EQ(c.line_plan.plan.lines.at(0).name, "L101");
+  EXPECT_EQ(c.line_plan.max_cross_track_m, 150.0);
+  EXPECT_EQ(fs::path(c.line_plan.path), (dir / "plans" / "p.csv").lexically_normal());
+  EXPECT_EQ(to_json(c)["lines"]["plan"], c.line_plan.path);
+  EXPECT_EQ(processing_config_from_json(to_json(c)).line_plan.plan.lines.size(), 1u);  // the echo reads back
+  EXPECT_FALSE(to_json(default_processing_config())["lines"].contains("plan"));
+
+  std::ofstream(dir / "plans" / "p.csv") << "name,lat1_deg,lon1_deg,lat2_deg,lon2_deg\nL101,50,10,50.2,10\nL101,51,10,51.2,10\n";
+  std::string e = test::error_of([&] { (void)read_processing_config((dir / "c.json").string()); });
+  EXPECT_NE(e.find("c.json: config.lines.plan: "), std::string::npos) << e;
+  EXPECT_NE(e.find("p.csv:3: name: 'L101' is planned twice"), std::string::npos) << e;
+  std::ofstream(dir / "c.json") << R"({"lines": {"plan": "nowhere.csv"}})";
+  e = test::error_of([&] { (void)read_processing_config((dir / "c.json").string()); });
+  EXPECT_NE(e.find("config.lines.plan: " + (dir / "nowhere.csv").string() + ": cannot open"), std::string::npos) << e;
+  e = test::error_of([&] { (void)processing_config_from_json(nlohmann::json::parse(R"({"lines": {"plan_min_coverage": 2}})")); });
+  EXPECT_NE(e.find("config.lines.plan_min_coverage"), std::string::npos) << e;
+  fs::remove_all(dir);
+}
+
 }  // namespace strapgrav
