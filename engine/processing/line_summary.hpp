@@ -22,8 +22,6 @@ namespace strapgrav {
 /// Summary of one line (lines.json).
 struct LineSummary {
   std::string id;                      ///< "L101", "T1", "L103.2" or the plan's name
-  std::string source = "detected";     ///< "plan" (the crew's plan) or "detected" (no plan)
-  double coverage = -1.0;              ///< with a plan: fraction of the planned line flown; −1 without
   double t_start_s, t_end_s;           ///< GPS s
   double lat0_deg, lon0_deg, lat1_deg, lon1_deg;  ///< start and end
   double heading_deg;                  ///< mean track
@@ -31,6 +29,8 @@ struct LineSummary {
   double mean_h_m;                     ///< mean height
   Eigen::Vector3d mean_mgal, rms_mgal; ///< mean and RMS of the product
   Eigen::Vector3d mean_sigma_mgal;     ///< mean σ
+  std::string source = "detected";     ///< "plan" (the crew's plan) or "detected" (no plan)
+  double coverage = -1.0;              ///< with a plan: fraction of the planned line flown; −1 without
 };
 
 /// What became of a line plan (lines.json "plan", report.json "line_plan").
