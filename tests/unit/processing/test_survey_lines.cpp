@@ -145,7 +145,68 @@ void expect_detected(const Scenario& s, const LineDetectionConfig& c = {}) {
   }
 }
 
+/// One leg of a synthetic flight: track, duration, height at its start and
+/// end; `turn` is the side of the turn onto it (+1 right, −1 left) at 3°/s.
+struct SyntheticLeg {
+  double track_deg, duration_s, h0_m, h1_m;
+  int turn;
+};
+
+/// A synthetic flight at 90 m/s, 1 Hz, from (50°, 10°).
+Track synthetic_flight(const std::vector<SyntheticLeg>& legs) {
+  Track t;
+  double lat = 50.0, lon = 10.0, chi = legs.front().track_deg, h = legs.front().h0_m, time = 0.0;
+  auto step = [&](double vd) {
+    const double vn = 90.0 * std::cos(chi * kDeg_rad), ve = 90.0 * std::sin(chi * kDeg_rad);
+    t.v.push_back({time, vn, ve, vd});
+    t.p.push_back({lat, lon, h});
+    lat += vn / 111195.0;
+    lon += ve / (111195.0 * std::cos(lat * kDeg_rad));
+    h -= vd;
+    time += 1.0;
+  };
+  for (const SyntheticLeg& l : legs) {
+    while (std::abs(std::remainder(l.track_deg - chi, 360.0)) > 1.5) {
+      chi += 3.0 * l.turn;
+      step(0.0);
+    }
+    chi = l.track_deg;
+    for (int i = 0; i < static_cast<int>(l.duration_s); ++i) step((l.h0_m - l.h1_m) / l.duration_s);
+  }
+  return t;
+}
+
 }  // namespace
+
+// The case: a straight, level 900-m leg parallel to the lines after
+// the last descent (the approach) and one before the first climb (the
+// departure) are not lines; the lines and the tie flown between them, the
+// tie 300 m higher, are.
+TEST(SurveyLines, ParallelApproachAndDepartureLegsAreNotLines) {
+  const Track t = synthetic_flight({{0, 300, 900, 900, 1},       // departure leg, level at 900 m
+                                    {0, 420, 900, 3000, 1},      // climb
+                                    {90, 150, 3000, 3000, 1},    // short transit (too short for the detector)
+                                    {0, 600, 3000, 3000, -1},    // line
+                                    {180, 600, 3000, 3000, 1},   // line
+                                    {0, 600, 3000, 3000, -1},    // line
+                                    {90, 300, 3300, 3300, 1},    // tie, flown higher
+                                    {180, 420, 3300, 900, 1},    // descent
+                                    {180, 400, 900, 900, 1}});   // approach leg, level at 900 m
+  const LineDetectionConfig c;
+  const std::vector<DetectedLine> legs = detect_lines(t.v, c);
+  ASSERT_GE(legs.size(), 6u);  // the detector alone takes the departure and approach legs too
+  const std::vector<DetectedLine> lines = classify_lines(legs, t.v, t.p, c);
+  std::vector<std::string> ids;
+  for (const DetectedLine& l : lines) {
+    ids.push_back(l.id);
+    EXPECT_GT(t.p[l.first].h_m, 2900.0) << l.id;
+  }
+  // Lines west to east: the first (north), the second 3.4 km east (south), the third.
+  EXPECT_EQ(ids, (std::vector<std::string>{"L101", "L102", "L103", "T1"}));
+  LineDetectionConfig loose;
+  loose.max_height_drop_m = 5000.0;  // the departure/approach rule off: the 900-m legs come back
+  EXPECT_GT(classify_lines(legs, t.v, t.p, loose).size(), lines.size());
+}
 
 TEST(SurveyLines, PlanNamesEveryLineOfTheSimulatedFlights) {
   expect_plan_found(short_flight());
