@@ -22,7 +22,7 @@
 #include <sstream>
 #include <thread>
 
-#include "api/file_validator.hpp"
+#include "api/engine_validators.hpp"
 #include "api/service.hpp"
 #include "db/job_state.hpp"
 #include "db/pool.hpp"
@@ -32,7 +32,6 @@
 #include "engine/calibration/thermal_fit.hpp"
 #include "engine/simulation/lab_scenario.hpp"
 #include "engine/simulation/lab_simulation.hpp"
-#include "engine/processing/processing_config.hpp"
 #include "engine/analysis/product_evaluation.hpp"
 #include "engine/simulation/simulator.hpp"
 #include "engine/calibration/static_detection.hpp"
@@ -249,15 +248,6 @@ server::HttpOptions listen_options(const std::string& listen) {
   return h;
 }
 
-/// The engine's checks of uploads, job configs and calibration documents.
-api::Validators engine_validators() {
-  api::Validators validators;
-  validators.config = [](const json& config) { (void)processing_config_from_json(config); };
-  validators.file = api::engine_file_validator();
-  validators.calibration = [](const json& document) { (void)calibration_from_json(document); };
-  return validators;
-}
-
 /**
  * @brief The service as `serve` runs it: embedded PostgreSQL in the data
  *        directory, HTTP API and worker pool, with a crew and a viewer token
@@ -268,7 +258,7 @@ struct DemoService {
   DemoService(const fs::path& data, const server::HttpOptions& h, int nworkers)
       : database("", data),
         pool(database.conninfo(), static_cast<std::size_t>(4 + 2 * nworkers + 4)),
-        service(pool, {}, engine_validators()),
+        service(pool, {}, api::engine_validators()),
         http_server(service, h),
         workers(pool, worker_options(nworkers), server::make_process_runner()) {
     http_server.start();

@@ -4,11 +4,9 @@
 #include <iostream>
 #include <memory>
 
-#include "api/file_validator.hpp"
+#include "api/engine_validators.hpp"
 #include "api/service.hpp"
 #include "db/pool.hpp"
-#include "engine/calibration/calibration.hpp"
-#include "engine/processing/processing_config.hpp"
 #include "server/cli/commands.hpp"
 #include "server/service/http_server.hpp"
 #include "server/service/service_database.hpp"
@@ -91,14 +89,9 @@ void add_serve(CLI::App& app, Registry& reg) {
     db::Pool pool(database.conninfo(), static_cast<std::size_t>(o->http_threads + 2 * o->workers + 4));
     api::ServiceOptions so;
     so.max_upload_bytes = static_cast<std::uint64_t>(o->max_upload_mb * 1024.0 * 1024.0);
-    api::Validators validators;
-    // A job's config is checked by the engine's strict parser when it is queued.
-    validators.config = [](const nlohmann::json& config) { (void)processing_config_from_json(config); };
-    // An uploaded file is read whole by the engine's readers before it is accepted.
-    validators.file = api::engine_file_validator();
-    // A calibration document is checked by the engine's strict reader when it is stored.
-    validators.calibration = [](const nlohmann::json& document) { (void)calibration_from_json(document); };
-    api::Service service(pool, so, validators);
+    // Uploads, job configs and calibration documents are checked by the
+    // engine's readers when they arrive.
+    api::Service service(pool, so, api::engine_validators());
     server::HttpServer http(service, h);
     http.start();
     std::unique_ptr<server::WorkerPool> workers;

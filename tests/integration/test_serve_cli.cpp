@@ -263,6 +263,11 @@ TEST(ServeCli, EmbeddedDatabaseTokenWhileRunningSigtermAndReuse) {
     auto bad = c.post(flight + "/jobs", {{"config", {{"filter", {{"lenght_s", 100}}}}}});
     EXPECT_EQ(bad.status, 400) << bad.body;
     EXPECT_EQ(bad.field(), "config.filter.lenght_s") << bad.body;
+    // A job's config may not make the server open a file of its choice.
+    auto plan = c.post(flight + "/jobs", {{"config", {{"lines", {{"plan", "/etc/passwd"}}}}}});
+    EXPECT_EQ(plan.status, 400) << plan.body;
+    EXPECT_EQ(plan.field(), "config.lines.plan") << plan.body;
+    EXPECT_EQ(plan.body.find("root:"), std::string::npos) << plan.body;
     // Calibration documents are checked by the engine's strict reader when stored.
     auto cal = c.post("/v1/calibrations", {{"method", "thermal"}, {"imu_serial", "s"}, {"document", {{"format", "nonsense"}}}});
     EXPECT_EQ(cal.status, 400) << cal.body;
