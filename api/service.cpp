@@ -167,6 +167,37 @@ void Service::forget_job(std::int64_t id) const {
   job_cache_.erase(id);
 }
 
+namespace {
+/// Seconds a client should wait before repeating a request the database could not serve.
+constexpr const char* kRetryAfterS = "1";
+}  // namespace
+
+Response database_error_response(const db::DbError& e) {
+  // Our own words, chosen by the SQLSTATE class (db/db_error.hpp); the
+  // statement name and SQLSTATE go to the log only (issue 13, defect 5).
+  Response r;
+  switch (e.failure()) {
+    case db::DbFailure::Unavailable:
+      r = error_response(ApiError(503, "unavailable",
+                                  e.sqlstate() == "53300"
+                                      ? "database busy (no free connection); try again shortly"
+                                      : "database unavailable; try again shortly"));
+      r.headers.emplace_back("Retry-After", kRetryAfterS);
+      break;
+    case db::DbFailure::Conflict:
+      r = error_response(ApiError(409, "conflict", "the request conflicted with a concurrent change; try again"));
+      break;
+    case db::DbFailure::BadValue:
+      r = error_response(ApiError(400, "bad_request", "a value was refused by the database"));
+      break;
+    case db::DbFailure::Internal:
+      r = error_response(ApiError(500, "internal", "internal database error"));
+      break;
+  }
+  r.log_note = e.what();
+  return r;
+}
+
 Response Service::error_from_current_exception() noexcept {
   try {
     try {
@@ -176,12 +207,7 @@ Response Service::error_from_current_exception() noexcept {
     } catch (const InputError& e) {
       return error_response(ApiError(400, "bad_request", e.what(), e.field()));
     } catch (const db::DbError& e) {
-      const std::string& s = e.sqlstate();
-      if (s.rfind("08", 0) == 0 || s == "53300" || s == "57P01" || s == "57P03")
-        return error_response(ApiError(503, "unavailable", e.what()));
-      if (s == "23505" || s == "40001") return error_response(ApiError(409, "conflict", e.what()));
-      if (s.rfind("22", 0) == 0) return error_response(ApiError(400, "bad_request", e.what()));
-      return error_response(ApiError(500, "internal", e.what()));
+      return database_error_response(e);
     } catch (const std::exception& e) {
       return error_response(ApiError(500, "internal", e.what()));
     }

@@ -164,6 +164,14 @@ class Service {
   void add_result_routes();       ///< gravity, closure, lines of a flight; closures of a campaign
 };
 
+/**
+ * @brief The response to a database failure, in our own words chosen by its
+ *        SQLSTATE class (503 unavailable with Retry-After, 409 conflict, 400,
+ *        500); the statement name and SQLSTATE go into Response::log_note,
+ *        the server's text nowhere.
+ */
+Response database_error_response(const db::DbError& e);
+
 /// A token just made: its id (to revoke it by) and its secret (shown once, stored hashed).
 struct IssuedToken {
   std::int64_t id = 0;  ///< tokens.id, for `DELETE /v1/tokens/{id}` and `strapgrav token revoke`

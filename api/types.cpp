@@ -47,6 +47,7 @@ Response error_response(const ApiError& e) {
   // invalid bytes are written as U+FFFD instead.
   Response r = json_response(e.status(), json_text(nlohmann::json{{"error", err}}));
   if (e.status() == 401) r.headers.emplace_back("WWW-Authenticate", "Bearer realm=\"strapgrav\"");
+  r.log_note = e.log_note();
   return r;
 }
 

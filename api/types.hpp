@@ -49,11 +49,19 @@ class ApiError : public std::runtime_error {
   [[nodiscard]] const std::string& code() const noexcept { return code_; }
   /// The offending request field (JSON path), if any.
   [[nodiscard]] const std::string& field() const noexcept { return field_; }
+  /// What the log line of the answer adds (Response::log_note), e.g. the database error behind it.
+  [[nodiscard]] const std::string& log_note() const noexcept { return log_note_; }
+  /// Sets log_note(); returns *this.
+  ApiError& with_log_note(std::string note) {
+    log_note_ = std::move(note);
+    return *this;
+  }
 
  private:
   int status_;
   std::string code_;
   std::string field_;
+  std::string log_note_;
 };
 
 /// A request as the API sees it (header fields lower-case).
@@ -98,6 +106,10 @@ struct Response {
   std::vector<std::pair<std::string, std::string>> headers; ///< extra headers
   bool close = false;                                       ///< close the connection after sending
   std::shared_ptr<BodySource> stream;                       ///< when set: the body, streamed (`body` unused)
+  /// For the service log only, never sent: what failed behind an error
+  /// answered in our own words (the statement name and SQLSTATE of a
+  /// database error, never its text or values). Logged when not empty.
+  std::string log_note;
 };
 
 /// A JSON response from serialized text.

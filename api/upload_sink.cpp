@@ -32,6 +32,32 @@ bool parse_u64(const std::string& s, std::uint64_t& out) {
 }
 
 /**
+ * The 409 of an upload that another request for the same file overtook: two
+ * simultaneous PUTs (the database refuses the second partial upload, or the
+ * later one replaced the earlier's rows). Our words, not the constraint the
+ * database names (issue 13, defect 5).
+ */
+ApiError upload_in_progress(std::int64_t flight, const std::string& kind) {
+  const std::string path = "/v1/flights/" + std::to_string(flight) + "/" + kind;
+  return ApiError(409, "conflict",
+                  "upload already in progress for flight " + std::to_string(flight) + " (" + kind +
+                      " file): another request is sending it; when it ended, GET " + path +
+                      " gives the state and the offset to resume at");
+}
+
+/// `error`, with a database conflict on the upload's rows told as upload_in_progress().
+std::exception_ptr as_upload_error(std::exception_ptr error, std::int64_t flight, const std::string& kind) {
+  try {
+    std::rethrow_exception(error);
+  } catch (const db::DbError& e) {
+    if (e.failure() == db::DbFailure::Conflict)
+      return std::make_exception_ptr(upload_in_progress(flight, kind).with_log_note(e.what()));
+  } catch (...) {
+  }
+  return error;
+}
+
+/**
  * @brief The bytes of an upload handed to the file validator while they
  *        arrive (a std::streambuf fed chunk by chunk): the file is parsed
  *        alongside storing it, instead of being read back from the database
@@ -175,7 +201,11 @@ class DbUploadSink final : public UploadSink {
         throw ApiError(422, "invalid_file", u_.kind + " file refused: " + e.what());
       }
     }
-    db::complete_upload(*c, u_.id, sha);
+    try {
+      db::complete_upload(*c, u_.id, sha);
+    } catch (...) {
+      std::rethrow_exception(as_upload_error(std::current_exception(), u_.flight_id, u_.kind));
+    }
     purge_ = true;  // the file it replaced goes after the response (after_response())
     return json_response(201, json{{"kind", u_.kind}, {"state", "complete"}, {"unchanged", false},
                                    {"size", total}, {"sha256", sha}, {"upload_id", u_.id}}
@@ -244,7 +274,7 @@ class DbUploadSink final : public UploadSink {
                          chunk_sha);
       } catch (...) {
         lk.lock();
-        store_error_ = std::current_exception();
+        store_error_ = as_upload_error(std::current_exception(), u_.flight_id, u_.kind);
         has_pending_ = false;
         cv_.notify_all();
         continue;
@@ -392,7 +422,11 @@ std::unique_ptr<UploadSink> open_upload_sink(db::Pool& pool, std::int64_t flight
       auto partial = db::find_upload(*c, flight, kind, "partial");
       if (partial && partial->received_bytes > 0) throw offset_mismatch(kind, *partial);
     }
-    u = db::begin_upload(*c, flight, kind, static_cast<std::int64_t>(*total));
+    try {
+      u = db::begin_upload(*c, flight, kind, static_cast<std::int64_t>(*total));
+    } catch (...) {
+      std::rethrow_exception(as_upload_error(std::current_exception(), flight, kind));
+    }
   } else {
     auto partial = db::find_upload(*c, flight, kind, "partial");
     const std::int64_t have = partial ? partial->received_bytes : 0;

@@ -18,18 +18,28 @@ std::string trim_message(const char* m) {
   return s;
 }
 
-std::string statement_head(const std::string& sql) {
-  std::string s = sql.substr(0, 80);
-  for (char& ch : s)
-    if (ch == '\n' || ch == '\t') ch = ' ';
-  if (sql.size() > 80) s += "…";
+/// The DbError of the failed result `r` (null: none came back) of `sql` on `c`.
+DbError server_error(pg_conn* c, const pg_result* r, const std::string& sql) {
+  const char* state = r ? PQresultErrorField(r, PG_DIAG_SQLSTATE) : nullptr;
+  std::string s = state ? state : "";
+  // libpq's own errors (the server went away mid-statement) carry no SQLSTATE.
+  if (s.empty() && (!r || PQstatus(c) != CONNECTION_OK)) s = "08006";
+  const char* constraint = r ? PQresultErrorField(r, PG_DIAG_CONSTRAINT_NAME) : nullptr;
+  return DbError::from_server(statement_name(sql), s, constraint ? constraint : "");
+}
+
+/// Why a connection attempt failed, in libpq's last words ("Connection
+/// refused", "No such file or directory"): the end of its first line, without
+/// the socket path or host it names before.
+std::string connect_reason(const char* m) {
+  std::string s = trim_message(m);
+  s = s.substr(0, s.find('\n'));
+  if (auto p = s.rfind(": "); p != std::string::npos) s = s.substr(p + 2);
+  while (!s.empty() && s.front() == ' ') s.erase(0, 1);
   return s;
 }
 
 }  // namespace
-
-DbError::DbError(const std::string& message, std::string sqlstate)
-    : std::runtime_error(message), sqlstate_(std::move(sqlstate)) {}
 
 // ---------------------------------------------------------------- Result
 
@@ -153,10 +163,10 @@ Params& Params::binary(const void* data, std::size_t size) {
 Connection::Connection(const std::string& conninfo) : c_(PQconnectdb(conninfo.c_str())) {
   if (!c_) throw DbError("database: out of memory while connecting");
   if (PQstatus(c_) != CONNECTION_OK) {
-    std::string msg = trim_message(PQerrorMessage(c_));
+    const std::string reason = connect_reason(PQerrorMessage(c_));
     PQfinish(c_);
     c_ = nullptr;
-    throw DbError("database: cannot connect: " + msg, "08001");
+    throw DbError::from_server("connect", "08001", {}, reason);
   }
   // Quiet NOTICE messages (CREATE TABLE IF NOT EXISTS …) instead of stderr noise.
   PQsetNoticeProcessor(c_, [](void*, const char*) {}, nullptr);
@@ -168,16 +178,12 @@ Connection::~Connection() {
 
 Result Connection::check(pg_result* r, const std::string& sql) {
   Result res(r);
-  if (!r) throw DbError("database: " + trim_message(PQerrorMessage(c_)) + " [" +
-                        statement_head(sql) + "]", "08006");
+  if (!r) throw server_error(c_, nullptr, sql);
   ExecStatusType st = PQresultStatus(r);
   if (st == PGRES_COMMAND_OK || st == PGRES_TUPLES_OK || st == PGRES_COPY_IN ||
       st == PGRES_EMPTY_QUERY)
     return res;
-  const char* state = PQresultErrorField(r, PG_DIAG_SQLSTATE);
-  throw DbError("database: " + trim_message(PQresultErrorMessage(r)) + " [" +
-                    statement_head(sql) + "]",
-                state ? state : "");
+  throw server_error(c_, r, sql);
 }
 
 Result Connection::exec(const std::string& sql) { return check(PQexec(c_, sql.c_str()), sql); }
@@ -196,6 +202,18 @@ Result Connection::exec_binary(const std::string& sql, const Params& p) {
 
 bool Connection::ok() const { return c_ && PQstatus(c_) == CONNECTION_OK; }
 
+bool Connection::alive() {
+  if (!ok()) return false;
+  pollfd fd{};
+  fd.fd = PQsocket(c_);
+  fd.events = POLLIN;
+  if (fd.fd < 0) return false;
+  // An idle connection has nothing to read; anything there is the server
+  // closing it (EOF) or its last message (FATAL 57P01 of a fast shutdown).
+  if (::poll(&fd, 1, 0) > 0 && (PQconsumeInput(c_) == 0 || PQstatus(c_) != CONNECTION_OK)) return false;
+  return PQstatus(c_) == CONNECTION_OK;
+}
+
 bool Connection::idle_ok() const { return ok() && PQtransactionStatus(c_) == PQTRANS_IDLE; }
 
 int Connection::socket() const { return PQsocket(c_); }
@@ -206,13 +224,9 @@ long Connection::copy_out(const std::string& copy_sql,
                           const std::function<void(std::string_view)>& sink) {
   Result start(PQexec(c_, copy_sql.c_str()));
   if (!start.native() || PQresultStatus(start.native()) != PGRES_COPY_OUT) {
-    if (start.native() && PQresultStatus(start.native()) == PGRES_FATAL_ERROR) {
-      const char* st = PQresultErrorField(start.native(), PG_DIAG_SQLSTATE);
-      throw DbError("database: " + trim_message(PQresultErrorMessage(start.native())) + " [" +
-                        statement_head(copy_sql) + "]",
-                    st ? st : "");
-    }
-    throw DbError("database: not a COPY TO STDOUT statement [" + statement_head(copy_sql) + "]");
+    if (!start.native() || PQresultStatus(start.native()) == PGRES_FATAL_ERROR)
+      throw server_error(c_, start.native(), copy_sql);
+    throw DbError("database: " + statement_name(copy_sql) + ": not a COPY TO STDOUT statement");
   }
   long rows = 0;
   std::string failure;
@@ -231,18 +245,13 @@ long Connection::copy_out(const std::string& copy_sql,
     }
     break;
   }
-  std::string error;
-  std::string state;
+  std::optional<DbError> error;
   while (PGresult* r = PQgetResult(c_)) {
-    if (PQresultStatus(r) != PGRES_COMMAND_OK && error.empty()) {
-      error = trim_message(PQresultErrorMessage(r));
-      const char* s = PQresultErrorField(r, PG_DIAG_SQLSTATE);
-      state = s ? s : "";
-    }
+    if (PQresultStatus(r) != PGRES_COMMAND_OK && !error) error = server_error(c_, r, copy_sql);
     PQclear(r);
   }
-  if (!error.empty())
-    throw DbError("database: " + error + " [" + statement_head(copy_sql) + "]", state);
+  if (error) throw *error;
+  if (PQstatus(c_) != CONNECTION_OK) throw server_error(c_, nullptr, copy_sql);
   if (!failure.empty()) throw std::runtime_error(failure);
   return rows;
 }
@@ -260,19 +269,18 @@ std::vector<Notification> Connection::drain_notifications() {
 
 std::vector<Notification> Connection::wait_notifications(std::chrono::milliseconds timeout) {
   if (PQconsumeInput(c_) == 0)
-    throw DbError("database: connection lost while listening: " + last_error(), "08006");
+    throw DbError::from_server("listen", "08006");
   std::vector<Notification> out = drain_notifications();
   if (!out.empty()) return out;
   pollfd fd{};
   fd.fd = PQsocket(c_);
   fd.events = POLLIN;
-  if (fd.fd < 0) throw DbError("database: listening connection has no socket", "08006");
+  if (fd.fd < 0) throw DbError::from_server("listen", "08006");
   int rc = ::poll(&fd, 1, static_cast<int>(timeout.count()));
   if (rc < 0 && errno != EINTR)
     throw DbError(std::string("database: poll failed: ") + std::strerror(errno));
   if (rc > 0) {
-    if (PQconsumeInput(c_) == 0)
-      throw DbError("database: connection lost while listening: " + last_error(), "08006");
+    if (PQconsumeInput(c_) == 0) throw DbError::from_server("listen", "08006");
     out = drain_notifications();
   }
   return out;
@@ -310,7 +318,7 @@ CopyIn::CopyIn(Connection& c, const std::string& copy_sql) : c_(c), sql_(copy_sq
   Result r = c_.exec(copy_sql);
   if (PQresultStatus(r.native()) != PGRES_COPY_IN) {
     open_ = false;
-    throw DbError("database: not a COPY FROM STDIN statement [" + statement_head(copy_sql) + "]");
+    throw DbError("database: " + statement_name(copy_sql) + ": not a COPY FROM STDIN statement");
   }
 }
 
@@ -322,34 +330,29 @@ CopyIn::~CopyIn() {
 }
 
 void CopyIn::write(std::string_view data) {
-  if (!open_) throw DbError("database: COPY already finished [" + statement_head(sql_) + "]");
+  if (!open_) throw DbError("database: " + statement_name(sql_) + ": COPY already finished");
   if (data.empty()) return;
   if (PQputCopyData(c_.native(), data.data(), static_cast<int>(data.size())) != 1)
-    throw DbError("database: COPY data failed: " + c_.last_error() + " [" +
-                  statement_head(sql_) + "]");
+    throw server_error(c_.native(), nullptr, sql_);
 }
 
 long CopyIn::finish() {
   if (!open_) throw DbError("database: COPY already finished");
   open_ = false;
   if (PQputCopyEnd(c_.native(), nullptr) != 1)
-    throw DbError("database: COPY end failed: " + c_.last_error());
+    throw server_error(c_.native(), nullptr, sql_);
   long rows = 0;
-  std::string error;
-  std::string state;
+  std::optional<DbError> error;
   while (PGresult* r = PQgetResult(c_.native())) {
     if (PQresultStatus(r) == PGRES_COMMAND_OK) {
       const char* t = PQcmdTuples(r);
       rows = t && *t ? std::strtol(t, nullptr, 10) : 0;
-    } else if (error.empty()) {
-      error = trim_message(PQresultErrorMessage(r));
-      const char* s = PQresultErrorField(r, PG_DIAG_SQLSTATE);
-      state = s ? s : "";
+    } else if (!error) {
+      error = server_error(c_.native(), r, sql_);
     }
     PQclear(r);
   }
-  if (!error.empty())
-    throw DbError("database: " + error + " [" + statement_head(sql_) + "]", state);
+  if (error) throw *error;
   return rows;
 }
 

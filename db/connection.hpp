@@ -3,9 +3,9 @@
  * @brief Thin RAII layer over libpq: connection, result, parameters,
  *        transaction and COPY FROM STDIN.
  *
- * Every failure throws DbError carrying the SQLSTATE (when the server gave
- * one) and the statement context, so that callers at the boundary can map
- * it to an HTTP status or a log line.
+ * Every failure throws DbError (db/db_error.hpp) carrying the SQLSTATE and
+ * the statement name, never the server's text or the statement's, so that
+ * callers at the boundary can map it to an HTTP status or a log line.
  */
 #pragma once
 
@@ -20,22 +20,12 @@
 #include <string_view>
 #include <vector>
 
+#include "db/db_error.hpp"
+
 struct pg_conn;
 struct pg_result;
 
 namespace strapgrav::db {
-
-/// A failed database operation; what() gives context and the server message.
-class DbError : public std::runtime_error {
- public:
-  /// @param message full message; @param sqlstate five-character SQLSTATE or empty
-  DbError(const std::string& message, std::string sqlstate = {});
-  /// SQLSTATE of the error ("23505" unique violation, …), empty if none.
-  [[nodiscard]] const std::string& sqlstate() const noexcept { return sqlstate_; }
-
- private:
-  std::string sqlstate_;
-};
 
 /// Owner of one PGresult; rows and columns are read as text (or binary when asked).
 class Result {
@@ -143,8 +133,15 @@ class Connection {
 
   /// True when the connection is usable and not inside a transaction.
   [[nodiscard]] bool idle_ok() const;
-  /// True when the connection to the server is up.
+  /// True when the connection to the server is up (as far as libpq knows, without asking).
   [[nodiscard]] bool ok() const;
+  /**
+   * @brief True when an idle connection is still up: reads what the server
+   *        sent meanwhile without waiting (a closed socket after the server
+   *        died, the FATAL of a fast shutdown), so that a dead connection is
+   *        found before a request runs on it.
+   */
+  [[nodiscard]] bool alive();
   /// Socket descriptor (for waiting on notifications).
   [[nodiscard]] int socket() const;
   /**
@@ -159,7 +156,8 @@ class Connection {
    * Throws DbError when the connection is lost.
    */
   std::vector<Notification> wait_notifications(std::chrono::milliseconds timeout);
-  /// Server-side message of the last error (for logs).
+  /// libpq's message of the last error (for tests and debugging: it may quote
+  /// values, so it goes into no response and no log line).
   [[nodiscard]] std::string last_error() const;
   /// The native handle (for libpq calls not wrapped here).
   [[nodiscard]] pg_conn* native() const noexcept { return c_; }

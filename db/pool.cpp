@@ -1,5 +1,7 @@
 #include "db/pool.hpp"
 
+#include <algorithm>
+
 namespace strapgrav::db {
 
 Pool::Handle::Handle(Pool* p, std::unique_ptr<Connection> c) noexcept
@@ -25,31 +27,45 @@ Pool::Handle Pool::acquire() {
       std::unique_ptr<Connection> c = std::move(idle_.back());
       idle_.pop_back();
       lk.unlock();
-      if (c->ok()) return Handle(this, std::move(c));
-      // A dead idle connection (server restarted): replace it.
+      if (c->alive()) return Handle(this, std::move(c));
+      // A dead idle connection (the server restarted or went away): replace it.
       c.reset();
       lk.lock();
       --open_;
       continue;
     }
-    if (open_ < max_) {
-      ++open_;
-      lk.unlock();
-      try {
-        return Handle(this, std::make_unique<Connection>(conninfo_));
-      } catch (...) {
-        lk.lock();
-        --open_;
-        cv_.notify_one();
-        throw;
-      }
-    }
+    if (open_ < max_) return Handle(this, open_connection(lk));
     if (cv_.wait_until(lk, deadline) == std::cv_status::timeout && idle_.empty() &&
         open_ >= max_)
       throw DbError("database: no free connection in the pool after " +
                         std::to_string(timeout_.count()) + " ms (pool size " +
                         std::to_string(max_) + ")",
                     "53300");
+  }
+}
+
+std::unique_ptr<Connection> Pool::open_connection(std::unique_lock<std::mutex>& lk) {
+  const auto now = std::chrono::steady_clock::now();
+  if (failures_ > 0 && now < retry_at_)
+    throw DbError::from_server("connect", "08001", {}, "reconnecting (" + std::to_string(failures_) +
+                                                           " failed attempts)");
+  ++open_;
+  lk.unlock();
+  try {
+    auto c = std::make_unique<Connection>(conninfo_);
+    lk.lock();
+    failures_ = 0;
+    return c;
+  } catch (...) {
+    lk.lock();
+    --open_;
+    // Doubling backoff: 50 ms, 100 ms, … up to reconnect_backoff_max.
+    const auto wait = std::min<std::chrono::milliseconds>(
+        reconnect_backoff_max, reconnect_backoff_min * (1 << std::min(failures_, 10)));
+    ++failures_;
+    retry_at_ = std::chrono::steady_clock::now() + wait;
+    cv_.notify_one();
+    throw;
   }
 }
 
@@ -62,6 +78,11 @@ void Pool::give_back(std::unique_ptr<Connection> c) noexcept {
   else
     --open_;
   cv_.notify_one();
+}
+
+int Pool::connect_failures() const {
+  std::lock_guard lk(m_);
+  return failures_;
 }
 
 std::size_t Pool::open_count() const {

@@ -21,7 +21,15 @@ namespace strapgrav::db {
  *        the acquire time-out for a free one, then throws DbError ("53300").
  *
  * A connection that comes back broken or inside a transaction is closed
- * instead of being reused, so one failed request cannot poison the next.
+ * instead of being reused, so one failed request cannot poison the next; an
+ * idle connection is probed (Connection::alive()) before it is lent, so
+ * the connections a restarted server dropped are replaced, not handed to a
+ * request (issue 13, defect 6).
+ *
+ * Reconnecting: when opening a connection fails, the next attempt waits a
+ * backoff (reconnect_backoff_min, doubling up to reconnect_backoff_max;
+ * reset by a success); acquire() meanwhile fails at once with DbError
+ * "08001" instead of every request knocking on a server that is away.
  */
 class Pool {
  public:
@@ -59,9 +67,20 @@ class Pool {
   [[nodiscard]] std::size_t max_size() const noexcept { return max_; }
   /// Connections currently open (idle + borrowed).
   [[nodiscard]] std::size_t open_count() const;
+  /// Connection attempts that failed in a row (0 once the server answers again).
+  [[nodiscard]] int connect_failures() const;
+
+  /// First wait after a failed connection attempt.
+  static constexpr std::chrono::milliseconds reconnect_backoff_min{50};
+  /// Longest wait between connection attempts (bounds the recovery delay after a restart).
+  static constexpr std::chrono::milliseconds reconnect_backoff_max{1000};
 
  private:
   void give_back(std::unique_ptr<Connection> c) noexcept;
+  /// Opens a connection (a slot is reserved); records the failure for the backoff.
+  std::unique_ptr<Connection> open_connection(std::unique_lock<std::mutex>& lk);
+  int failures_ = 0;                                ///< failed connection attempts in a row
+  std::chrono::steady_clock::time_point retry_at_;  ///< no attempt before this (backoff)
   std::string conninfo_;
   std::size_t max_;
   std::chrono::milliseconds timeout_;

@@ -172,10 +172,13 @@ void Session::respond(api::Response r) {
 
 void Session::write(api::Response r) {
   // Every 5xx is logged with its request (issue 13: a 500 nobody sees is a
-  // defect nobody fixes); 503 is the database being away, a warning.
-  if (r.status >= 500)
-    log_line(r.status == 503 ? "warn" : "error",
-             std::to_string(r.status) + " " + req_.method + " " + req_.target + ": " + r.body);
+  // defect nobody fixes); 503 is the database being away, a warning. An
+  // answer with a log note (a database error told in our own words: the
+  // statement and SQLSTATE behind it) is logged too, a 409 as info.
+  if (r.status >= 500 || !r.log_note.empty())
+    log_line(r.status >= 500 ? (r.status == 503 ? "warn" : "error") : "info",
+             std::to_string(r.status) + " " + req_.method + " " + req_.target + ": " + r.body +
+                 (r.log_note.empty() ? "" : " [" + r.log_note + "]"));
   if (r.stream && req_.method != "HEAD") return write_streamed(std::move(r));
   auto res = std::make_shared<http::response<http::string_body>>(
       static_cast<http::status>(r.status), 11);
