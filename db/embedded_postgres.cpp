@@ -16,6 +16,7 @@
 #include <stdexcept>
 
 #include "db/connection.hpp"
+#include "db/postmaster_pid.hpp"
 
 namespace fs = std::filesystem;
 
@@ -123,6 +124,9 @@ void EmbeddedPostgres::launch(bool owner) {
                                " is being initialised by another process; try again");
     initdb();
   }
+  // A postmaster that was killed (a zombie pg_ctl status calls running) left
+  // lock files that PostgreSQL would refuse to start over.
+  if (owner && !postmaster_running(pgdata_)) remove_stale_lock_files(pgdata_, pgdata_, kPort);
   if (!running()) {
     start();
   } else if (owner) {
@@ -134,6 +138,30 @@ void EmbeddedPostgres::launch(bool owner) {
     stop();
     throw;
   }
+  if (owner) supervise();
+}
+
+void EmbeddedPostgres::supervise() {
+  if (!opt_.supervise || !started_here_) return;
+  SupervisorHooks hooks;
+  hooks.alive = [this] { return postmaster_running(pgdata_); };
+  hooks.restart = [this] { restart_after_death(); };
+  hooks.event = [this](const std::string& m) {
+    if (opt_.on_event) opt_.on_event("embedded PostgreSQL in " + pgdata_.string() + ": " + m);
+  };
+  supervisor_ = std::make_unique<PostgresSupervisor>(std::move(hooks), opt_.supervise_period);
+}
+
+void EmbeddedPostgres::restart_after_death() {
+  std::lock_guard lk(start_m_);
+  if (!started_here_ || postmaster_running(pgdata_)) return;  // stopped meanwhile, or back already
+  remove_stale_lock_files(pgdata_, pgdata_, kPort);
+  start();
+}
+
+long EmbeddedPostgres::postmaster_pid() const {
+  const std::optional<pid_t> pid = db::postmaster_pid(pgdata_);
+  return pid && process_running(*pid) ? static_cast<long>(*pid) : 0;
 }
 
 EmbeddedPostgres::~EmbeddedPostgres() {
@@ -265,6 +293,12 @@ void EmbeddedPostgres::initdb() {
   if (::geteuid() == 0) chown_tree(pgdata_ / "postgresql.conf", lookup_user(opt_.run_as));
 }
 
+int EmbeddedPostgres::major_version() const {
+  std::ifstream in(pgdata_ / "PG_VERSION");
+  int v = 0;
+  return in >> v ? v : 0;
+}
+
 bool EmbeddedPostgres::running() const {
   std::string out;
   return run({(opt_.bin_dir / "pg_ctl").string(), "-D", pgdata_.string(), "status"}, &out) == 0;
@@ -273,9 +307,18 @@ bool EmbeddedPostgres::running() const {
 void EmbeddedPostgres::start() {
   std::string out;
   const fs::path log = pgdata_ / "server.log";
-  int rc = run({(opt_.bin_dir / "pg_ctl").string(), "-D", pgdata_.string(), "-l", log.string(),
-                "-w", "-t", std::to_string(opt_.start_timeout.count()), "start"},
-               &out, true);
+  std::vector<std::string> args = {(opt_.bin_dir / "pg_ctl").string(), "-D", pgdata_.string(), "-l",
+                                   log.string(), "-w", "-t", std::to_string(opt_.start_timeout.count())};
+  // Crash recovery first syncs the data directory; file by file (the default)
+  // that took 4.7 s of a 6.6-s restart on the loaded 2-core machine, syncfs
+  // (one call per file system, PostgreSQL >= 14: runtime-config-error-handling)
+  // brought the restart to 0.6-1.1 s.
+  if (opt_.durable && major_version() >= 14) {
+    args.push_back("-o");
+    args.push_back("-c recovery_init_sync_method=syncfs");
+  }
+  args.push_back("start");
+  int rc = run(args, &out, true);
   if (rc != 0) {
     std::string tail;
     std::ifstream in(log);
@@ -300,6 +343,8 @@ void EmbeddedPostgres::create_database() {
 }
 
 void EmbeddedPostgres::stop() {
+  supervisor_.reset();  // no restart behind the stop
+  std::lock_guard lk(start_m_);
   if (!started_here_) return;
   started_here_ = false;
   std::string out;

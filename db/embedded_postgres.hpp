@@ -16,13 +16,24 @@
  * running by a process that was killed. A launcher that finds the lock
  * taken (e.g. `token create` while `serve` runs) reuses the running
  * cluster and leaves it running.
+ *
+ * Supervision (issue 13, defect 6): the owner watches the postmaster
+ * (db/postgres_supervisor.hpp, every EmbeddedOptions::supervise_period)
+ * and, when it died (killed, crashed), removes the lock files it left and
+ * starts it again with `pg_ctl start`; PostgreSQL replays its WAL. The
+ * service's pools notice the dropped connections and reconnect.
  */
 #pragma once
 
 #include <chrono>
 #include <filesystem>
+#include <functional>
+#include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
+
+#include "db/postgres_supervisor.hpp"
 
 namespace strapgrav::db {
 
@@ -34,6 +45,10 @@ struct EmbeddedOptions {
   std::string run_as;                      ///< system user when running as root; empty: "postgres"
   bool durable = true;                     ///< false: initdb --no-sync and fsync=off (tests only)
   std::chrono::seconds start_timeout{60};  ///< pg_ctl -t
+  bool supervise = true;                   ///< the owner restarts a postmaster that died (see the file comment)
+  std::chrono::milliseconds supervise_period{250};  ///< how often the owner looks at the postmaster
+  /// Messages of the supervisor (died, restarted, a start that failed); may be empty.
+  std::function<void(const std::string&)> on_event;
 };
 
 /// A running embedded PostgreSQL cluster (see the file comment).
@@ -56,6 +71,10 @@ class EmbeddedPostgres {
   [[nodiscard]] bool initialised_here() const noexcept { return initialised_here_; }
   /// Stops the server now (fast shutdown) if this object started it; idempotent.
   void stop();
+  /// Times the supervisor started the server again after it died.
+  [[nodiscard]] int restarts() const noexcept { return supervisor_ ? supervisor_->restarts() : 0; }
+  /// The PID of the running postmaster (0 when none runs).
+  [[nodiscard]] long postmaster_pid() const;
 
   /// The conninfo for a cluster in `data_dir` (whether running or not).
   static std::string conninfo_for(const std::filesystem::path& data_dir,
@@ -69,14 +88,22 @@ class EmbeddedPostgres {
   bool started_here_ = false;
   bool initialised_here_ = false;
   int lock_fd_ = -1;
+  std::mutex start_m_;  // one pg_ctl start or stop at a time (supervisor and stop())
+  std::unique_ptr<PostgresSupervisor> supervisor_;
 
   int run(const std::vector<std::string>& args, std::string* output, bool detach = false) const;
   bool running() const;
+  /// The cluster's major version (PG_VERSION), 0 when unknown.
+  int major_version() const;
   void prepare_directory();
   void launch(bool owner);
   void initdb();
   void start();
   void create_database();
+  /// The supervisor's restart: lock files of the dead server removed, then start().
+  void restart_after_death();
+  /// Starts the supervisor when this object owns the server and options ask for it.
+  void supervise();
 };
 
 }  // namespace strapgrav::db

@@ -6,6 +6,7 @@
 #include "db/connection.hpp"
 #include "db/migrations.hpp"
 #include "db/uploads.hpp"
+#include "server/service/service_log.hpp"
 
 namespace strapgrav::server {
 
@@ -19,6 +20,8 @@ ServiceDatabase::ServiceDatabase(const std::string& url, const std::filesystem::
   if (url.empty()) {
     db::EmbeddedOptions o;
     o.data_dir = data_dir.empty() ? default_data_dir() : data_dir;
+    // The supervisor's messages (the postmaster died, started again) belong in the service log.
+    o.on_event = [](const std::string& m) { log_line("warn", m); };
     embedded_ = std::make_unique<db::EmbeddedPostgres>(o);
     conninfo_ = embedded_->conninfo();
   } else {

@@ -2,7 +2,9 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <random>
+#include <thread>
 #include <regex>
 #include <signal.h>
 #include <cerrno>
@@ -40,6 +42,32 @@ db::QueueOptions queue_options(const WorkerOptions& o) {
   q.backoff_base_s = o.backoff_base_s;
   q.backoff_cap_s = o.backoff_cap_s;
   return q;
+}
+
+/**
+ * Runs `write`, a fenced outcome (complete, fail, release, finish_cancelled),
+ * again while it fails because the database is away (restarting), for at
+ * most `limit` (the lease: past it the fence refuses the write anyway) or
+ * until the pool stops; other errors propagate. Without this, an outcome
+ * lost to a database restart left the job to the rescuer, which ran it a
+ * second time (issue 13, defect 6). `retried` is set when it had to retry.
+ */
+template <class Write>
+auto retry_while_unavailable(Write&& write, milliseconds limit, const std::atomic<bool>& stopping,
+                             const std::string& tag, bool& retried) -> decltype(write()) {
+  const auto t0 = steady_clock::now();
+  auto wait = milliseconds(200);
+  for (;;) {
+    try {
+      return write();
+    } catch (const db::DbError& e) {
+      if (!e.connection_lost() || stopping || steady_clock::now() - t0 + wait > limit) throw;
+      if (!retried) log_line("warn", tag + ": database unavailable while recording the outcome (retrying): " + e.what());
+      retried = true;
+    }
+    std::this_thread::sleep_for(wait);
+    wait = std::min(wait * 2, milliseconds(2000));
+  }
 }
 
 }  // namespace
@@ -126,9 +154,14 @@ void WorkerPool::listen_loop() {
   auto last_rescue = steady_clock::now() - hours(1);
   const auto poll = milliseconds(static_cast<long>(opt_.poll_s * 1000));
   const auto wait_step = std::min(poll, milliseconds(500));
+  bool unavailable = false;  // one log line per outage, not one per try
   while (!stopping_) {
     try {
-      if (!waiter) waiter = std::make_unique<db::JobWaiter>(pool_.conninfo());
+      if (!waiter) {
+        waiter = std::make_unique<db::JobWaiter>(pool_.conninfo());
+        if (unavailable) log_line("info", "worker " + opt_.name + ": notifications back");
+        unavailable = false;
+      }
       for (const std::string& note : waiter->wait(wait_step)) {
         if (note.rfind("cancel:", 0) == 0) {
           std::int64_t id = std::stoll(note.substr(7));
@@ -141,7 +174,8 @@ void WorkerPool::listen_loop() {
         }
       }
     } catch (const std::exception& e) {
-      log_line("warn", std::string("worker: notifications unavailable (polling): ") + e.what());
+      if (!unavailable) log_line("warn", std::string("worker: notifications unavailable (polling): ") + e.what());
+      unavailable = true;
       waiter.reset();
       std::this_thread::sleep_for(wait_step);
     }
@@ -165,6 +199,7 @@ void WorkerPool::listen_loop() {
 void WorkerPool::work_loop(int slot) {
   const std::string owner = opt_.name + "/" + std::to_string(slot);
   std::mt19937 rng(static_cast<unsigned>(::getpid()) * 7919u + static_cast<unsigned>(slot));
+  bool claim_failing = false;
   while (!stopping_) {
     std::uint64_t gen;
     {
@@ -174,8 +209,11 @@ void WorkerPool::work_loop(int slot) {
     std::optional<db::ClaimedJob> job;
     try {
       job = queue_.claim(owner);
+      if (claim_failing) log_line("info", "worker " + owner + ": claiming again");
+      claim_failing = false;
     } catch (const std::exception& e) {
-      log_line("warn", "worker " + owner + ": claim failed: " + e.what());
+      if (!claim_failing) log_line("warn", "worker " + owner + ": claim failed (retrying): " + e.what());
+      claim_failing = true;  // one line per outage
     }
     if (job) {
       run_job(*job);
@@ -244,30 +282,41 @@ void WorkerPool::finish_attempt(const db::ClaimedJob& job, const JobContext& ctx
   const db::JobResults& results = attempt.results;
   const std::exception_ptr& error = attempt.error;
   const bool permanent = attempt.permanent;
+  const auto limit = milliseconds(static_cast<long>(opt_.lease_s * 1000));
+  bool retried = false;
+  auto keep_trying = [&](auto&& write) { return retry_while_unavailable(write, limit, stopping_, tag, retried); };
   try {
     const StopReason reason = ctx.stop_reason();
     if (reason == StopReason::LeaseLost) {
       log_line("warn", tag + ": lease lost; results discarded");
     } else if (!error && reason != StopReason::Cancelled) {
-      auto outcome = queue_.complete(fence, [&](db::Connection& c) {
-        if (job.flight_id) db::store_results(c, fence.job_id, *job.flight_id, results);
+      auto outcome = keep_trying([&] {
+        return queue_.complete(fence, [&](db::Connection& c) {
+          if (job.flight_id) db::store_results(c, fence.job_id, *job.flight_id, results);
+        });
       });
+      // A retry after a lost connection cannot tell whether the first COMMIT
+      // went through: the job's row does (succeeded by this very attempt).
+      if (outcome == db::Completion::LeaseLost && retried) {
+        const auto s = keep_trying([&] { return queue_.status(fence.job_id); });
+        if (s && s->state == db::JobState::Succeeded && s->attempt == fence.attempt) outcome = db::Completion::Succeeded;
+      }
       if (outcome == db::Completion::Succeeded)
         log_line("info", tag + ": succeeded");
       else if (outcome == db::Completion::Cancelled) {
-        queue_.finish_cancelled(fence);
+        keep_trying([&] { return queue_.finish_cancelled(fence); });
         log_line("info", tag + ": cancelled");
       } else
         log_line("warn", tag + ": lease lost before completion; results discarded");
     } else if (reason == StopReason::Cancelled) {
-      queue_.finish_cancelled(fence);
+      keep_trying([&] { return queue_.finish_cancelled(fence); });
       log_line("info", tag + ": cancelled");
     } else if (reason == StopReason::Shutdown) {
-      queue_.release(fence);
+      keep_trying([&] { return queue_.release(fence); });
       log_line("info", tag + ": handed back");
     } else {
       std::string what = message_of(error);
-      auto state = queue_.fail(fence, what, !permanent);
+      auto state = keep_trying([&] { return queue_.fail(fence, what, !permanent); });
       log_line("warn", tag + ": failed (" + (state ? to_string(*state) : "lease lost") + "): " + what);
     }
   } catch (const std::exception& e) {

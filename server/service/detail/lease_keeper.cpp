@@ -1,5 +1,6 @@
 #include "server/service/detail/lease_keeper.hpp"
 
+#include <algorithm>
 #include <chrono>
 
 #include "server/service/service_log.hpp"
@@ -38,16 +39,27 @@ void LeaseKeeper::run() {
   auto last_ok = steady_clock::now();
   const auto period = milliseconds(static_cast<long>(heartbeat_s_ * 1000));
   const auto lease = milliseconds(static_cast<long>(lease_s_ * 1000));
+  // While the database is away (restarting), the next try comes after at
+  // most a second instead of a whole period, so that the lease is renewed
+  // as soon as it is back (issue 13, defect 6); one line when it fails, one
+  // when it is back.
+  const auto retry = std::min(period, milliseconds(1000));
+  bool failing = false;
   for (;;) {
     {
       std::unique_lock lk(m_);
-      cv_.wait_for(lk, period, [&] { return done_ || poked_; });
+      cv_.wait_for(lk, failing ? retry : period, [&] { return done_ || poked_; });
       if (done_) return;
       poked_ = false;
     }
     auto [stage, fraction] = ctx_->snapshot();
     try {
-      switch (queue_.heartbeat(fence_, fraction, stage)) {
+      const db::Heartbeat beat = queue_.heartbeat(fence_, fraction, stage);
+      if (failing && beat != db::Heartbeat::LeaseLost)
+        log_line("info", tag_ + ": heartbeat renewed again after " +
+                             std::to_string(duration<double>(steady_clock::now() - last_ok).count()) + " s");
+      failing = false;
+      switch (beat) {
         case db::Heartbeat::Ok: last_ok = steady_clock::now(); break;
         case db::Heartbeat::CancelRequested:
           last_ok = steady_clock::now();
@@ -56,9 +68,11 @@ void LeaseKeeper::run() {
         case db::Heartbeat::LeaseLost: ctx_->request_stop(StopReason::LeaseLost); return;
       }
     } catch (const std::exception& e) {
-      log_line("warn", tag_ + ": heartbeat failed: " + e.what());
+      if (!failing) log_line("warn", tag_ + ": heartbeat failed (retrying): " + e.what());
+      failing = true;
       // Without a renewal for a whole lease, another worker may own the job.
       if (steady_clock::now() - last_ok > lease) {
+        log_line("warn", tag_ + ": no heartbeat for a whole lease; stopping");
         ctx_->request_stop(StopReason::LeaseLost);
         return;
       }
