@@ -10,6 +10,9 @@ foreach(src ${UNIT_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE strapgrav_engine GTest::gtest GTest::gtest_main)
+  if(src MATCHES "/unit/db/")  # db/ without a server: SQLSTATE mapping, the supervisor
+    target_link_libraries(${name} PRIVATE strapgrav_db)
+  endif()
   target_compile_options(${name} PRIVATE ${STRAPGRAV_WARNINGS})
   target_compile_definitions(${name} PRIVATE STRAPGRAV_EXE="$<TARGET_FILE:strapgrav>"
                              STRAPGRAV_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
