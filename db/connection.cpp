@@ -208,10 +208,12 @@ bool Connection::alive() {
   fd.fd = PQsocket(c_);
   fd.events = POLLIN;
   if (fd.fd < 0) return false;
-  // An idle connection has nothing to read; anything there is the server
-  // closing it (EOF) or its last message (FATAL 57P01 of a fast shutdown).
-  if (::poll(&fd, 1, 0) > 0 && (PQconsumeInput(c_) == 0 || PQstatus(c_) != CONNECTION_OK)) return false;
-  return PQstatus(c_) == CONNECTION_OK;
+  // An idle pooled connection (no LISTEN) has nothing to read: anything
+  // there is the server closing it (EOF) or its last words (the FATAL of
+  // pg_terminate_backend or a fast shutdown, 57P01), after which libpq only
+  // notices the EOF on a later read. Taken as dead: at worst a reconnect.
+  if (::poll(&fd, 1, 0) != 0) return false;
+  return true;
 }
 
 bool Connection::idle_ok() const { return ok() && PQtransactionStatus(c_) == PQTRANS_IDLE; }

@@ -136,10 +136,11 @@ class Connection {
   /// True when the connection to the server is up (as far as libpq knows, without asking).
   [[nodiscard]] bool ok() const;
   /**
-   * @brief True when an idle connection is still up: reads what the server
-   *        sent meanwhile without waiting (a closed socket after the server
-   *        died, the FATAL of a fast shutdown), so that a dead connection is
-   *        found before a request runs on it.
+   * @brief True when an idle connection is still up: false when the server
+   *        sent anything meanwhile (checked without waiting: a closed socket
+   *        after the server died, the FATAL of a fast shutdown), so that a
+   *        dead connection is found before a request runs on it. For idle
+   *        connections without LISTEN only.
    */
   [[nodiscard]] bool alive();
   /// Socket descriptor (for waiting on notifications).
