@@ -53,6 +53,13 @@ if(TARGET test_workers)
   add_dependencies(test_workers sg_test_worker)
   target_compile_definitions(test_workers PRIVATE SG_TEST_WORKER="$<TARGET_FILE:sg_test_worker>")
 endif()
+# Fault injection (issue 13, defect 6): postmaster and serve SIGKILL'd, an
+# external server stopped and started, with `strapgrav serve` and sg_test_worker.
+strapgrav_integration_test(test_pg_restart LIBS ${SERVICE_LIBS} LABELS long TIMEOUT 600)
+if(TARGET test_pg_restart)
+  add_dependencies(test_pg_restart strapgrav sg_test_worker)
+  target_compile_definitions(test_pg_restart PRIVATE SG_TEST_WORKER="$<TARGET_FILE:sg_test_worker>")
+endif()
 if(TARGET test_serve_cli)
   add_dependencies(test_serve_cli strapgrav)
 endif()
