@@ -20,6 +20,7 @@
 #include <filesystem>
 #include <iostream>
 #include <map>
+#include <sstream>
 #include <thread>
 
 #include "api/crypto.hpp"
@@ -308,6 +309,9 @@ TEST_F(PgRestart, EmbeddedPostmasterKilledMidJobAndMidUploadThenServeKilledMidUp
   const std::string log = read_whole(dir / "serve.log");
   EXPECT_NE(log.find("the server is not running; starting it again"), std::string::npos) << log;
   EXPECT_EQ(occurrences(log, "running again after"), 2) << log;
+  std::istringstream lines(log);
+  for (std::string line; std::getline(lines, line);)
+    if (line.find("running again after") != std::string::npos) std::cout << "[ measure ] supervisor: " << line << "\n";
   expect_no_server_text(log, "the service log");
   expect_no_server_text(read_whole(dir / "worker.log"), "the worker log");
 
