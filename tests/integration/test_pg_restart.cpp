@@ -1,7 +1,8 @@
 // Fault injection against a real PostgreSQL (issue 13, defect 6):
 // - `strapgrav serve` on its embedded cluster, the postmaster SIGKILL'd while
 //   a job runs on a worker process and while an upload streams, then again
-//   idle; then `serve` itself SIGKILL'd mid-upload and started again;
+//   idle; then `serve` itself SIGKILL'd mid-upload and mid-job, and started
+//   again;
 // - `serve --db URL` on a server stopped with `pg_ctl stop -m fast` while a
 //   job runs, and started again.
 // After each: requests succeed again within seconds without a person, the
@@ -260,7 +261,7 @@ class PgRestart : public ::testing::Test {
 
 }  // namespace
 
-TEST_F(PgRestart, EmbeddedPostmasterKilledMidJobAndMidUploadThenServeKilledMidUpload) {
+TEST_F(PgRestart, EmbeddedPostmasterKilledMidJobAndMidUploadThenServeKilledMidJobAndMidUpload) {
   data_dir = dir / "data";
   const fs::path& data = data_dir;
   ASSERT_NO_FATAL_FAILURE(start_serve({"--data", data.string()}));
@@ -295,6 +296,7 @@ TEST_F(PgRestart, EmbeddedPostmasterKilledMidJobAndMidUploadThenServeKilledMidUp
 
   // 3. SIGKILL of serve itself mid-upload: a new serve adopts the running
   //    cluster, and the upload resumes where its stored chunks end.
+  const std::int64_t job2 = start_job(4.0);
   const std::string file2 = imu_file(5u << 20);
   upload_with_fault(file2, 3u << 20, 2 << 20, [&] {
     ::kill(serve, SIGKILL);
@@ -304,6 +306,7 @@ TEST_F(PgRestart, EmbeddedPostmasterKilledMidJobAndMidUploadThenServeKilledMidUp
   ASSERT_NO_FATAL_FAILURE(start_serve({"--data", data.string()}));
   ASSERT_NO_FATAL_FAILURE(complete_upload(file2));
   EXPECT_EQ(scalar("SELECT count(*) FROM uploads WHERE state = 'complete' AND flight_id = " + std::to_string(flight)), 1);
+  expect_completed_exactly_once(job2);  // the worker process ran it through serve's death
 
   // The log says what happened, in our words.
   const std::string log = read_whole(dir / "serve.log");
