@@ -159,10 +159,6 @@ void EmbeddedPostgres::restart_after_death() {
   start();
 }
 
-long EmbeddedPostgres::postmaster_pid() const {
-  const std::optional<pid_t> pid = db::postmaster_pid(pgdata_);
-  return pid && process_running(*pid) ? static_cast<long>(*pid) : 0;
-}
 
 EmbeddedPostgres::~EmbeddedPostgres() {
   try {

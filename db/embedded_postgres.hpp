@@ -73,8 +73,6 @@ class EmbeddedPostgres {
   void stop();
   /// Times the supervisor started the server again after it died.
   [[nodiscard]] int restarts() const noexcept { return supervisor_ ? supervisor_->restarts() : 0; }
-  /// The PID of the running postmaster (0 when none runs).
-  [[nodiscard]] long postmaster_pid() const;
 
   /// The conninfo for a cluster in `data_dir` (whether running or not).
   static std::string conninfo_for(const std::filesystem::path& data_dir,
