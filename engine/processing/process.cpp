@@ -72,9 +72,9 @@ FilterStart align_on_parked_period(const FlightData& data, const TimeInterval& s
   // The samples of the parked period (the IMU times increase: found by bisection).
   const auto by_time = [](const ImuSample& s, double t) { return s.time_s < t; };
   const auto b = std::lower_bound(data.imu.begin(), data.imu.end(), st.t0_s, by_time);
-  const auto e = std::upper_bound(b, data.imu.end(), st.t1_s,
+  const auto past = std::upper_bound(b, data.imu.end(), st.t1_s,
                                   [](double t, const ImuSample& s) { return t < s.time_s; });
-  std::vector<ImuSample> still(b, e);
+  std::vector<ImuSample> still(b, past);
   if (correction)
     for (ImuSample& c : still) correction(c, 0.0, 0.0);
   StaticAlignment al;
