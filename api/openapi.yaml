@@ -24,6 +24,13 @@ info:
     labels are at most 200 bytes (400 naming the field). Messages quote
     request bytes that are not UTF-8 as U+FFFD.
 
+    **Database faults** are answered in the service's own words, never with
+    the database's text: 503 `unavailable` ("database unavailable; try again
+    shortly") with `Retry-After: 1` while PostgreSQL is down or restarting
+    (the service reconnects by itself; the embedded server is restarted),
+    409 for a conflict (two uploads of one file at once), 500 for anything
+    else. A client retries a 503 after the `Retry-After` seconds.
+
     **Uploads** (`PUT /v1/flights/{fid}/imu|gnss`) stream the raw file into the
     database in 1 MiB chunks; the whole file is never held in memory. Send
     `Content-Length`; `Expect: 100-continue` is answered only after the route,
