@@ -7,6 +7,7 @@
 
 #include "engine/core/units.hpp"
 #include "engine/math/lowpass.hpp"
+#include "engine/processing/held_bias_variance.hpp"
 
 namespace strapgrav {
 
@@ -94,26 +95,17 @@ ProductSeries lowpass_series(const OutputGrid& grid, const std::vector<TimeInter
 /// σ of the held vertical product: the measurements fix the sum
 /// δg_D − (C_b^n b_a)_D (its σ is sd_down); holding the bias at its
 /// pre-flight value adds the bias change since then, which no in-flight
-/// measurement sees. Under the filter's bias model, a random walk of PSD
-/// q_b (imu.accel_bias_rw), that change has the variance q_b·(t − t₀)
-/// after the pre-flight mid-time t₀, and q_b·(t − t₀)(t₁ − t)/(t₁ − t₀)
-/// (a Brownian bridge) when the linear drift correction ties it to the
-/// post-flight period at t₁ too. The 120-s low-pass does not reduce a
-/// variance that grows over hours.
-/// Without a pre-flight period the bias is held at the first epoch's.
+/// measurement sees (held_bias_variance.hpp: the random walk and the
+/// profile's thermal drift).
 void add_held_bias_variance(std::vector<double>& sd_down, const OutputGrid& grid,
                             const std::vector<TimeInterval>& statics, const ProcessingConfig& c,
                             bool closure_valid) {
-  const std::vector<double>& t_out = grid.t;
-  const double qb = c.imu.accel_bias_rw_mps2_per_rts * c.imu.accel_bias_rw_mps2_per_rts;
-  const double t0 = statics.empty() ? grid.e.front().nav.time_s : statics.front().mid_s();
-  const double t1 = statics.size() < 2 ? t0 : statics.back().mid_s();
-  const bool bridge = c.drift_correction && closure_valid && t1 > t0;
-  for (std::size_t o = 0; o < t_out.size(); ++o) {
-    const double t = std::clamp(t_out[o], t0, std::max(t0, t1));
-    const double var_mps4 = bridge ? qb * (t - t0) * (t1 - t) / (t1 - t0) : qb * (t_out[o] > t0 ? t_out[o] - t0 : 0.0);
+  const std::vector<double> extra_mps2 =
+      held_bias_sigma_mps2(grid.e, grid.t, statics, c.imu, c.drift_correction && closure_valid);
+  for (std::size_t o = 0; o < grid.t.size(); ++o) {
     double& s = sd_down[o];
-    if (std::isfinite(s)) s = std::sqrt(s * s + var_mps4 / (kMgal_mps2 * kMgal_mps2));
+    const double x = extra_mps2[o] / kMgal_mps2;
+    if (std::isfinite(s)) s = std::sqrt(s * s + x * x);
   }
 }
 

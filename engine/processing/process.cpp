@@ -319,6 +319,8 @@ ProcessResult process_flight(const FlightData& data, const ProcessingConfig& con
   report(progress, "products", 0.95);
   const std::vector<LowpassSigmaSample> sigma = config.raw ? std::vector<LowpassSigmaSample>{} : lowpass_variance.result();
   res.products = build_products(epochs, res.statics, config, sigma);
+  check_product_bounds(res.products.rows);
+  res.warnings = product_warnings(epochs, res.statics, res.products, config);
   res.epochs = std::move(epochs);
   res.times.products_s = lap();
   report(progress, "done", 1.0);

@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "engine/core/time_interval.hpp"
+#include "engine/processing/product_warnings.hpp"
 #include "engine/processing/flight_data.hpp"
 #include "engine/processing/gravity_product.hpp"
 #include "engine/estimation/filter_statistics.hpp"
@@ -53,6 +54,9 @@ struct ProcessResult {
   /// time_offset_applied_s); not estimated when the config's
   /// gnss.time_offset_check is off (note says so).
   TimeOffsetEstimate time_offset;
+  /// What the product's checks against its own σ found (product_warnings.hpp):
+  /// report.json "warnings", closure.json the closure's, stderr of `process`.
+  std::vector<ProductWarning> warnings;
   double time_offset_applied_s = 0;             ///< gnss.time_offset_s applied on reading, s
   double time_offset_cost_s = 0;                ///< wall time of the estimate, s
   /// CPU-independent wall time of each stage, s (where the time goes).
@@ -69,7 +73,8 @@ struct ProcessResult {
 
 /**
  * @brief Processes one flight.
- * @throws InputError on data the processing cannot use (with context)
+ * @throws InputError on data the processing cannot use (with context),
+ *         and on an absurd product (check_product_bounds)
  */
 [[nodiscard]] ProcessResult process_flight(const FlightData& data, const ProcessingConfig& config,
                                            const ImuCorrection& correction = {},

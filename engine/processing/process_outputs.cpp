@@ -15,6 +15,15 @@
 
 namespace strapgrav {
 
+nlohmann::json closure_json(const ProcessResult& r) {
+  nlohmann::json j = to_json(r.products.closure);
+  std::vector<ProductWarning> own;
+  for (const ProductWarning& w : r.warnings)
+    if (w.code == "closure_exceeds_sigma") own.push_back(w);
+  j["warnings"] = to_json(own);
+  return j;
+}
+
 nlohmann::json process_report(const ProcessResult& r, const ProcessingConfig& config) {
   const auto& st = r.statistics;
   nlohmann::json rejected = nlohmann::json::array();
@@ -52,7 +61,8 @@ nlohmann::json process_report(const ProcessResult& r, const ProcessingConfig& co
             {"smoother", r.times.smoother_s}, {"products", r.times.products_s},
             {"time_offset", r.time_offset_cost_s}}},
           {"rejected_measurements", rejected},
-          {"closure", to_json(r.products.closure)},
+          {"closure", closure_json(r)},
+          {"warnings", to_json(r.warnings)},
           {"lines", to_json(r.products.lines)["lines"]}};
 }
 
@@ -67,7 +77,7 @@ void write_process_outputs(const ProcessResult& r, const ProcessingConfig& confi
     out << j.dump(2) << "\n";
     if (!out) throw InputError(dir + "/" + name + ": write failed");
   };
-  write_json("closure.json", to_json(r.products.closure));
+  write_json("closure.json", closure_json(r));
   write_json("lines.json", to_json(r.products.lines));
   nlohmann::json report = process_report(r, config);
   for (const auto& [key, value] : report_extra.items()) report[key] = value;
@@ -112,6 +122,12 @@ std::string process_summary(const ProcessResult& r, const ProcessingConfig& conf
   else
     os << "closure: not available (" << c.note << ")\n";
   return os.str();
+}
+
+std::string process_warnings_text(const ProcessResult& r) {
+  std::string s;
+  for (const ProductWarning& w : r.warnings) s += "warning: " + w.message + " [" + w.code + "]\n";
+  return s;
 }
 
 }  // namespace strapgrav

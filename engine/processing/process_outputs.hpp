@@ -24,6 +24,12 @@ void write_process_outputs(const ProcessResult& r, const ProcessingConfig& confi
 /// The run's report (what report.json holds).
 [[nodiscard]] nlohmann::json process_report(const ProcessResult& r, const ProcessingConfig& config);
 
+/// closure.json: the closure with its own warnings ("warnings": the closure test's).
+[[nodiscard]] nlohmann::json closure_json(const ProcessResult& r);
+
+/// The run's warnings, one "warning: … [code]" line each (stderr of `strapgrav process`).
+[[nodiscard]] std::string process_warnings_text(const ProcessResult& r);
+
 /// A human summary of the run (stdout of `strapgrav process`).
 [[nodiscard]] std::string process_summary(const ProcessResult& r, const ProcessingConfig& config);
 

@@ -52,6 +52,7 @@ FilterImuModel filter_imu_from_json(JsonObject im, const std::string& default_pr
   m.accel_bias_rw_mps2_per_rts = im.number_or("accel_bias_rw_ug_per_rth", m.accel_bias_rw_mps2_per_rts / kMicroG_mps2 * 60.0, 0.0, 1e5) * kMicroG_mps2 / 60.0;
   m.gyro_bias_sigma_radps = im.number_or("gyro_bias_deg_per_h", m.gyro_bias_sigma_radps / kDegPerHour_radps, 1e-6, 1e4) * kDegPerHour_radps;
   m.gyro_bias_rw_radps_per_rts = im.number_or("gyro_bias_rw_deg_per_h_rth", m.gyro_bias_rw_radps_per_rts / kDegPerHourPerRootHour_radpsprts, 0.0, 1e4) * kDegPerHourPerRootHour_radpsprts;
+  if (im.has("accel_thermal_residual")) m.accel_thermal_residual = im.number("accel_thermal_residual", 0.0, 1.0);
   im.finish();
   return m;
 }
@@ -110,7 +111,17 @@ FilterImuModel filter_imu_model(const std::string& profile) {
   m.gyro_bias_rw_radps_per_rts =
       std::max(gm_as_random_walk(gm_g, s.gyro.bias_corr_time_s) + s.gyro.random_walk.maxCoeff(),
                1e-6 * kDegPerHourPerRootHour_radpsprts);
+  m.accel_bias_vs_temp = s.accel.bias_vs_temp;
   return m;
+}
+
+void resolve_thermal_residual(FilterImuModel& m, bool thermally_calibrated) {
+  if (std::isnan(m.accel_thermal_residual))
+    m.accel_thermal_residual = thermally_calibrated ? kThermalCalibrationResidual : 1.0;
+}
+
+double thermal_residual(const FilterImuModel& m) {
+  return std::isnan(m.accel_thermal_residual) ? 1.0 : m.accel_thermal_residual;
 }
 
 SensorNoise filter_sensor_noise(const FilterImuModel& m) {
@@ -224,15 +235,17 @@ nlohmann::json to_json(const ProcessingConfig& c) {
                       {"use_velocity", c.use_gnss_velocity}, {"gate_chi2", c.gate_chi2},
                       {"time_offset_s", c.gnss_time_offset_s}, {"time_offset_check", c.gnss_time_offset_check}};
   add_to_json(c.gnss_csv, gnss);
+  nlohmann::json imu{{"profile", m.profile},
+                     {"vrw_ug_per_rthz", m.vrw_mps_per_rts / kMicroG_mps2},
+                     {"arw_deg_per_rth", m.arw_rad_per_rts / kDegPerRootHour_radprts},
+                     {"accel_bias_ug", m.accel_bias_sigma_mps2 / kMicroG_mps2},
+                     {"accel_bias_rw_ug_per_rth", m.accel_bias_rw_mps2_per_rts / kMicroG_mps2 * 60.0},
+                     {"gyro_bias_deg_per_h", m.gyro_bias_sigma_radps / kDegPerHour_radps},
+                     {"gyro_bias_rw_deg_per_h_rth", m.gyro_bias_rw_radps_per_rts / kDegPerHourPerRootHour_radpsprts}};
+  // Unresolved (NaN) stays absent, so that the echo reads back the same.
+  if (std::isfinite(m.accel_thermal_residual)) imu["accel_thermal_residual"] = m.accel_thermal_residual;
   return {{"lever_arm_m", c.lever_arm_m},
-          {"imu",
-           {{"profile", m.profile},
-            {"vrw_ug_per_rthz", m.vrw_mps_per_rts / kMicroG_mps2},
-            {"arw_deg_per_rth", m.arw_rad_per_rts / kDegPerRootHour_radprts},
-            {"accel_bias_ug", m.accel_bias_sigma_mps2 / kMicroG_mps2},
-            {"accel_bias_rw_ug_per_rth", m.accel_bias_rw_mps2_per_rts / kMicroG_mps2 * 60.0},
-            {"gyro_bias_deg_per_h", m.gyro_bias_sigma_radps / kDegPerHour_radps},
-            {"gyro_bias_rw_deg_per_h_rth", m.gyro_bias_rw_radps_per_rts / kDegPerHourPerRootHour_radpsprts}}},
+          {"imu", imu},
           {"filter", {{"length_s", c.filter_length_s}, {"raw", c.raw}}},
           {"reference", refs},
           {"reference_sigma_mgal", c.reference_sigma_mgal},

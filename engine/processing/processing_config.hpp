@@ -15,6 +15,7 @@
  * | imu.accel_bias_rw_ug_per_rth | µg/√h | profile | accelerometer bias random walk |
  * | imu.gyro_bias_deg_per_h | °/h | max(0.01, 3·turn-on bias of the profile); ideal 1e-4 | a-priori 1-σ of the gyro biases |
  * | imu.gyro_bias_rw_deg_per_h_rth | °/h/√h | profile | gyro bias random walk |
+ * | imu.accel_thermal_residual | fraction 0…1 | 1; a thermal or LUT calibration applied by `process --calibration`: 1.74/22.0 | part of the profile's thermal bias drift left in the data; the held vertical σ carries it (held_bias_variance.hpp) |
  * | filter.length_s | s | 120 | product low-pass: period passed at half amplitude |
  * | filter.raw | bool | false | write the unfiltered smoother output instead |
  * | reference[] | {lat_deg, lon_deg, h_m, dg_mgal or g_mgal[, dgn_mgal, dge_mgal]} | [] | parking-position gravity (optional horizontal components from the deflection of the vertical) |
@@ -44,14 +45,17 @@
  */
 #pragma once
 
+#include <array>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
+#include "engine/core/types.hpp"
 #include "engine/formats/gnss_columns.hpp"
 #include "engine/nav/sensor_noise.hpp"
 #include "engine/processing/line_detection.hpp"
 #include "engine/processing/reference_gravity.hpp"
+#include "engine/sensors/imu_error_spec.hpp"
 
 namespace strapgrav {
 
@@ -64,7 +68,34 @@ struct FilterImuModel {
   double accel_bias_rw_mps2_per_rts = 0.0;   ///< accelerometer bias random walk
   double gyro_bias_sigma_radps = 0.0;        ///< a-priori σ of gyro biases
   double gyro_bias_rw_radps_per_rts = 0.0;   ///< gyro bias random walk
+  /// The profile's accelerometer bias vs temperature (x, y, z): what a unit
+  /// of the class drifts by, uncalibrated, as its sensor warms (the held
+  /// vertical product's σ carries it, held_bias_variance.hpp).
+  std::array<TemperaturePoly, 3> accel_bias_vs_temp{};
+  /// Fraction of that thermal drift left in the data: 1 uncalibrated,
+  /// kThermalCalibrationResidual after a temperature-dependent calibration;
+  /// NaN: not configured, resolve_thermal_residual decides (1 until then).
+  double accel_thermal_residual = kNaN;
 };
+
+/**
+ * @brief What a thermal calibration leaves of the thermal drift, as a
+ *        fraction: the reference campaign's closures (METHODS.md, Chile 2013,
+ *        Z accelerometer without / with thermal correction) fell from
+ *        22.0 to 1.74 mGal RMS.
+ */
+inline constexpr double kThermalCalibrationResidual = 1.74 / 22.0;
+
+/**
+ * @brief Sets an unconfigured imu.accel_thermal_residual from what the run
+ *        applies: kThermalCalibrationResidual when a temperature-dependent
+ *        calibration (thermal model or look-up table) corrects the samples,
+ *        else 1. A configured value is kept.
+ */
+void resolve_thermal_residual(FilterImuModel& m, bool thermally_calibrated);
+
+/// The residual in effect (1 while unresolved).
+[[nodiscard]] double thermal_residual(const FilterImuModel& m);
 
 /// Everything `process` is configured by.
 struct ProcessingConfig {

@@ -18,6 +18,9 @@ const std::string& processing_config_example_text() {
   //   "accel_bias_rw_ug_per_rth"    accelerometer bias random walk, µg/√h
   //   "gyro_bias_deg_per_h"         a-priori 1-σ of the gyro biases, °/h
   //   "gyro_bias_rw_deg_per_h_rth"  gyro bias random walk, °/h/√h
+  //   "accel_thermal_residual"      part (0…1) of the profile's thermal accelerometer drift left in
+  //                                 the data: 1 uncalibrated; 1.74/22 when process --calibration
+  //                                 applies a thermal or LUT calibration (the vertical σ carries it)
   "imu": {"profile": "navigation-grade"},
 
   "filter": {

@@ -81,10 +81,14 @@ void add_process(CLI::App& app, Registry& reg) {
     for (const auto& [flag, value] : {Required{"--imu", &o->imu}, Required{"--gnss", &o->gnss}, Required{"--out", &o->out}})
       if (value->empty()) throw InputError(std::string("process: ") + flag + " is required (or --example-config)");
     const auto t0 = std::chrono::steady_clock::now();
-    const ProcessingConfig cfg = o->config.empty() ? default_processing_config() : read_processing_config(o->config);
+    ProcessingConfig cfg = o->config.empty() ? default_processing_config() : read_processing_config(o->config);
     // The calibration is read before the (long) data so that a bad document fails at once.
     std::optional<CalibrationDocument> doc;
     if (!o->calibration.empty()) doc = read_calibration(o->calibration);
+    // What the σ carries of the thermal drift depends on whether the
+    // calibration removes it (processing_config.hpp, accel_thermal_residual).
+    resolve_thermal_residual(cfg.imu, doc && (doc->method == CalibrationMethod::Thermal ||
+                                              doc->method == CalibrationMethod::Lut));
     // The inputs' SHA-256 (a pass over every file) is computed beside the
     // processing, on another core when there is one.
     auto provenance = std::async(std::launch::async, [&o, &cfg] { return report_provenance(*o, cfg.gnss_csv); });
@@ -108,6 +112,9 @@ void add_process(CLI::App& app, Registry& reg) {
     nlohmann::json extra = provenance.get();
     if (hook) extra["calibration"] = applied;
     write_process_outputs(r, cfg, o->out, extra);
+    // Warnings go to stderr even with --quiet (and into report.json and
+    // closure.json, which is how the service's job result carries them).
+    std::cerr << process_warnings_text(r);
     if (!o->quiet) {
       const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       if (hook)

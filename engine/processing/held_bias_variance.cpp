@@ -1,0 +1,69 @@
+#include "engine/processing/held_bias_variance.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace strapgrav {
+
+namespace {
+
+/// Mean recorded temperature over an interval (NaN: none recorded).
+double mean_temperature_c(const std::vector<SmoothedEpoch>& e, const TimeInterval& iv) {
+  double sum = 0.0;
+  long n = 0;
+  for (const SmoothedEpoch& x : e)
+    if (iv.contains(x.nav.time_s) && std::isfinite(x.temp_c)) {
+      sum += x.temp_c;
+      ++n;
+    }
+  return n > 0 ? sum / static_cast<double>(n) : kNaN;
+}
+
+/// Recorded temperature at t, linear between the epochs (NaN: none).
+double temperature_at_c(const std::vector<SmoothedEpoch>& e, double t) {
+  auto it = std::lower_bound(e.begin(), e.end(), t,
+                             [](const SmoothedEpoch& x, double v) { return x.nav.time_s < v; });
+  if (it == e.end()) return e.back().temp_c;
+  if (it == e.begin()) return it->temp_c;
+  const SmoothedEpoch& b = *it;
+  const SmoothedEpoch& a = *(it - 1);
+  const double u = (t - a.nav.time_s) / (b.nav.time_s - a.nav.time_s);
+  return a.temp_c + u * (b.temp_c - a.temp_c);
+}
+
+}  // namespace
+
+std::vector<double> held_bias_sigma_mps2(const std::vector<SmoothedEpoch>& epochs,
+                                         const std::vector<double>& times_s,
+                                         const std::vector<TimeInterval>& statics, const FilterImuModel& imu,
+                                         bool bridge) {
+  std::vector<double> out(times_s.size(), 0.0);
+  if (epochs.empty()) return out;
+  const double qb = imu.accel_bias_rw_mps2_per_rts * imu.accel_bias_rw_mps2_per_rts;
+  const double t0 = statics.empty() ? epochs.front().nav.time_s : statics.front().mid_s();
+  const double t1 = statics.size() < 2 ? t0 : statics.back().mid_s();
+  bridge = bridge && t1 > t0;
+  // The z accelerometer's thermal bias at the pre- and post-flight temperatures.
+  const TemperaturePoly& pz = imu.accel_bias_vs_temp[2];
+  const bool thermal = !pz.empty() && thermal_residual(imu) > 0.0;
+  const double temp0_c = statics.empty() ? epochs.front().temp_c : mean_temperature_c(epochs, statics.front());
+  const double temp1_c = statics.size() < 2 ? temp0_c : mean_temperature_c(epochs, statics.back());
+  const double p0 = thermal && std::isfinite(temp0_c) ? pz.value(temp0_c) : kNaN;
+  const double dp1 = std::isfinite(temp1_c) ? pz.value(temp1_c) - p0 : kNaN;
+  for (std::size_t o = 0; o < times_s.size(); ++o) {
+    const double t = std::clamp(times_s[o], t0, std::max(t0, t1));
+    const double var_rw = bridge ? qb * (t - t0) * (t1 - t) / (t1 - t0) : qb * std::max(times_s[o] - t0, 0.0);
+    double sd_thermal = 0.0;
+    if (std::isfinite(p0)) {
+      const double temp_c = temperature_at_c(epochs, times_s[o]);
+      double dp = std::isfinite(temp_c) ? pz.value(temp_c) - p0 : 0.0;
+      if (times_s[o] < t0) dp = 0.0;
+      if (bridge && std::isfinite(dp1)) dp -= dp1 * (t - t0) / (t1 - t0);
+      sd_thermal = thermal_residual(imu) * std::abs(dp);
+    }
+    out[o] = std::sqrt(var_rw + sd_thermal * sd_thermal);
+  }
+  return out;
+}
+
+}  // namespace strapgrav
