@@ -10,6 +10,7 @@
 
 #include "engine/analysis/product_evaluation.hpp"
 #include "engine/calibration/calibration.hpp"
+#include "engine/core/error.hpp"
 #include "engine/core/units.hpp"
 #include "engine/processing/process.hpp"
 #include "engine/simulation/simulator.hpp"
@@ -52,32 +53,52 @@ struct SigmaRun {
   Eigen::Vector3d ratio = Eigen::Vector3d::Zero();  ///< RMS error / RMS σ, N E D
 };
 
-SigmaRun run(const Scenario& s, const std::function<void(ProcessingConfig&)>& tweak = {},
-             const ImuCorrection& correction = {}) {
-  const Simulation sim(s);
-  const SimulatedRecordings rec = simulate_to_memory(sim);
-  FlightData d;
-  d.imu = rec.imu;
-  d.gnss = rec.gnss;
-  d.imu_dt_s = 1.0 / s.imu_rate_hz;
-  d.has_temperature = true;
-  ProcessingConfig cfg = processing_config_from_json(processing_config_for(sim));
-  if (tweak) tweak(cfg);
-  SigmaRun r;
-  r.result = process_flight(d, cfg, correction);
-  r.accuracy = evaluate_product(r.result.products.rows, rec.truth, cfg.filter_length_s, r.result.statics);
-  r.ratio = r.accuracy.rms_error_mgal.cwiseQuotient(r.accuracy.rms_sigma_mgal);
-  return r;
-}
+/// A simulated flight, processed as often as a test likes.
+struct Flight {
+  explicit Flight(const Scenario& s) : sim(s), rec(simulate_to_memory(sim)) {}
+  Simulation sim;
+  SimulatedRecordings rec;
+
+  SigmaRun process(const std::function<void(ProcessingConfig&)>& tweak = {},
+                   const ImuCorrection& correction = {}) const {
+    FlightData d;
+    d.imu = rec.imu;
+    d.gnss = rec.gnss;
+    d.imu_dt_s = 1.0 / sim.scenario().imu_rate_hz;
+    d.has_temperature = true;
+    ProcessingConfig cfg = processing_config_from_json(processing_config_for(sim));
+    if (tweak) tweak(cfg);
+    SigmaRun r;
+    r.result = process_flight(d, cfg, correction);
+    r.accuracy = evaluate_product(r.result.products.rows, rec.truth, cfg.filter_length_s, r.result.statics);
+    r.ratio = r.accuracy.rms_error_mgal.cwiseQuotient(r.accuracy.rms_sigma_mgal);
+    return r;
+  }
+};
 
 void print(const char* what, const SigmaRun& r) {
   const auto& a = r.accuracy;
   const Closure& cl = r.result.products.closure;
   std::printf("%s: error RMS N/E/D %.2f %.2f %.2f mGal (mean D %.2f), sigma RMS %.2f %.2f %.2f, "
-              "ratio %.2f %.2f %.2f; closure %.2f mGal over %.2f h\n",
+              "ratio %.2f %.2f %.2f; closure %.2f mGal over %.2f h; %zu warnings\n",
               what, a.rms_error_mgal.x(), a.rms_error_mgal.y(), a.rms_error_mgal.z(), a.mean_error_mgal.z(),
               a.rms_sigma_mgal.x(), a.rms_sigma_mgal.y(), a.rms_sigma_mgal.z(), r.ratio.x(), r.ratio.y(),
-              r.ratio.z(), cl.closure_mgal, cl.duration_h);
+              r.ratio.z(), cl.closure_mgal, cl.duration_h, r.result.warnings.size());
+  for (const ProductWarning& w : r.result.warnings) std::printf("  warning [%s] %s\n", w.code.c_str(), w.message.c_str());
+}
+
+/// The ratio band of an honest σ: the error RMS within 0.5…2 times the stated σ.
+void expect_honest(const SigmaRun& r, const char* what) {
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_GT(r.ratio[k], 0.5) << what << ", component " << "NED"[k];
+    EXPECT_LT(r.ratio[k], 2.0) << what << ", component " << "NED"[k];
+  }
+}
+
+bool has_warning(const SigmaRun& r, const std::string& code) {
+  for (const ProductWarning& w : r.result.warnings)
+    if (w.code == code) return true;
+  return false;
 }
 
 CalibrationHook thermal_bsc_of(const Scenario& flight, unsigned lab_seed) {
@@ -85,16 +106,79 @@ CalibrationHook thermal_bsc_of(const Scenario& flight, unsigned lab_seed) {
                                1.0 / flight.imu_rate_hz);
 }
 
+/// How `process --calibration` sets the thermal residual for a thermal document.
+void thermally_calibrated(ProcessingConfig& c) { resolve_thermal_residual(c.imu, true); }
+
 }  // namespace
 
-TEST(SigmaHonesty, Measure) {
-  for (unsigned seed : {21u}) {
-    const Scenario s = realistic_survey(seed);
-    print("uncalibrated, no thermal term (before)", run(s, [](ProcessingConfig& c) { c.imu.accel_thermal_residual = 0.0; }));
-    print("uncalibrated", run(s));
-    const CalibrationHook cal = thermal_bsc_of(s, seed + 1000u);
-    auto calibrated = [](ProcessingConfig& c) { resolve_thermal_residual(c.imu, true); };
-    print("thermal BSC", run(s, calibrated, cal.correct));
-    print("thermal BSC, drift-corrected", run(s, [&](ProcessingConfig& c) { calibrated(c); c.drift_correction = true; }, cal.correct));
+// σ ratios of the documented navigation-grade profile, warming sensor,
+// uncalibrated and with the lab's thermal BSC (METHODS.md's 19-h session),
+// with and without the drift correction. Measured (seed 21): uncalibrated
+// 1.49 / 1.00 / 0.62 (N/E/D; D 5.81 before the thermal term: 4.05 mGal of
+// error against σ 0.70); thermal BSC 1.75 / 1.12 / 0.88, drift-corrected
+// 1.75 / 1.12 / 1.19.
+TEST(SigmaHonesty, RatiosWithinBandUncalibratedAndCalibrated) {
+  const Scenario s = realistic_survey(21);
+  const Flight flight(s);
+  const SigmaRun before = flight.process([](ProcessingConfig& c) { c.imu.accel_thermal_residual = 0.0; });
+  print("uncalibrated, no thermal term (the sigma before issue 13)", before);
+  EXPECT_GT(before.ratio.z(), 2.0);  // what the thermal term is for
+  const SigmaRun raw = flight.process();
+  print("uncalibrated", raw);
+  expect_honest(raw, "uncalibrated");
+  const CalibrationHook cal = thermal_bsc_of(s, 1021u);
+  const SigmaRun bsc = flight.process(thermally_calibrated, cal.correct);
+  print("thermal BSC", bsc);
+  expect_honest(bsc, "thermal BSC");
+  const SigmaRun corrected = flight.process([](ProcessingConfig& c) {
+    thermally_calibrated(c);
+    c.drift_correction = true;
+  }, cal.correct);
+  print("thermal BSC, drift-corrected", corrected);
+  expect_honest(corrected, "thermal BSC, drift-corrected");
+  // Clean runs: the closure is within what σ allows.
+  for (const SigmaRun* r : {&raw, &bsc, &corrected}) EXPECT_FALSE(has_warning(*r, "closure_exceeds_sigma"));
+  // The uncalibrated σ is honest but mostly the thermal drift: said so.
+  EXPECT_TRUE(has_warning(raw, "sigma_dominated_by_thermal_drift"));
+  EXPECT_FALSE(has_warning(bsc, "sigma_dominated_by_thermal_drift"));
+}
+
+// An uncorrected bias drift the σ does not hold gets the closure warning,
+// with its figures: (a) the uncalibrated flight processed as if a thermal
+// calibration had removed the drift (a calibration that does not fit);
+// (b) a unit whose z accelerometer drifts ten times its class (15 µg/°C),
+// processed with its class's profile.
+TEST(SigmaHonesty, UncorrectedBiasDriftWarns) {
+  const Scenario s = realistic_survey(21);
+  const SigmaRun claimed = Flight(s).process(thermally_calibrated);
+  print("uncalibrated, processed as thermally calibrated", claimed);
+  ASSERT_TRUE(has_warning(claimed, "closure_exceeds_sigma"));
+  for (const ProductWarning& w : claimed.result.warnings)
+    if (w.code == "closure_exceeds_sigma") {
+      EXPECT_NEAR(w.figures["closure_mgal"].get<double>(), claimed.result.products.closure.closure_mgal, 1e-9);
+      EXPECT_GT(std::abs(w.figures["closure_mgal"].get<double>()),
+                kClosureSigmaFactor * w.figures["sigma_closure_mgal"].get<double>());
+      EXPECT_NE(w.message.find("mGal/h"), std::string::npos) << w.message;
+    }
+  Scenario worse = s;
+  for (double& c : worse.imu.accel.bias_vs_temp[2].coeffs) c *= 10.0;
+  const SigmaRun drifting = Flight(worse).process();
+  print("z accelerometer drifting 10x its class", drifting);
+  EXPECT_TRUE(has_warning(drifting, "closure_exceeds_sigma"));
+}
+
+// An absurd product is refused, with the figure.
+TEST(SigmaHonesty, AbsurdProductIsRefused) {
+  std::vector<ProductRow> rows(3);
+  for (std::size_t i = 0; i < rows.size(); ++i) rows[i].time_s = 100.0 + static_cast<double>(i);
+  EXPECT_NO_THROW(check_product_bounds(rows));
+  rows[1].dg_mgal.z() = -2500.0;
+  rows[2].dg_mgal.x() = std::nan("");  // cut (parked): not a value
+  try {
+    check_product_bounds(rows);
+    FAIL() << "an absurd product was accepted";
+  } catch (const InputError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("dgd reaches -2500.0 mGal at t = 101.0 s"), std::string::npos) << m;
   }
 }
