@@ -106,3 +106,25 @@ TEST(ProcessOutputs, LinesJsonVectorsAreLabelled) {
   // report.json repeats the lines in the same form.
   EXPECT_EQ(read_json(d / "report.json").at("lines").at(0).at("mean_dg_mgal").at("d"), 7.5);
 }
+
+// The product's warnings reach report.json (all of them; the service's job
+// result stores report.json and closure.json as written), closure.json
+// (the closure's own) and the stderr text of `process`.
+TEST(ProcessOutputs, WarningsReachReportClosureAndStderr) {
+  ProcessResult r = small_run(1000.0);
+  r.warnings.push_back({"closure_exceeds_sigma", "the error of closure 0.60 mGal ...", {{"closure_mgal", 0.6}}});
+  r.warnings.push_back({"sigma_dominated_by_thermal_drift", "the vertical sigma ...", {{"thermal_sigma_rms_mgal", 5.0}}});
+  const nlohmann::json report = process_report(r, default_processing_config());
+  ASSERT_EQ(report["warnings"].size(), 2u);
+  EXPECT_EQ(report["warnings"][0]["code"], "closure_exceeds_sigma");
+  EXPECT_EQ(report["warnings"][0]["figures"]["closure_mgal"], 0.6);
+  const nlohmann::json closure = closure_json(r);
+  ASSERT_EQ(closure["warnings"].size(), 1u);
+  EXPECT_EQ(closure["warnings"][0]["code"], "closure_exceeds_sigma");
+  const std::string text = process_warnings_text(r);
+  EXPECT_NE(text.find("warning: the error of closure 0.60 mGal ... [closure_exceeds_sigma]\n"), std::string::npos) << text;
+  r.warnings.clear();
+  EXPECT_TRUE(process_report(r, default_processing_config())["warnings"].empty());
+  EXPECT_TRUE(closure_json(r)["warnings"].empty());
+  EXPECT_TRUE(process_warnings_text(r).empty());
+}
