@@ -2,6 +2,7 @@
 // (process --example-config) and the strict reader's messages.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <functional>
 #include <string>
 
@@ -70,4 +71,28 @@ TEST(ProcessingConfig, MisspeltKeyIsNamedWithTheKeyMeant) {
 }
 
 }  // namespace
+
+// imu.accel_thermal_residual: unset, the run decides (1 uncalibrated, the
+// reference campaign's residual after a thermal calibration); set, it stays;
+// it echoes only once resolved, and out of 0…1 it is refused.
+TEST(ProcessingConfig, ThermalResidualIsResolvedByTheCalibrationUnlessSet) {
+  ProcessingConfig c = processing_config_from_json(nlohmann::json::object());
+  EXPECT_TRUE(std::isnan(c.imu.accel_thermal_residual));
+  EXPECT_EQ(thermal_residual(c.imu), 1.0);
+  EXPECT_FALSE(to_json(c)["imu"].contains("accel_thermal_residual"));
+  FilterImuModel calibrated = c.imu;
+  resolve_thermal_residual(calibrated, true);
+  EXPECT_DOUBLE_EQ(calibrated.accel_thermal_residual, 1.74 / 22.0);
+  resolve_thermal_residual(c.imu, false);
+  EXPECT_EQ(c.imu.accel_thermal_residual, 1.0);
+  ProcessingConfig set = processing_config_from_json(nlohmann::json::parse(R"({"imu": {"accel_thermal_residual": 0.3}})"));
+  resolve_thermal_residual(set.imu, true);
+  EXPECT_EQ(set.imu.accel_thermal_residual, 0.3);
+  EXPECT_EQ(to_json(set)["imu"]["accel_thermal_residual"], 0.3);
+  EXPECT_THROW((void)processing_config_from_json(nlohmann::json::parse(R"({"imu": {"accel_thermal_residual": 2}})")),
+               InputError);
+  // The profile's thermal model is the filter model's.
+  EXPECT_FALSE(c.imu.accel_bias_vs_temp[2].empty());
+}
+
 }  // namespace strapgrav
