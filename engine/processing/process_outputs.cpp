@@ -25,12 +25,14 @@ nlohmann::json line_plan_report(const LinePlanOutcome& p) {
 
 }  // namespace
 
-std::vector<std::string> warnings(const ProcessResult& r) {
-  std::vector<std::string> w;
-  for (const std::string& name : r.products.line_plan.not_flown)
-    w.push_back("lines.plan: planned line " + name + " was not flown (no pass covering " +
-                "lines.plan_min_coverage of it within the tolerances)");
-  return w;
+nlohmann::json closure_json(const ProcessResult& r) {
+  nlohmann::json j = to_json(r.products.closure);
+  std::vector<ProductWarning> own;
+  for (const ProductWarning& w : r.warnings)
+    if (w.code == "closure_exceeds_sigma") own.push_back(w);
+  j["warnings"] = to_json(own);
+  return j;
+}
 }
 
 nlohmann::json process_report(const ProcessResult& r, const ProcessingConfig& config) {
@@ -70,10 +72,10 @@ nlohmann::json process_report(const ProcessResult& r, const ProcessingConfig& co
             {"smoother", r.times.smoother_s}, {"products", r.times.products_s},
             {"time_offset", r.time_offset_cost_s}}},
           {"rejected_measurements", rejected},
-          {"closure", to_json(r.products.closure)},
+          {"closure", closure_json(r)},
+          {"warnings", to_json(r.warnings)},
           {"lines", to_json(r.products.lines)["lines"]},
-          {"line_plan", line_plan_report(r.products.line_plan)},
-          {"warnings", warnings(r)}};
+          {"line_plan", line_plan_report(r.products.line_plan)}};
 }
 
 void write_process_outputs(const ProcessResult& r, const ProcessingConfig& config, const std::string& dir,
@@ -87,7 +89,7 @@ void write_process_outputs(const ProcessResult& r, const ProcessingConfig& confi
     out << j.dump(2) << "\n";
     if (!out) throw InputError(dir + "/" + name + ": write failed");
   };
-  write_json("closure.json", to_json(r.products.closure));
+  write_json("closure.json", closure_json(r));
   write_json("lines.json", to_json(r.products.lines, r.products.line_plan));
   nlohmann::json report = process_report(r, config);
   for (const auto& [key, value] : report_extra.items()) report[key] = value;
@@ -124,7 +126,7 @@ std::string process_summary(const ProcessResult& r, const ProcessingConfig& conf
        << l.mean_h_m << " m  dgd mean " << std::setprecision(2) << std::setw(8) << l.mean_mgal.z()
        << " rms " << std::setw(7) << l.rms_mgal.z() << "  sigma " << std::setw(5) << l.mean_sigma_mgal.z()
        << " mGal\n";
-  for (const std::string& w : warnings(r)) os << "warning: " << w << "\n";
+  for (const ProductWarning& w : r.warnings) os << "warning: " << w.message << " [" << w.code << "]\n";
   const Closure& c = r.products.closure;
   if (c.valid)
     os << "closure: " << std::setprecision(2) << c.closure_mgal << " mGal over " << c.duration_h
@@ -133,6 +135,12 @@ std::string process_summary(const ProcessResult& r, const ProcessingConfig& conf
   else
     os << "closure: not available (" << c.note << ")\n";
   return os.str();
+}
+
+std::string process_warnings_text(const ProcessResult& r) {
+  std::string s;
+  for (const ProductWarning& w : r.warnings) s += "warning: " + w.message + " [" + w.code + "]\n";
+  return s;
 }
 
 }  // namespace strapgrav

@@ -9,7 +9,9 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <set>
+#include <string>
 #include <unistd.h>
+#include <vector>
 
 #include "engine/formats/gravity_csv.hpp"
 #include "tests/unit/cli_runner.hpp"
@@ -106,8 +108,13 @@ TEST(LinePlanProcess, SimulatedFlightWithAndWithoutItsPlan) {
   ASSERT_EQ(status, 0) << out;
   EXPECT_EQ(lm["plan"]["not_flown"], nlohmann::json::array({"L104"}));
   const nlohmann::json report = read_json(sim / "more" / "report.json");
-  ASSERT_EQ(report["warnings"].size(), 1u);
-  EXPECT_NE(report["warnings"][0].get<std::string>().find("L104"), std::string::npos);
+  std::vector<nlohmann::json> plan_warnings;
+  for (const nlohmann::json& w : report["warnings"])
+    if (w["code"] == "planned_line_not_flown") plan_warnings.push_back(w);
+  ASSERT_EQ(plan_warnings.size(), 1u) << report["warnings"].dump();
+  EXPECT_EQ(plan_warnings[0]["figures"]["line"], "L104");
+  EXPECT_NE(plan_warnings[0]["message"].get<std::string>().find("L104"), std::string::npos);
+  EXPECT_NE(out.find("planned line L104 was not flown"), std::string::npos) << out;
   EXPECT_EQ(report["line_plan"]["not_flown"], lm["plan"]["not_flown"]);
 
   // A bad plan: refused naming the file and line, nothing written.
