@@ -33,7 +33,6 @@ nlohmann::json closure_json(const ProcessResult& r) {
   j["warnings"] = to_json(own);
   return j;
 }
-}
 
 nlohmann::json process_report(const ProcessResult& r, const ProcessingConfig& config) {
   const auto& st = r.statistics;
