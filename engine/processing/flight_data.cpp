@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <iomanip>
+#include <iterator>
 #include <sstream>
+#include <utility>
 
 #include "engine/earth/earth.hpp"
 #include "engine/formats/json_reader.hpp"
@@ -64,7 +66,9 @@ FlightData load_flight_data(const std::string& imu_path, const std::string& gnss
   FlightData d;
   d.gnss_time_offset_s = gnss_in.time_offset_s;
   // Where a sample is, for messages: the CSV line, or the binary record.
-  std::vector<long> lines;
+  // A CSV line is the sample's index plus an offset that changes only at
+  // blank lines, so only the changes are kept (not a number per sample).
+  std::vector<std::pair<std::size_t, long>> line_offsets;  // (first sample, line − index)
   const ImuFormat imu_format = imu_format_of_file(imu_path);
   if (imu_format == ImuFormat::kCsv) {
     ImuCsvReader r(imu_path);
@@ -75,19 +79,22 @@ FlightData load_flight_data(const std::string& imu_path, const std::string& gnss
         // Reserved once from the file's size: regrowing millions of samples
         // costs more than parsing them (copies, page faults).
         d.imu.reserve(r.estimated_records());
-        lines.reserve(r.estimated_records());
         detail::advise_huge_pages(d.imu.data(), d.imu.capacity() * sizeof(ImuSample));
       }
+      const long offset = r.line() - static_cast<long>(d.imu.size());
+      if (line_offsets.empty() || line_offsets.back().second != offset) line_offsets.emplace_back(d.imu.size(), offset);
       d.imu.push_back(s);
-      lines.push_back(r.line());
     }
   } else {
     d.imu = read_imu_file(imu_path);
     d.has_temperature = std::any_of(d.imu.begin(), d.imu.end(), [](const ImuSample& x) { return std::isfinite(x.temp_c); });
-    for (std::size_t i = 0; i < d.imu.size(); ++i) lines.push_back(static_cast<long>(i + 1));
+    line_offsets.emplace_back(0, 1);  // records count from 1
   }
   auto where = [&](std::size_t i) {
-    return imu_path + (imu_format == ImuFormat::kCsv ? ":" : ": record ") + std::to_string(lines[i]);
+    const auto at = std::upper_bound(line_offsets.begin(), line_offsets.end(), i,
+                                     [](std::size_t k, const auto& o) { return k < o.first; });
+    const long line = static_cast<long>(i) + (at == line_offsets.begin() ? 1 : std::prev(at)->second);
+    return imu_path + (imu_format == ImuFormat::kCsv ? ":" : ": record ") + std::to_string(line);
   };
   if (d.imu.size() < 100) throw InputError(imu_path + ": too few IMU samples (" + std::to_string(d.imu.size()) + ")");
   // Nominal interval: the median of a sample of intervals.

@@ -488,6 +488,11 @@ TEST(Process, BadInputIsRefusedNamingFileAndLine) {
   std::string gap = imu_text(20000, 0.0033);
   for (int i = 1; i <= 5000; ++i) gap += std::to_string(1000.0 + 20000 * 0.0033 + 1.0 + i * 0.0033) + ",0,0,-0.0327,0,0,0\n";
   expect_input_error(write_file("gap.csv", gap), gnss, "gap.csv:20002: gap of");
+  // The same with blank lines before it: the message still names the file's line.
+  const std::size_t row2 = gap.find('\n', gap.find('\n') + 1) + 1;  // after the first data row
+  const std::size_t later = gap.find('\n', 5000) + 1;
+  const std::string blanks = std::string(gap, 0, row2).append("\n\n").append(gap, row2, later - row2).append("\n").append(gap, later);
+  expect_input_error(write_file("gap_blank.csv", blanks), gnss, "gap_blank.csv:20005: gap of");
   // GNSS of another day.
   expect_input_error(write_file("ok.csv", imu_text(30000, 0.0033)), write_file("far.csv", gnss_text(90000, 90100)),
                      "far.csv: the GNSS fixes overlap the IMU span");
