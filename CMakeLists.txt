@@ -30,6 +30,22 @@ if(STRAPGRAV_NATIVE)
   add_compile_options(-march=native)
 endif()
 
+# Sanitizer and fuzzing builds (deploy/test-sanitizers.sh, clang):
+# STRAPGRAV_SANITIZE is the -fsanitize= list ("address,undefined" or
+# "thread") applied to every target; STRAPGRAV_FUZZ adds libFuzzer's
+# coverage instrumentation to the libraries and builds the fuzz targets of
+# tests/fuzz (which link -fsanitize=fuzzer). A sanitizer report aborts the
+# run (no recovery), so that a test or a fuzzer fails on it.
+set(STRAPGRAV_SANITIZE "" CACHE STRING "-fsanitize= list for every target (empty: none)")
+option(STRAPGRAV_FUZZ "Build the libFuzzer targets of tests/fuzz (clang only)" OFF)
+if(STRAPGRAV_SANITIZE)
+  add_compile_options(-fsanitize=${STRAPGRAV_SANITIZE} -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${STRAPGRAV_SANITIZE})
+endif()
+if(STRAPGRAV_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+
 add_subdirectory(engine)
 if(EXISTS ${CMAKE_SOURCE_DIR}/db/CMakeLists.txt)
   add_subdirectory(db)

@@ -10,6 +10,14 @@
 
 set_property(GLOBAL PROPERTY STRAPGRAV_ENGINE_SUBSYSTEMS "")
 
+# The thread-sanitizer build of the service (deploy/test-sanitizers.sh)
+# links the engine libraries of another build tree (build/, same compiler
+# and flags) instead of compiling the engine again: the engine starts no
+# thread and shares no state between calls, so the races TSan looks for are
+# in db/, api/ and server/, which that build instruments.
+set(STRAPGRAV_ENGINE_PREBUILT "" CACHE PATH
+    "build tree whose engine libraries are linked instead of building them (empty: build them)")
+
 # strapgrav_engine_subsystem(NAME [DEPENDS sub...] [LIBS target...])
 function(strapgrav_engine_subsystem name)
   cmake_parse_arguments(S "" "" "DEPENDS;LIBS" ${ARGN})
@@ -25,7 +33,15 @@ function(strapgrav_engine_subsystem name)
   file(CREATE_LINK ${CMAKE_CURRENT_SOURCE_DIR}/${name} ${stage}/engine/${name} SYMBOLIC)
   file(GLOB_RECURSE sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${name}/*.cpp)
   set(target strapgrav_engine_${name})
-  if(sources)
+  if(sources AND STRAPGRAV_ENGINE_PREBUILT)
+    set(lib ${STRAPGRAV_ENGINE_PREBUILT}/engine/lib${target}.a)
+    if(NOT EXISTS ${lib})
+      message(FATAL_ERROR "STRAPGRAV_ENGINE_PREBUILT: ${lib} is not built")
+    endif()
+    add_library(${target} STATIC IMPORTED GLOBAL)
+    set_target_properties(${target} PROPERTIES IMPORTED_LOCATION ${lib})
+    set(scope INTERFACE)
+  elseif(sources)
     add_library(${target} STATIC ${sources})
     set(scope PUBLIC)
     target_compile_options(${target} PRIVATE ${STRAPGRAV_WARNINGS})

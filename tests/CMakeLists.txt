@@ -24,7 +24,12 @@ foreach(src ${UNIT_SOURCES})
   target_compile_options(${name} PRIVATE ${STRAPGRAV_WARNINGS})
   target_compile_definitions(${name} PRIVATE STRAPGRAV_EXE="$<TARGET_FILE:strapgrav>"
                              STRAPGRAV_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-  add_dependencies(${name} strapgrav)
+  # Only the tests that run the command line wait for it (the sanitizer
+  # builds build a few tests, not the executable).
+  file(READ ${src} text)
+  if(text MATCHES "STRAPGRAV_EXE|cli_runner")
+    add_dependencies(${name} strapgrav)
+  endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900 ${labels})
 endforeach()
 
@@ -41,4 +46,10 @@ add_subdirectory(layering)
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/integration/CMakeLists.txt)
   add_subdirectory(integration)
+endif()
+
+# libFuzzer targets, one per reader or parser, with their seed corpora
+# (tests/fuzz/corpus/<target>/); clang builds with STRAPGRAV_FUZZ only.
+if(STRAPGRAV_FUZZ)
+  add_subdirectory(fuzz)
 endif()

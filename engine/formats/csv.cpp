@@ -18,6 +18,10 @@ constexpr std::size_t kFlushBytes = 1 << 20;
 constexpr std::size_t kMaxLineBytes = 1 << 20;
 /// Bytes read per block.
 constexpr std::size_t kBlockBytes = 1 << 20;
+/// Bytes of the first read: the block doubles up to kBlockBytes while the
+/// source fills it, so that a small file (a short upload, every fuzz input)
+/// never allocates and clears 1 MiB.
+constexpr std::size_t kFirstBlockBytes = 64 << 10;
 
 std::string_view trim(std::string_view s) {
   while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
@@ -114,7 +118,7 @@ CsvReader::CsvReader(const std::string& path, const std::vector<std::string>& re
   if (f_ == nullptr) throw InputError(path + ": cannot open: " + std::strerror(errno));
   struct stat st {};
   if (::fstat(::fileno(f_), &st) == 0 && S_ISREG(st.st_mode)) file_bytes_ = static_cast<std::size_t>(st.st_size);
-  buf_.resize(kBlockBytes);
+  buf_.resize(kFirstBlockBytes);
   names_ = required;
   names_.insert(names_.end(), optional.begin(), optional.end());
   read_header();
@@ -124,7 +128,7 @@ CsvReader::CsvReader(std::istream& in, const std::string& name,
                      const std::vector<std::string>& required, const std::vector<std::string>& optional,
                      CsvDialect dialect)
     : in_(&in), path_(name), nrequired_(required.size()), dialect_(std::move(dialect)) {
-  buf_.resize(kBlockBytes);
+  buf_.resize(kFirstBlockBytes);
   names_ = required;
   names_.insert(names_.end(), optional.begin(), optional.end());
   read_header();
@@ -172,11 +176,13 @@ CsvReader::~CsvReader() {
 
 void CsvReader::refill() {
   if (read_error_) throw InputError(path_ + ":" + std::to_string(line_ + 1) + ": read error");
+  const bool was_full = end_ == buf_.size();  // the last read filled the block
   std::memmove(buf_.data(), buf_.data() + pos_, end_ - pos_);
   end_ -= pos_;
   pos_ = 0;
-  // A line longer than the block (up to kMaxLineBytes) grows the buffer.
-  if (end_ == buf_.size()) buf_.resize(2 * buf_.size());
+  // A line longer than the block (up to kMaxLineBytes) grows the buffer, and
+  // so does a source that filled the last block (up to kBlockBytes).
+  if (end_ == buf_.size() || (was_full && buf_.size() < kBlockBytes)) buf_.resize(2 * buf_.size());
   const std::size_t want = buf_.size() - end_;
   std::size_t got = 0;
   if (in_ != nullptr) {

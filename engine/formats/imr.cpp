@@ -23,6 +23,11 @@ namespace {
 constexpr char kMagic[8] = {'$', 'I', 'M', 'U', 'R', 'A', 'W', '\0'};
 /// Records read per block (32 B each: 4 MiB).
 constexpr std::size_t kBlockRecords = 131072;
+/// Records of the first read: the block doubles up to kBlockRecords while
+/// the source fills it, so that a small file (most uploads' checks, every
+/// fuzz input) never allocates and clears 4 MiB (under ASan that was ~90 %
+/// of a check's time).
+constexpr std::size_t kFirstBlockRecords = 2048;
 
 /// Reverses the bytes of a value (Motorola files on this little-endian reader).
 template <class T>
@@ -120,13 +125,12 @@ class RecordDecoder {
     const Eigen::Vector3d dth = g * (h_.gyro_scale * kDeg_rad);
     const Eigen::Vector3d dv = a * h_.accel_scale;
     if (h_.gyro_increments && h_.accel_increments) {
-      sink_({t, dv, dth, kNaN});
+      emit({t, dv, dth, kNaN});
     } else if (has_prev_) {
       // A rate at t_k covers [t_k, t_k+1]: the sample ending at t_k+1.
       const double dt = t - prev_t_;
-      ImuSample s{t, h_.accel_increments ? dv : Eigen::Vector3d(prev_dv_ * dt),
-                  h_.gyro_increments ? dth : Eigen::Vector3d(prev_dth_ * dt), kNaN};
-      sink_(s);
+      emit({t, h_.accel_increments ? dv : Eigen::Vector3d(prev_dv_ * dt),
+            h_.gyro_increments ? dth : Eigen::Vector3d(prev_dth_ * dt), kNaN});
     }
     prev_t_ = t;
     prev_dv_ = dv;
@@ -135,6 +139,16 @@ class RecordDecoder {
   }
 
   [[noreturn]] void fail(const std::string& what) const { fail_at(index_, what); }
+
+  /// Hands a sample on, refused when an increment is not finite (a huge
+  /// scale factor × count, or a rate × a huge interval, overflows: the
+  /// numerical core, like the SGB and CSV readers, needs finite increments;
+  /// found by tests/fuzz/fuzz_imr).
+  void emit(const ImuSample& s) const {
+    if (!s.dv_mps.allFinite() || !s.dtheta_rad.allFinite())
+      fail("an increment is not a finite number (scale factor x count, or rate x interval, overflows)");
+    sink_(s);
+  }
   /// An error of the record after the last one decoded (a truncated one).
   [[noreturn]] void fail_next(const std::string& what) const { fail_at(index_ + 1, what); }
 
@@ -163,7 +177,7 @@ ImrHeader scan_imr(const ByteSource& read, const std::string& name, const ImuSam
     throw InputError(name + ": IMR header truncated: " + std::to_string(got) + " of 512 bytes");
   const ImrHeader h = parse_header(header, name);
   RecordDecoder dec(h, name, sink);
-  std::vector<char> block(kBlockRecords * kImrRecordBytes);
+  std::vector<char> block(kFirstBlockRecords * kImrRecordBytes);
   std::size_t carry = 0;
   for (;;) {
     const std::size_t n = read(block.data() + carry, block.size() - carry) + carry;
@@ -172,6 +186,7 @@ ImrHeader scan_imr(const ByteSource& read, const std::string& name, const ImuSam
     carry = n - whole * kImrRecordBytes;
     if (n < block.size()) break;  // end of the source
     std::memmove(block.data(), block.data() + whole * kImrRecordBytes, carry);
+    if (block.size() < kBlockRecords * kImrRecordBytes) block.resize(2 * block.size());
   }
   if (carry != 0)
     dec.fail_next("truncated: the file ends " + std::to_string(carry) + " bytes into a 32-byte record");

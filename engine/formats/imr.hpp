@@ -90,7 +90,7 @@ struct ImrHeader {
 using ImuSampleSink = std::function<void(const ImuSample&)>;
 
 /**
- * @brief Decodes an IMR byte stream record by record, one 4-MiB block in
+ * @brief Decodes an IMR byte stream record by record, at most one 4-MiB block in
  *        memory, handing each sample to `sink`: the one decoding path of
  *        read_imr, read_imr_bytes and the upload validation. Errors as
  *        read_imr's, naming `name`.

@@ -78,7 +78,29 @@ double number(std::string_view t, const std::string& where, const char* what) {
   const auto [p, ec] = std::from_chars(b, t.data() + t.size(), v);
   if (ec != std::errc() || p != t.data() + t.size())
     throw InputError(where + ": " + what + ": not a number: '" + std::string(t) + "'");
+  // from_chars reads "inf" and "nan": no column of a solution may be either
+  // (as in the CSV readers; an infinite velocity read as "no velocity").
+  if (!std::isfinite(v)) throw InputError(where + ": " + what + ": not finite: '" + std::string(t) + "'");
   return v;
+}
+
+/**
+ * The σ of three diagonal columns (`names`, NaN when a column is absent).
+ * RTKLIB writes 0 for a σ it did not estimate (velocity σ without dynamics),
+ * and so does write_rtklib_pos for a fix without σ: 0 reads as absent
+ * (NaN: the processing config's default σ applies). A negative σ is refused
+ * (only the off-diagonal columns are signed). Before this, 0 and negative σ
+ * reached the filter, which refused them mid-run with a std::invalid_argument
+ * after the upload had been accepted (found by tests/fuzz/fuzz_rtklib_pos).
+ */
+Eigen::Vector3d diagonal_sigmas(const double sd[3], const char* const names[3], const std::string& where) {
+  Eigen::Vector3d out;
+  for (int i = 0; i < 3; ++i) {
+    if (sd[i] < 0)
+      throw InputError(where + ": " + names[i] + ": a sigma must be >= 0 (0: not given), got " + std::to_string(sd[i]));
+    out[i] = sd[i] > 0 ? sd[i] : kNaN;
+  }
+  return out;
 }
 
 /// The time of a solution line (two tokens) as GPS seconds.
@@ -112,6 +134,20 @@ Eigen::Matrix3d covariance(const double sd[3], const double off[3]) {
   Eigen::Matrix3d p;
   p << sd[0] * sd[0], c(off[0]), c(off[2]), c(off[0]), sd[1] * sd[1], c(off[1]), c(off[2]), c(off[1]), sd[2] * sd[2];
   return p;
+}
+
+/// NED σ of an ECEF σ triple and its signed off-diagonals rotated by `r`:
+/// absent when any σ is (a partial covariance cannot be rotated); InputError
+/// when the covariance is not one (a rotated variance that is not positive).
+Eigen::Vector3d rotated_sigmas(const Eigen::Matrix3d& r, const double sd[3], const double off[3],
+                               const char* const names[3], const std::string& where) {
+  const Eigen::Vector3d given = diagonal_sigmas(sd, names, where);
+  if (!given.allFinite()) return Eigen::Vector3d::Constant(kNaN);
+  const double diag[3] = {given[0], given[1], given[2]};
+  const Eigen::Vector3d var = (r * covariance(diag, off) * r.transpose()).diagonal();
+  if (!(var.minCoeff() > 0) || !var.allFinite())
+    throw InputError(where + ": " + names[0] + " ... : the sigmas and their signed off-diagonals are not a covariance");
+  return var.cwiseSqrt();
 }
 
 /// ECEF → NED rotation at a geodetic position.
@@ -178,7 +214,13 @@ class PosParser {
       const int i = col(n);
       return i < 0 ? def : number(t[static_cast<std::size_t>(i)], w, n);
     };
-    const int q = static_cast<int>(val("Q"));
+    // Q is a small integer (1 … 6); the conversion of anything else to int
+    // was undefined behaviour (found by tests/fuzz/fuzz_rtklib_pos).
+    const double q_value = val("Q");
+    if (!(q_value >= 0 && q_value <= 255 && q_value == std::floor(q_value)))
+      throw InputError(w + ": Q: the quality flag must be an integer 0-255, got '" +
+                       std::string(t[static_cast<std::size_t>(col("Q"))]) + "'");
+    const int q = static_cast<int>(q_value);
     if (!o_.accept_q.count(q)) {
       ++out_.rejected_q;
       return;
@@ -195,22 +237,27 @@ class PosParser {
       f.h_m = h;
       const Eigen::Matrix3d r = ecef_to_ned(f.lat_rad, f.lon_rad);
       const double sd[3] = {val("sdx"), val("sdy"), val("sdz")}, off[3] = {val("sdxy", 0), val("sdyz", 0), val("sdzx", 0)};
-      if (std::isfinite(sd[0])) f.sigma_pos_ned_m = (r * covariance(sd, off) * r.transpose()).diagonal().cwiseSqrt();
+      static const char* const kPos[3] = {"sdx", "sdy", "sdz"};
+      f.sigma_pos_ned_m = rotated_sigmas(r, sd, off, kPos, w);
       if (col("vx-ecef") >= 0) {
         f.vel_ned_mps = r * Eigen::Vector3d(val("vx-ecef"), val("vy-ecef"), val("vz-ecef"));
         const double sv[3] = {val("sdvx"), val("sdvy"), val("sdvz")};
         const double ov[3] = {val("sdvxy", 0), val("sdvyz", 0), val("sdvzx", 0)};
-        if (std::isfinite(sv[0]))
-          f.sigma_vel_ned_mps = (r * covariance(sv, ov) * r.transpose()).diagonal().cwiseSqrt();
+        static const char* const kVel[3] = {"sdvx", "sdvy", "sdvz"};
+        f.sigma_vel_ned_mps = rotated_sigmas(r, sv, ov, kVel, w);
       }
     } else {
       f.lat_rad = angle(t, col("latitude"), w, "latitude") * kDeg_rad;
       f.lon_rad = angle(t, col("longitude"), w, "longitude") * kDeg_rad;
       f.h_m = val("height");
-      f.sigma_pos_ned_m = {val("sdn"), val("sde"), val("sdu")};
+      const double sd[3] = {val("sdn"), val("sde"), val("sdu")};
+      static const char* const kPos[3] = {"sdn", "sde", "sdu"};
+      f.sigma_pos_ned_m = diagonal_sigmas(sd, kPos, w);
       if (col("vn") >= 0) {
         f.vel_ned_mps = {val("vn"), val("ve"), -val("vu")};
-        f.sigma_vel_ned_mps = {val("sdvn"), val("sdve"), val("sdvu")};
+        const double sv[3] = {val("sdvn"), val("sdve"), val("sdvu")};
+        static const char* const kVel[3] = {"sdvn", "sdve", "sdvu"};
+        f.sigma_vel_ned_mps = diagonal_sigmas(sv, kVel, w);
       }
     }
     if (!(std::abs(f.lat_rad) <= M_PI / 2) || !std::isfinite(f.lon_rad) || !std::isfinite(f.h_m))

@@ -14,7 +14,10 @@
  * system the header names (GPST, UTC: converted to GPS with the leap seconds
  * of the date). Latitude/longitude in degrees or as `d m s` (header
  * `latitude(d'")`). RTKLIB's signed off-diagonal σ (sign(c)·√|c|) are
- * read as covariances.
+ * read as covariances. A σ of 0 (RTKLIB's and write_rtklib_pos's "not
+ * estimated") reads as absent (NaN: the processing's default σ); a negative
+ * σ, a number that is not finite, or ECEF σ that are not a covariance are
+ * refused naming the line.
  *
  * The quality flag Q (1 fix, 2 float, 3 SBAS, 4 DGPS, 5 single, 6 PPP):
  * solutions whose Q is not in `accept_q` are left out and counted.

@@ -5,6 +5,7 @@
 #include <bit>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 
 #include "engine/core/error.hpp"
 #include "engine/core/detail/huge_pages.hpp"
@@ -16,6 +17,10 @@ namespace {
 constexpr char kMagic[8] = {'S', 'T', 'R', 'A', 'P', 'S', 'G', 'B'};
 /// Records per read: 8 MiB.
 constexpr std::size_t kBlockRecords = 131072;
+/// Records of the first read: the buffer doubles up to kBlockRecords while
+/// the source fills it, so that a small file (most uploads' checks, every
+/// fuzz input) never allocates and clears 8 MiB.
+constexpr std::size_t kFirstBlockRecords = 1024;
 
 static_assert(std::endian::native == std::endian::little,
               "SGB is little endian; this reader copies records as they are");
@@ -84,7 +89,7 @@ bool looks_like_sgb(const char* data, std::size_t size) {
 SgbReader::SgbReader(const std::string& path) : SgbReader(file_byte_source(path), path) {}
 
 SgbReader::SgbReader(ByteSource read, std::string name)
-    : read_(std::move(read)), path_(std::move(name)), buf_(kBlockRecords * kSgbRecordBytes) {
+    : read_(std::move(read)), path_(std::move(name)), buf_(kFirstBlockRecords * kSgbRecordBytes) {
   char h[kSgbHeaderBytes];
   const std::size_t got = read_(h, sizeof h);
   std::size_t header_bytes = 0;
@@ -99,6 +104,8 @@ SgbReader::SgbReader(ByteSource read, std::string name)
 
 bool SgbReader::fill() {
   const std::size_t left = end_ - pos_;
+  // The last read filled the buffer: the source is large, read more at once.
+  if (end_ == buf_.size() && buf_.size() < kBlockRecords * kSgbRecordBytes) buf_.resize(2 * buf_.size());
   std::memmove(buf_.data(), buf_.data() + pos_, left);
   end_ = left + read_(buf_.data() + left, buf_.size() - left);
   pos_ = 0;
@@ -140,7 +147,15 @@ bool SgbReader::next_block(std::vector<ImuSample>& out) {
 std::vector<ImuSample> read_sgb(const std::string& path, SgbHeader* header) {
   SgbReader r(path);
   std::vector<ImuSample> out;
-  if (r.header().records > 0) {
+  // The header's count is the file's claim: reserve it only when the file
+  // can hold it (a 64-byte file saying 2^40 records made this reserve throw
+  // std::length_error / bad_alloc instead of the reader's InputError; found
+  // by tests/fuzz/fuzz_sgb). A file shorter than its count is refused at its
+  // end, as check_end() says.
+  std::error_code ec;
+  const std::uintmax_t file_bytes = std::filesystem::file_size(path, ec);
+  const std::uint64_t fits = ec ? 0 : file_bytes / kSgbRecordBytes;
+  if (r.header().records > 0 && r.header().records <= fits) {
     out.reserve(r.header().records);
     detail::advise_huge_pages(out.data(), out.capacity() * sizeof(ImuSample));
   }

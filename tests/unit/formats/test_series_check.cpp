@@ -82,7 +82,7 @@ struct TempDir {
 // its time span, whatever the pieces the stream hands out.
 TEST(SeriesCheck, EveryImuFormatIsReadWholeFromATricklingStream) {
   TempDir d;
-  const auto in = samples(70'000);  // IMR and SGB blocks are 4-8 MiB: this crosses several pieces, not a block
+  const auto in = samples(70'000);  // IMR and SGB blocks grow to 4-8 MiB: this crosses several pieces, not a block
   for (ImuFormat f : {ImuFormat::kCsv, ImuFormat::kSgb, ImuFormat::kImr}) {
     const fs::path path = d.p / "upload";
     write_imu_file(path.string(), f, in);
