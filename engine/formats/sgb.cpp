@@ -94,6 +94,11 @@ SgbReader::SgbReader(ByteSource read, std::string name)
   const std::size_t got = read_(h, sizeof h);
   std::size_t header_bytes = 0;
   header_ = parse_header(h, got, path_, &header_bytes);
+  // A file that says it is large is read in full blocks from the start (the
+  // doubling from kFirstBlockRecords reallocates and copies the buffer ten
+  // times: 5x slower on a 35-MB file); a header's claim costs at most one block.
+  const std::uint64_t claimed = std::clamp<std::uint64_t>(header_.records, kFirstBlockRecords, kBlockRecords);
+  buf_.resize(static_cast<std::size_t>(claimed) * kSgbRecordBytes);
   // A later version's longer header: skip what this reader does not know.
   for (std::size_t skip = header_bytes - kSgbHeaderBytes; skip > 0;) {
     const std::size_t n = read_(buf_.data(), std::min(skip, buf_.size()));
