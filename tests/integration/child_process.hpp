@@ -42,6 +42,21 @@ inline pid_t spawn_logged(const std::vector<std::string>& argv, const std::files
   return pid;
 }
 
+/// Runs `argv` (stdout and stderr inherited) to its end: its exit code, or 128 when it died of a signal.
+inline int run_to_exit(const std::vector<std::string>& argv) {
+  pid_t pid = ::fork();
+  if (pid == 0) {
+    std::vector<char*> a;
+    for (auto& s : argv) a.push_back(const_cast<char*>(s.c_str()));
+    a.push_back(nullptr);
+    ::execv(a[0], a.data());
+    ::_exit(127);
+  }
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128;
+}
+
 /// Waits up to `limit` for `pid` to exit: its exit code, 128 + signal, or -1 (then SIGKILL'd).
 inline int wait_exit(pid_t pid, std::chrono::seconds limit) {
   const auto t0 = std::chrono::steady_clock::now();

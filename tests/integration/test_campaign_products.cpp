@@ -26,6 +26,7 @@
 #include "engine/simulation/simulator.hpp"
 #include "server/service/process_runner.hpp"
 #include "server/service/worker_pool.hpp"
+#include "tests/integration/child_process.hpp"
 #include "tests/integration/http_client.hpp"
 #include "tests/integration/in_process_service.hpp"
 #include "tests/integration/pg_fixture.hpp"
@@ -37,6 +38,8 @@ using strapgrav::testing::Client;
 using strapgrav::testing::PgEnvironment;
 using strapgrav::testing::Reply;
 namespace fs = std::filesystem;
+using strapgrav::testing::read_whole;
+using strapgrav::testing::run_to_exit;
 
 namespace {
 
@@ -58,26 +61,6 @@ json scenario(unsigned seed, double start_gps_s, const json& part) {
           {"gravity_field", {{"origin_lat_deg", 50.1}, {"origin_lon_deg", 10.1}, {"extent_km", 40}}}};
 }
 
-int run(const std::vector<std::string>& argv) {
-  pid_t pid = ::fork();
-  if (pid == 0) {
-    std::vector<char*> a;
-    for (auto& s : argv) a.push_back(const_cast<char*>(s.c_str()));
-    a.push_back(nullptr);
-    ::execv(a[0], a.data());
-    ::_exit(127);
-  }
-  int status = 0;
-  ::waitpid(pid, &status, 0);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128;
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 /// A simulated flight as the test uploads it.
 struct TestFlight {
@@ -149,7 +132,7 @@ class CampaignProducts : public ::testing::Test {
       f.id = c.post(flights_path, body).json()["id"];
       const std::string fp = "/v1/flights/" + std::to_string(f.id);
       for (const char* kind : {"imu", "gnss"})
-        ASSERT_EQ(c.send("PUT", fp + "/" + kind, slurp(f.dir / (std::string(kind) + ".csv"))).status, 201);
+        ASSERT_EQ(c.send("PUT", fp + "/" + kind, read_whole(f.dir / (std::string(kind) + ".csv"))).status, 201);
       f.job = c.post(fp + "/jobs", {{"config", config}}).json()["job_id"];
     }
     // A flight without a job: listed as skipped, in both campaigns.
@@ -241,7 +224,7 @@ TEST_F(CampaignProducts, CrossoversAreTheCommandLinesOnTheSameProducts) {
   const fs::path out = root / "cli-crossovers";
   std::vector<std::string> argv = {STRAPGRAV_EXE, "crossovers", "--out", out.string(), "--products"};
   argv.insert(argv.end(), dirs.begin(), dirs.end());
-  ASSERT_EQ(run(argv), 0);
+  ASSERT_EQ(run_to_exit(argv), 0);
   const json cli = read_json_file((out / "adjustment.json").string());
   EXPECT_EQ(cli["crossovers"], adj["crossovers"]);
   EXPECT_EQ(cli["used"], adj["used"]);
@@ -253,7 +236,7 @@ TEST_F(CampaignProducts, CrossoversAreTheCommandLinesOnTheSameProducts) {
     EXPECT_EQ(cli["lines"][i]["line"], adj["lines"][i]["line"]);
     EXPECT_NEAR(cli["lines"][i]["bias_mgal"].get<double>(), adj["lines"][i]["bias_mgal"].get<double>(), 1e-9);
   }
-  EXPECT_EQ(lines_of(slurp(out / "crossovers.csv")).size(), rows.size() + 1);
+  EXPECT_EQ(lines_of(read_whole(out / "crossovers.csv")).size(), rows.size() + 1);
 
   // The drift model is another adjustment of the same crossovers.
   Reply d = c.get(campaign("crossovers?model=bias-drift"));

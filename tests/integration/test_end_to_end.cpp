@@ -20,6 +20,7 @@
 #include "server/service/service_log.hpp"
 #include "server/service/process_runner.hpp"
 #include "server/service/worker_pool.hpp"
+#include "tests/integration/child_process.hpp"
 #include "tests/integration/http_client.hpp"
 #include "tests/integration/pg_fixture.hpp"
 
@@ -29,29 +30,11 @@ using nlohmann::json;
 using strapgrav::testing::Client;
 using strapgrav::testing::PgEnvironment;
 namespace fs = std::filesystem;
+using strapgrav::testing::read_whole;
+using strapgrav::testing::run_to_exit;
 
 namespace {
 
-int run(const std::vector<std::string>& argv) {
-  pid_t pid = ::fork();
-  if (pid == 0) {
-    std::vector<char*> a;
-    for (auto& s : argv) a.push_back(const_cast<char*>(s.c_str()));
-    a.push_back(nullptr);
-    ::execv(a[0], a.data());
-    ::_exit(127);
-  }
-  int status = 0;
-  ::waitpid(pid, &status, 0);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128;
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 /// CSV as rows of fields; numbers compared as doubles (the text format may differ).
 std::vector<std::vector<std::string>> rows_of(const std::string& csv) {
@@ -74,10 +57,10 @@ TEST(EndToEnd, UploadQueuePollDownloadMatchesProcess) {
   const fs::path dir = PgEnvironment::dir() / "e2e";
   fs::create_directories(dir);
   const std::string exe = STRAPGRAV_EXE;
-  ASSERT_EQ(run({exe, "simulate", "--scenario", std::string(STRAPGRAV_SOURCE_DIR) + "/tests/data/short_survey.json",
+  ASSERT_EQ(run_to_exit({exe, "simulate", "--scenario", std::string(STRAPGRAV_SOURCE_DIR) + "/tests/data/short_survey.json",
                  "--out", (dir / "sim").string(), "--quiet"}),
             0);
-  ASSERT_EQ(run({exe, "process", "--imu", (dir / "sim" / "imu.csv").string(), "--gnss",
+  ASSERT_EQ(run_to_exit({exe, "process", "--imu", (dir / "sim" / "imu.csv").string(), "--gnss",
                  (dir / "sim" / "gnss.csv").string(), "--config", (dir / "sim" / "config.json").string(),
                  "--out", (dir / "reference").string(), "--quiet"}),
             0);
@@ -117,7 +100,7 @@ TEST(EndToEnd, UploadQueuePollDownloadMatchesProcess) {
   const std::string flight = "/v1/flights/" + std::to_string(f.json()["id"].get<std::int64_t>());
 
   for (const char* kind : {"imu", "gnss"}) {
-    const std::string data = slurp(dir / "sim" / (std::string(kind) + ".csv"));
+    const std::string data = read_whole(dir / "sim" / (std::string(kind) + ".csv"));
     auto t0 = std::chrono::steady_clock::now();
     auto r = c.send("PUT", flight + "/" + kind, data);
     double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -126,7 +109,7 @@ TEST(EndToEnd, UploadQueuePollDownloadMatchesProcess) {
     std::cout << "[ measure ] upload " << kind << ".csv " << static_cast<double>(data.size()) / 1e6 << " MB in " << s << " s = "
               << static_cast<double>(data.size()) / 1e6 / s << " MB/s\n";
   }
-  const json config = json::parse(slurp(dir / "sim" / "config.json"));
+  const json config = json::parse(read_whole(dir / "sim" / "config.json"));
   auto q = c.post(flight + "/jobs", {{"config", config}});
   ASSERT_EQ(q.status, 202) << q.body;
   const std::string job = "/v1/jobs/" + std::to_string(q.json()["job_id"].get<std::int64_t>());
@@ -168,7 +151,7 @@ TEST(EndToEnd, UploadQueuePollDownloadMatchesProcess) {
   auto csv = c.get(flight + "/gravity?format=csv");
   ASSERT_EQ(csv.status, 200);
   auto got = rows_of(csv.body);
-  auto want = rows_of(slurp(dir / "reference" / "gravity.csv"));
+  auto want = rows_of(read_whole(dir / "reference" / "gravity.csv"));
   ASSERT_EQ(got.size(), want.size());
   ASSERT_GT(got.size(), 1000u);
   EXPECT_EQ(got[0], std::vector<std::string>(want[0].begin(), want[0].begin() + 11));
@@ -183,13 +166,13 @@ TEST(EndToEnd, UploadQueuePollDownloadMatchesProcess) {
       if (!same && differing++ < 5) ADD_FAILURE() << "row " << i << " column " << got[0][j] << ": " << a << " vs " << b;
     }
   EXPECT_EQ(differing, 0u);
-  EXPECT_EQ(json::parse(c.get(flight + "/closure").body), json::parse(slurp(dir / "reference" / "closure.json")));
-  EXPECT_EQ(json::parse(c.get(flight + "/lines").body), json::parse(slurp(dir / "reference" / "lines.json")));
+  EXPECT_EQ(json::parse(c.get(flight + "/closure").body), json::parse(read_whole(dir / "reference" / "closure.json")));
+  EXPECT_EQ(json::parse(c.get(flight + "/lines").body), json::parse(read_whole(dir / "reference" / "lines.json")));
   auto table = c.get("/v1/campaigns/" + std::to_string(k.json()["id"].get<std::int64_t>()) + "/closures").json();
   ASSERT_EQ(table["closures"].size(), 1u);
   EXPECT_EQ(table["closures"][0]["day_of_year"], 74);
   EXPECT_DOUBLE_EQ(table["closures"][0]["closure_mgal"].get<double>(),
-                   json::parse(slurp(dir / "reference" / "closure.json"))["closure_mgal"].get<double>());
+                   json::parse(read_whole(dir / "reference" / "closure.json"))["closure_mgal"].get<double>());
 
   // Cancel while `strapgrav process` runs: the child is killed, the job is
   // cancelled within 2 s and stores nothing.

@@ -19,10 +19,12 @@
 
 #include "engine/formats/rtklib_pos.hpp"
 #include "engine/formats/series_files.hpp"
+#include "tests/integration/child_process.hpp"
 #include "tests/integration/http_client.hpp"
 
 using namespace std::chrono_literals;
 using strapgrav::testing::Client;
+using strapgrav::testing::wait_exit;
 namespace fs = std::filesystem;
 
 namespace {
@@ -74,18 +76,6 @@ pid_t spawn(const std::vector<std::string>& argv, const fs::path& log) {
     ::_exit(127);
   }
   return pid;
-}
-
-int wait_exit(pid_t pid, std::chrono::seconds limit) {
-  auto t0 = std::chrono::steady_clock::now();
-  int status = 0;
-  while (std::chrono::steady_clock::now() - t0 < limit) {
-    if (::waitpid(pid, &status, WNOHANG) == pid) return WIFEXITED(status) ? WEXITSTATUS(status) : 128;
-    std::this_thread::sleep_for(50ms);
-  }
-  ::kill(pid, SIGKILL);
-  ::waitpid(pid, &status, 0);
-  return -1;
 }
 
 unsigned short wait_port(const fs::path& file, std::chrono::seconds limit) {
