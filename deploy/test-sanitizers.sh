@@ -27,8 +27,15 @@ jobs=$(nproc)
 fuzz_seconds=15
 if [ "${STRAPGRAV_LONG:-0}" = 1 ]; then fuzz_seconds=300; fi
 
+# The engine's fuzz targets (readers and parsers) run in every CI run; the
+# service's (router, HTTP request parser) need the api, db and service
+# libraries and Boost.Beast built under ASan too, which doubles the ASan
+# build (11.4 min on 2 idle cores for everything against CI's 40-min budget
+# for the whole suite): they, and the integration tests under ASan, run with
+# STRAPGRAV_LONG=1 (or STRAPGRAV_SANITIZE_SERVICE=1).
 FUZZERS=(fuzz_imu_csv fuzz_imr fuzz_sgb fuzz_gnss_csv fuzz_rtklib_pos fuzz_processing_config
-         fuzz_scenario fuzz_calibration fuzz_router fuzz_http_request)
+         fuzz_scenario fuzz_calibration)
+SERVICE_FUZZERS=(fuzz_router fuzz_http_request)
 # The engine's readers and the filter's numerics (fast, no simulation of a
 # whole flight: those are covered by the ordinary suite and take minutes
 # under ASan).
@@ -41,6 +48,13 @@ ASAN_INTEGRATION=(test_http test_http_hardening test_http_contract test_job_queu
 # Everything with threads: HTTP I/O and handler threads, upload streaming,
 # the worker pool and its lease keeper, the queue under concurrent workers.
 TSAN_TESTS=(test_http test_job_queue test_workers)
+if [ "${STRAPGRAV_LONG:-0}" = 1 ] || [ "${STRAPGRAV_SANITIZE_SERVICE:-0}" = 1 ]; then
+  FUZZERS+=("${SERVICE_FUZZERS[@]}")
+else
+  echo "== sanitizers: bounded form: the engine's fuzz targets and unit tests under ASan+UBSan, the service tests"
+  echo "   under TSan; the service's fuzz targets and its integration tests under ASan with STRAPGRAV_LONG=1"
+  ASAN_INTEGRATION=()
+fi
 
 step_start=0
 step() { step_start=$(date +%s); echo "== sanitizers: $*"; }
@@ -54,7 +68,7 @@ export TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1
 step "build-asan (clang, address+undefined, fuzzers)"
 cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_FLAGS_RELEASE="-O1 -gline-tables-only" \
       -DCMAKE_CXX_COMPILER=clang++ -DSTRAPGRAV_SANITIZE=address,undefined -DSTRAPGRAV_FUZZ=ON >/dev/null
-cmake --build build-asan -j"$jobs" --target "${FUZZERS[@]}" "${ASAN_UNIT[@]}" "${ASAN_INTEGRATION[@]}" >/dev/null
+cmake --build build-asan -j"$jobs" --target "${FUZZERS[@]}" "${ASAN_UNIT[@]}" ${ASAN_INTEGRATION[@]+"${ASAN_INTEGRATION[@]}"} >/dev/null
 done_step build-asan
 
 step "fuzzing, ${fuzz_seconds} s per target"
@@ -85,7 +99,7 @@ done_step fuzzing
 step "unit and integration tests under ASan+UBSan"
 for t in "${ASAN_UNIT[@]}"; do build-asan/"$t" --gtest_brief=1 >build-asan/"$t".log 2>&1 ||
   { cat build-asan/"$t".log; echo "== sanitizers: $t FAILED under ASan+UBSan"; exit 1; }; done
-for t in "${ASAN_INTEGRATION[@]}"; do build-asan/"$t" --gtest_brief=1 >build-asan/"$t".log 2>&1 ||
+for t in ${ASAN_INTEGRATION[@]+"${ASAN_INTEGRATION[@]}"}; do build-asan/"$t" --gtest_brief=1 >build-asan/"$t".log 2>&1 ||
   { cat build-asan/"$t".log; echo "== sanitizers: $t FAILED under ASan+UBSan"; exit 1; }; done
 done_step "ASan+UBSan tests (${#ASAN_UNIT[@]} unit, ${#ASAN_INTEGRATION[@]} integration)"
 
