@@ -47,6 +47,33 @@ Account lookup_user(const std::string& name) {
   return {pw->pw_uid, pw->pw_gid};
 }
 
+/**
+ * glibc's malloc settings for the server's processes. A backend receives
+ * each 1-MiB upload chunk as a bind message and copies it into a bytea datum;
+ * with glibc's defaults both blocks are mmap'ed and unmapped again (or
+ * trimmed from the heap top) on every chunk, so each chunk is written into
+ * fresh pages: 256 page faults per MiB and copy, which on the 2-core VM was
+ * half of the backend's time and held uploads to 50-57 MB/s. With blocks up
+ * to 32 MiB (glibc's maximum mmap threshold) served from the heap and up to
+ * 64 MiB of free heap kept, the pages are reused: 110-113 MB/s (README
+ * "Benchmarks"). See glibc's manual, "Memory Allocation Tunables". A
+ * GLIBC_TUNABLES already in our environment is left as it is.
+ */
+constexpr const char* kServerTunables =
+    "GLIBC_TUNABLES=glibc.malloc.mmap_threshold=33554432:glibc.malloc.trim_threshold=67108864";
+
+/// Our environment, with kServerTunables added unless GLIBC_TUNABLES is set.
+std::vector<std::string> server_environment() {
+  std::vector<std::string> env;
+  bool has_tunables = false;
+  for (char** e = environ; e && *e; ++e) {
+    env.emplace_back(*e);
+    if (env.back().rfind("GLIBC_TUNABLES=", 0) == 0) has_tunables = true;
+  }
+  if (!has_tunables) env.emplace_back(kServerTunables);
+  return env;
+}
+
 void chown_tree(const fs::path& p, Account a) {
   if (::lchown(p.c_str(), a.uid, a.gid) != 0)
     throw std::runtime_error("embedded database: cannot chown " + p.string() + ": " +
@@ -181,6 +208,14 @@ int EmbeddedPostgres::run(const std::vector<std::string>& args, std::string* out
     if (!fs::exists(argv[0])) argv[0] = "/sbin/runuser";
   }
   argv.insert(argv.end(), args.begin(), args.end());
+  // Built before fork(): the child only calls async-signal-safe functions.
+  std::vector<std::string> env = server_environment();
+  std::vector<char*> cargv;
+  for (auto& a : argv) cargv.push_back(a.data());
+  cargv.push_back(nullptr);
+  std::vector<char*> cenv;
+  for (auto& e : env) cenv.push_back(e.data());
+  cenv.push_back(nullptr);
   int fds[2];
   if (::pipe2(fds, O_CLOEXEC) != 0)
     throw std::runtime_error(std::string("embedded database: pipe: ") + std::strerror(errno));
@@ -199,10 +234,7 @@ int EmbeddedPostgres::run(const std::vector<std::string>& args, std::string* out
     int devnull = ::open("/dev/null", O_RDONLY);
     if (devnull >= 0) ::dup2(devnull, 0);
     (void)!::chdir("/");
-    std::vector<char*> cargv;
-    for (auto& a : argv) cargv.push_back(a.data());
-    cargv.push_back(nullptr);
-    ::execv(cargv[0], cargv.data());
+    ::execve(cargv[0], cargv.data(), cenv.data());
     const char* msg = "exec failed\n";
     (void)!::write(2, msg, std::strlen(msg));
     ::_exit(127);

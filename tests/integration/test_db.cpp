@@ -5,6 +5,10 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <iterator>
 #include <thread>
 
 #include "db/connection.hpp"
@@ -115,6 +119,44 @@ TEST(Db, PoolIsBoundedAndDiscardsBrokenConnections) {
   auto c = pool.acquire();
   EXPECT_EQ((*c).exec("SELECT 1").int64(0, 0), 1);
   t.join();
+}
+
+/// Minor page faults of a process so far (/proc/PID/stat, field 10).
+long minor_faults(const std::string& pid) {
+  std::ifstream in("/proc/" + pid + "/stat");
+  std::string stat((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::istringstream fields(stat.substr(stat.rfind(')') + 2));  // after "pid (comm) "
+  std::string f;
+  for (int i = 3; i < 10 && fields >> f; ++i) {
+  }
+  long faults = -1;
+  fields >> faults;
+  return faults;
+}
+
+// The embedded server's backends keep upload-sized blocks in their heap
+// (glibc malloc tunables in its environment; see embedded_postgres.cpp).
+// With glibc's defaults each 1-MiB bind message and its copies go through
+// fresh pages (measured: 23584 minor faults for these 32 messages, against 0
+// with the settings), and uploads ran at 60 MB/s instead of 110-160 MB/s
+// (test_http_bench).
+TEST(Db, EmbeddedServerReusesItsPagesForChunkSizedMessages) {
+  if (std::getenv("GLIBC_TUNABLES")) GTEST_SKIP() << "GLIBC_TUNABLES is set here: the server inherits it as it is";
+  db::Connection c(PgEnvironment::conninfo());
+  const std::string pid = c.exec("SELECT pg_backend_pid()::text").text(0, 0);
+  const std::string chunk(1 << 20, 'x');
+  auto send = [&](int n) {
+    for (int i = 0; i < n; ++i)
+      EXPECT_EQ(c.exec("SELECT length($1::bytea)", db::Params().binary(chunk.data(), chunk.size())).int64(0, 0),
+                1 << 20);
+  };
+  send(4);  // warm-up: the first blocks are new to the backend either way
+  const long before = minor_faults(pid);
+  if (before < 0) GTEST_SKIP() << "cannot read /proc/" << pid << "/stat";
+  send(32);
+  const long faults = minor_faults(pid) - before;
+  std::cout << "[ measure ] backend minor faults for 32 one-MiB messages: " << faults << "\n";
+  EXPECT_LT(faults, 32 * 256 / 4);
 }
 
 TEST(Db, EmbeddedClusterIsReusedAndStopsCleanly) {

@@ -1,5 +1,6 @@
-// Service benchmarks (CTest label "long"): upload throughput on loopback into
-// a durable embedded PostgreSQL (target ≥ 100 MB/s), and GET /v1/jobs/{id}
+// Service benchmarks (CTest label "long"): validated upload throughput on
+// loopback into a durable embedded PostgreSQL (target ≥ 100 MB/s: an IMU CSV
+// parsed by the engine's reader while it is stored), and GET /v1/jobs/{id}
 // latency with 100 concurrent pollers while two jobs run (target p99 < 20 ms).
 // Prints "[ measure ]" lines; asserts only loose bounds (shared CI machines).
 #include <gtest/gtest.h>
@@ -8,12 +9,15 @@
 
 #include <algorithm>
 #include <atomic>
+#include <charconv>
 #include <chrono>
+#include <cmath>
 #include <cstdlib>
 #include <iostream>
 #include <thread>
 
 #include "api/crypto.hpp"
+#include "api/engine_validators.hpp"
 #include "api/service.hpp"
 #include "db/embedded_postgres.hpp"
 #include "db/migrations.hpp"
@@ -61,7 +65,7 @@ struct Bench : ::testing::Test {
     }
     api::ServiceOptions so;
     so.max_upload_bytes = 2ull << 30;
-    service = new api::Service(*pool, so);
+    service = new api::Service(*pool, so, api::engine_validators());  // as `serve` runs
     server::HttpOptions h;
     h.port = 0;
     h.max_connections = 512;
@@ -93,14 +97,28 @@ struct Bench : ::testing::Test {
   }
 };
 
-std::string payload(std::size_t n) {
-  std::string s(n, '\0');
-  std::uint64_t x = 0x9E3779B97F4A7C15ull;
-  for (std::size_t i = 0; i + 8 <= n; i += 8) {
-    x ^= x << 13;
-    x ^= x >> 7;
-    x ^= x << 17;
-    std::memcpy(&s[i], &x, 8);
+/// An IMU CSV of at least `n` bytes as a navigation-grade IMU writes it at
+/// 200 Hz: strapgrav's columns, increments with 9-10 significant digits and
+/// a temperature, so that the engine's reader checks every row.
+std::string imu_csv(std::size_t n) {
+  std::string s = "time_s,dvx_mps,dvy_mps,dvz_mps,dthx_rad,dthy_rad,dthz_rad,temp_c\n";
+  s.reserve(n + 256);
+  char buf[32];
+  auto put = [&](double v, std::chars_format f, int precision) {
+    auto [end, ec] = std::to_chars(buf, buf + sizeof buf, v, f, precision);
+    s.append(buf, end);
+  };
+  for (std::size_t k = 1; s.size() < n; ++k) {
+    const double t = static_cast<double>(k) * 0.005;
+    put(t, std::chars_format::fixed, 3);
+    const double w = 1e-4 * std::sin(0.7 * t);
+    for (double v : {1e-4 * w, 2e-5 + w, -0.04903325 + 1e-3 * w})
+      s.push_back(','), put(v, std::chars_format::scientific, 9);
+    for (double v : {3e-7 + w, -2e-7 + 0.5 * w, 1e-7 - w})
+      s.push_back(','), put(v, std::chars_format::scientific, 9);
+    s.push_back(',');
+    put(21.0 + 1e-4 * t, std::chars_format::fixed, 3);
+    s.push_back('\n');
   }
   return s;
 }
@@ -111,22 +129,32 @@ TEST_F(Bench, UploadThroughputOnLoopback) {
   Client c(http->port(), token);
   const std::int64_t fid = flight(c);
   const std::size_t mib = std::getenv("STRAPGRAV_BENCH_MIB") ? std::strtoul(std::getenv("STRAPGRAV_BENCH_MIB"), nullptr, 10) : 256;
-  const std::string data = payload(mib << 20);
+  const std::string data = imu_csv(mib << 20);
   double best = 0;
   for (int run = 0; run < 2; ++run) {
     std::string body = data;
-    body[0] = static_cast<char>('a' + run);  // a new file each run (not the idempotent no-op)
+    body[body.size() - 2] = static_cast<char>('1' + run);  // a new file each run (not the idempotent no-op): the last temperature's last digit
+    // Sent as a file client sends it (curl --upload-file: the head, then the
+    // file from memory in 64-KiB writes), not copied into a request object
+    // first: the figure is the service's, not the test client's.
+    const std::string head = "PUT /v1/flights/" + std::to_string(fid) + "/imu HTTP/1.1\r\nHost: 127.0.0.1\r\n"
+                             "Authorization: Bearer " + token + "\r\nContent-Length: " +
+                             std::to_string(body.size()) + "\r\n\r\n";
     auto t0 = std::chrono::steady_clock::now();
-    auto r = c.send("PUT", "/v1/flights/" + std::to_string(fid) + "/imu", body);
+    auto stream = Client::raw(http->port());
+    boost::asio::write(stream, boost::asio::buffer(head));
+    for (std::size_t at = 0; at < body.size(); at += 64 << 10)
+      boost::asio::write(stream, boost::asio::buffer(body.data() + at, std::min<std::size_t>(64 << 10, body.size() - at)));
+    auto r = Client::read_reply(stream);
     double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     ASSERT_EQ(r.status, 201) << r.body;
     EXPECT_EQ(r.json()["sha256"], api::sha256_hex(body));
     double mbs = static_cast<double>(body.size()) / 1e6 / s;
     best = std::max(best, mbs);
     std::cout << "[ measure ] upload " << mib << " MiB: " << s << " s = " << mbs
-              << " MB/s (loopback, durable embedded PostgreSQL, SHA-256 of file and chunks)\n";
+              << " MB/s (IMU CSV validated by the engine's reader; loopback, durable embedded PostgreSQL, SHA-256 of file and chunks)\n";
   }
-  std::cout << "[ measure ] upload throughput best " << best << " MB/s (target >= 100)\n";
+  std::cout << "[ measure ] validated upload throughput best " << best << " MB/s (target >= 100)\n";
   EXPECT_GT(best, 5.0);  // loose: CI machines are shared; the figure is the report
 }
 
