@@ -32,7 +32,7 @@ echo "== the same flight from SGB (strapgrav convert): the binary format's end t
   --config "$out/six/config.json" --out "$out/six/product-sgb" --quiet 2> "$out/time.txt"
 grep -E "User time|System time|Elapsed|Maximum resident" "$out/time.txt"
 cmp "$out/six/product/gravity.csv" "$out/six/product-sgb/gravity.csv" && echo "same product from csv and sgb"
-echo "== a 1.2-hour 200 Hz flight (tests/data/survey_200hz.json) from imu.csv"
+echo "== a 1-hour 200 Hz flight (tests/data/survey_200hz.json) from imu.csv (target <= 0.7 s)"
 ./build/strapgrav simulate --scenario tests/data/survey_200hz.json --out "$out/short" --quiet
 /usr/bin/time -v ./build/strapgrav process --imu "$out/short/imu.csv" --gnss "$out/short/gnss.csv" \
   --config "$out/short/config.json" --out "$out/short/product" --quiet 2> "$out/time.txt"
