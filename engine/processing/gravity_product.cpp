@@ -7,6 +7,7 @@
 
 #include "engine/core/units.hpp"
 #include "engine/math/lowpass.hpp"
+#include "engine/processing/cross_coupling_variance.hpp"
 #include "engine/processing/held_bias_variance.hpp"
 
 namespace strapgrav {
@@ -96,16 +97,19 @@ ProductSeries lowpass_series(const OutputGrid& grid, const std::vector<TimeInter
 /// δg_D − (C_b^n b_a)_D (its σ is sd_down); holding the bias at its
 /// pre-flight value adds the bias change since then, which no in-flight
 /// measurement sees (held_bias_variance.hpp: the random walk and the
-/// profile's thermal drift).
+/// profile's thermal drift), and the z accelerometer's cross-coupling to the
+/// change of horizontal specific force since then (cross_coupling_variance.hpp).
 void add_held_bias_variance(std::vector<double>& sd_down, const OutputGrid& grid,
                             const std::vector<TimeInterval>& statics, const ProcessingConfig& c,
                             bool closure_valid) {
-  const std::vector<double> extra_mps2 =
-      held_bias_sigma_mps2(grid.e, grid.t, statics, c.imu, c.drift_correction && closure_valid);
+  const bool bridge = c.drift_correction && closure_valid;
+  const std::vector<double> bias_mps2 = held_bias_sigma_mps2(grid.e, grid.t, statics, c.imu, bridge);
+  const std::vector<double> coupling_mps2 =
+      cross_coupling_sigma_mps2(grid.e, grid.t, statics, c.imu, c.filter_length_s, bridge);
   for (std::size_t o = 0; o < grid.t.size(); ++o) {
     double& s = sd_down[o];
-    const double x = extra_mps2[o] / kMgal_mps2;
-    if (std::isfinite(s)) s = std::sqrt(s * s + x * x);
+    const double x = bias_mps2[o] / kMgal_mps2, y = coupling_mps2[o] / kMgal_mps2;
+    if (std::isfinite(s)) s = std::sqrt(s * s + x * x + y * y);
   }
 }
 

@@ -55,6 +55,8 @@ FilterImuModel filter_imu_from_json(JsonObject im, const std::string& default_pr
   m.gyro_bias_sigma_radps = im.number_or("gyro_bias_deg_per_h", m.gyro_bias_sigma_radps / kDegPerHour_radps, 1e-6, 1e4) * kDegPerHour_radps;
   m.gyro_bias_rw_radps_per_rts = im.number_or("gyro_bias_rw_deg_per_h_rth", m.gyro_bias_rw_radps_per_rts / kDegPerHourPerRootHour_radpsprts, 0.0, 1e4) * kDegPerHourPerRootHour_radpsprts;
   if (im.has("accel_thermal_residual")) m.accel_thermal_residual = im.number("accel_thermal_residual", 0.0, 1.0);
+  if (im.has("accel_cross_coupling_arcsec"))
+    m.accel_cross_coupling_sigma_rad = im.number("accel_cross_coupling_arcsec", 0.0, 3600.0) * kArcsec_rad;
   im.finish();
   return m;
 }
@@ -149,6 +151,11 @@ FilterImuModel filter_imu_model(const std::string& profile) {
       std::max(gm_as_random_walk(gm_g, s.gyro.bias_corr_time_s) + s.gyro.random_walk.maxCoeff(),
                1e-6 * kDegPerHourPerRootHour_radpsprts);
   m.accel_bias_vs_temp = s.accel.bias_vs_temp;
+  double ss = 0.0;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      if (i != j) ss += s.accel.misalignment_rad(i, j) * s.accel.misalignment_rad(i, j);
+  m.accel_cross_coupling_class_rad = ideal ? 0.0 : std::sqrt(2.0 * ss / 6.0);
   return m;
 }
 
@@ -159,6 +166,17 @@ void resolve_thermal_residual(FilterImuModel& m, bool thermally_calibrated) {
 
 double thermal_residual(const FilterImuModel& m) {
   return std::isnan(m.accel_thermal_residual) ? 1.0 : m.accel_thermal_residual;
+}
+
+void resolve_cross_coupling_sigma(FilterImuModel& m, double calibrated_sigma_rad) {
+  if (std::isnan(m.accel_cross_coupling_sigma_rad))
+    m.accel_cross_coupling_sigma_rad =
+        std::isfinite(calibrated_sigma_rad) ? calibrated_sigma_rad : m.accel_cross_coupling_class_rad;
+}
+
+double cross_coupling_sigma_rad(const FilterImuModel& m) {
+  return std::isnan(m.accel_cross_coupling_sigma_rad) ? m.accel_cross_coupling_class_rad
+                                                      : m.accel_cross_coupling_sigma_rad;
 }
 
 SensorNoise filter_sensor_noise(const FilterImuModel& m) {
@@ -275,6 +293,8 @@ nlohmann::json to_json(const ProcessingConfig& c) {
                      {"gyro_bias_rw_deg_per_h_rth", m.gyro_bias_rw_radps_per_rts / kDegPerHourPerRootHour_radpsprts}};
   // Unresolved (NaN) stays absent, so that the echo reads back the same.
   if (std::isfinite(m.accel_thermal_residual)) imu["accel_thermal_residual"] = m.accel_thermal_residual;
+  if (std::isfinite(m.accel_cross_coupling_sigma_rad))
+    imu["accel_cross_coupling_arcsec"] = m.accel_cross_coupling_sigma_rad / kArcsec_rad;
   nlohmann::json j{{"lever_arm_m", c.lever_arm_m},
           {"imu", imu},
           {"filter", {{"length_s", c.filter_length_s}, {"raw", c.raw}}},

@@ -85,6 +85,16 @@ struct FilterImuModel {
   /// kThermalCalibrationResidual after a temperature-dependent calibration;
   /// NaN: not configured, resolve_thermal_residual decides (1 until then).
   double accel_thermal_residual = kNaN;
+  /// The class figure of the accelerometer triad's non-orthogonality, rad:
+  /// with the profile's off-diagonal terms independent of RMS σ_m, the
+  /// symmetric parts m_xz + m_zx and m_yz + m_zy have σ √2·σ_m
+  /// (navigation-grade 10.0″). What an uncalibrated triad is taken to carry
+  /// (cross_coupling_variance.hpp).
+  double accel_cross_coupling_class_rad = 0.0;
+  /// 1-σ of the z axis's non-orthogonality to x and to y left in the data
+  /// (m_xz + m_zx, m_yz + m_zy), rad; NaN: not configured,
+  /// resolve_cross_coupling_sigma decides (the class figure until then).
+  double accel_cross_coupling_sigma_rad = kNaN;
 };
 
 /**
@@ -105,6 +115,18 @@ void resolve_thermal_residual(FilterImuModel& m, bool thermally_calibrated);
 
 /// The residual in effect (1 while unresolved).
 [[nodiscard]] double thermal_residual(const FilterImuModel& m);
+
+/**
+ * @brief Sets an unconfigured imu.accel_cross_coupling_sigma_rad from what
+ *        the run applies: the σ a calibration estimated the z axis's
+ *        non-orthogonality with (calibrated_sigma_rad: finite when the
+ *        calibration estimates it, calibration_cross_coupling_sigma_rad()),
+ *        else the class figure. A configured value is kept.
+ */
+void resolve_cross_coupling_sigma(FilterImuModel& m, double calibrated_sigma_rad);
+
+/// The cross-coupling σ in effect, rad (the class figure while unresolved).
+[[nodiscard]] double cross_coupling_sigma_rad(const FilterImuModel& m);
 
 /// Everything `process` is configured by.
 struct ProcessingConfig {

@@ -21,6 +21,11 @@ const std::string& processing_config_example_text() {
   //   "accel_thermal_residual"      part (0…1) of the profile's thermal accelerometer drift left in
   //                                 the data: 1 uncalibrated; 1.74/22 when process --calibration
   //                                 applies a thermal or LUT calibration (the vertical σ carries it)
+  //   "accel_cross_coupling_arcsec" 1-σ of the accelerometers' z-axis non-orthogonality to x and to y
+  //                                 left in the data, arcsec: the profile's class figure uncalibrated
+  //                                 (10.0 for navigation-grade), the calibration's σ when process
+  //                                 --calibration applies one that estimates it (the vertical σ
+  //                                 carries it)
   "imu": {"profile": "navigation-grade"},
 
   "filter": {

@@ -6,6 +6,7 @@
 
 #include "engine/core/error.hpp"
 #include "engine/core/units.hpp"
+#include "engine/processing/cross_coupling_variance.hpp"
 #include "engine/processing/held_bias_variance.hpp"
 
 namespace strapgrav {
@@ -84,9 +85,10 @@ double closure_sigma_mgal(const std::vector<SmoothedEpoch>& epochs, const std::v
   // correction (the closure is what that correction removes).
   const double t1 = statics.back().mid_s();
   const double bias_mps2 = held_bias_sigma_mps2(epochs, {t1}, statics, c.imu, false).front();
+  const double coupling_mps2 = cross_coupling_sigma_mps2(epochs, {t1}, statics, c.imu, c.filter_length_s, false).front();
   // Each static estimate: the accelerometer white noise over the park, and
   // the reference gravity it is compared with (cancels in a relative closure).
-  double var_mps4 = bias_mps2 * bias_mps2;
+  double var_mps4 = bias_mps2 * bias_mps2 + coupling_mps2 * coupling_mps2;
   for (const TimeInterval& st : {statics.front(), statics.back()})
     if (st.duration_s() > 0.0) var_mps4 += c.imu.vrw_mps_per_rts * c.imu.vrw_mps_per_rts / st.duration_s();
   double var_mgal2 = var_mps4 / (kMgal_mps2 * kMgal_mps2);

@@ -11,6 +11,7 @@
 #include "engine/calibration/calibration.hpp"
 #include "engine/core/error.hpp"
 #include "engine/formats/series_files.hpp"
+#include "engine/processing/cross_coupling_variance.hpp"
 #include "engine/processing/process.hpp"
 #include "engine/processing/process_outputs.hpp"
 #include "engine/processing/processing_config_example.hpp"
@@ -89,6 +90,9 @@ void add_process(CLI::App& app, Registry& reg) {
     // calibration removes it (processing_config.hpp, accel_thermal_residual).
     resolve_thermal_residual(cfg.imu, doc && (doc->method == CalibrationMethod::Thermal ||
                                               doc->method == CalibrationMethod::Lut));
+    // And what it carries of the z accelerometer's cross-coupling: the
+    // calibration's σ when it estimates it, else the class figure.
+    resolve_cross_coupling_sigma(cfg.imu, doc ? calibration_cross_coupling_sigma_rad(*doc) : kNaN);
     // The inputs' SHA-256 (a pass over every file) is computed beside the
     // processing, on another core when there is one.
     auto provenance = std::async(std::launch::async, [&o, &cfg] { return report_provenance(*o, cfg.gnss_csv); });

@@ -15,6 +15,7 @@
 #include "engine/formats/json_reader.hpp"
 #include "engine/simulation/lab_scenario.hpp"
 #include "engine/simulation/lab_simulation.hpp"
+#include "engine/processing/cross_coupling_variance.hpp"
 #include "engine/processing/process.hpp"
 #include "engine/analysis/product_evaluation.hpp"
 #include "engine/simulation/simulator.hpp"
@@ -139,6 +140,14 @@ TEST(Process, NearGroundProcessFollowsARoughTakeOff) {
 }
 
 namespace {
+/// The navigation-grade filter model for an IMU simulated without errors, told
+/// that its triad has no cross-coupling (a crew states what its calibration
+/// left: here nothing), so that σ_D is the filter's and the GNSS's alone.
+void error_free_imu_as_navigation_grade(ProcessingConfig& c) {
+  c.imu = filter_imu_model("navigation-grade");
+  c.imu.accel_cross_coupling_sigma_rad = 0.0;
+}
+
 void expect_navigation_grade(const FlightRun& r) {
   ASSERT_GT(r.accuracy.samples, 1000u);
   EXPECT_LE(r.accuracy.rms_error_mgal.z(), 1.0);
@@ -154,9 +163,7 @@ void expect_sigma_consistent(const FlightRun& r) {
 // PPK GNSS noise with an error-free IMU: the product reaches the GNSS part
 // of the noise floor and its σ (lowpass_variance.hpp) matches the error.
 TEST(Process, PpkGnssWithAnErrorFreeImu) {
-  const FlightRun r = run(survey_error_free_imu(3, 40, 21), [](ProcessingConfig& c) {
-    c.imu = filter_imu_model("navigation-grade");
-  });
+  const FlightRun r = run(survey_error_free_imu(3, 40, 21), error_free_imu_as_navigation_grade);
   print("error-free IMU, PPK GNSS 1.4 h", r);
   expect_navigation_grade(r);
   expect_sigma_consistent(r);
@@ -168,17 +175,26 @@ namespace {
 /// at the sensor's operating temperature (tests/unit/lab_bsc.hpp), packaged
 /// as process_flight's per-sample correction (the hook of `strapgrav process
 /// --calibration`).
-CalibrationHook lab_bsc_of(const Scenario& flight, unsigned lab_seed) {
+struct LabBsc {
+  CalibrationHook hook;        ///< the per-sample correction
+  double cross_coupling_rad;   ///< the σ of its z-axis non-orthogonality
+};
+
+LabBsc lab_bsc_of(const Scenario& flight, unsigned lab_seed) {
   const CalibrationDocument doc =
       test::lab_bsc(flight.imu, flight.lab_errors, flight.temperature.operating_c, lab_seed);
-  return make_calibration_hook(doc, 1.0 / flight.imu_rate_hz);
+  return {make_calibration_hook(doc, 1.0 / flight.imu_rate_hz), calibration_cross_coupling_sigma_rad(doc)};
 }
 
-/// A navigation-grade flight as a crew processes it: BSC-corrected samples
-/// and the closure's linear drift correction (ProcessingConfig::drift_correction).
+/// A navigation-grade flight as a crew processes it: BSC-corrected samples,
+/// the σ of what the BSC left (as `process --calibration` resolves it) and
+/// the closure's linear drift correction (ProcessingConfig::drift_correction).
 FlightRun run_calibrated(const Scenario& s) {
-  const CalibrationHook bsc = lab_bsc_of(s, s.seed + 1000u);
-  return run(s, [](ProcessingConfig& c) { c.drift_correction = true; }, bsc.correct);
+  const LabBsc bsc = lab_bsc_of(s, s.seed + 1000u);
+  return run(s, [&bsc](ProcessingConfig& c) {
+    resolve_cross_coupling_sigma(c.imu, bsc.cross_coupling_rad);
+    c.drift_correction = true;
+  }, bsc.hook.correct);
 }
 
 }  // namespace
@@ -300,9 +316,7 @@ TEST(Process, TrackVelocityFromPositions) {
 }
 
 TEST(Process, PpkGnssWithAnErrorFreeImuFourHours_Long) {
-  const FlightRun r = run(survey_error_free_imu(12, 70, 22), [](ProcessingConfig& c) {
-    c.imu = filter_imu_model("navigation-grade");
-  });
+  const FlightRun r = run(survey_error_free_imu(12, 70, 22), error_free_imu_as_navigation_grade);
   print("error-free IMU, PPK GNSS 4 h", r);
   EXPECT_GT(r.result.end_s - r.result.start_s, 3.9 * 3600.0);
   expect_navigation_grade(r);

@@ -132,4 +132,32 @@ TEST(ProcessingConfig, LinePlanIsReadBesideTheConfig) {
   fs::remove_all(dir);
 }
 
+// imu.accel_cross_coupling_arcsec: unset, the run decides (the class
+// figure, √2 × the RMS of the profile's misalignment terms, or the σ of a
+// calibration that estimated the non-orthogonality); set, it stays; it echoes
+// only once resolved; the ideal profile carries none.
+TEST(ProcessingConfig, CrossCouplingSigmaIsResolvedByTheCalibrationUnlessSet) {
+  ProcessingConfig c = processing_config_from_json(nlohmann::json::object());
+  EXPECT_TRUE(std::isnan(c.imu.accel_cross_coupling_sigma_rad));
+  const Eigen::Matrix3d m = imu_profile("navigation-grade").accel.misalignment_rad;
+  const double rms = std::sqrt((m.squaredNorm() - m.diagonal().squaredNorm()) / 6.0);
+  EXPECT_NEAR(cross_coupling_sigma_rad(c.imu), std::sqrt(2.0) * rms, 1e-15);
+  EXPECT_NEAR(cross_coupling_sigma_rad(c.imu) / kArcsec_rad, 10.0, 0.05);
+  EXPECT_FALSE(to_json(c)["imu"].contains("accel_cross_coupling_arcsec"));
+  FilterImuModel calibrated = c.imu;
+  resolve_cross_coupling_sigma(calibrated, 0.3 * kArcsec_rad);
+  EXPECT_DOUBLE_EQ(calibrated.accel_cross_coupling_sigma_rad, 0.3 * kArcsec_rad);
+  resolve_cross_coupling_sigma(c.imu, kNaN);
+  EXPECT_DOUBLE_EQ(c.imu.accel_cross_coupling_sigma_rad, c.imu.accel_cross_coupling_class_rad);
+  ProcessingConfig set =
+      processing_config_from_json(nlohmann::json::parse(R"({"imu": {"accel_cross_coupling_arcsec": 2.5}})"));
+  resolve_cross_coupling_sigma(set.imu, 0.3 * kArcsec_rad);
+  EXPECT_DOUBLE_EQ(set.imu.accel_cross_coupling_sigma_rad, 2.5 * kArcsec_rad);
+  EXPECT_DOUBLE_EQ(to_json(set)["imu"]["accel_cross_coupling_arcsec"].get<double>(), 2.5);
+  EXPECT_THROW((void)processing_config_from_json(nlohmann::json::parse(R"({"imu": {"accel_cross_coupling_arcsec": -1}})")),
+               InputError);
+  const ProcessingConfig ideal = processing_config_from_json(nlohmann::json::parse(R"({"imu": {"profile": "ideal"}})"));
+  EXPECT_EQ(cross_coupling_sigma_rad(ideal.imu), 0.0);
+}
+
 }  // namespace strapgrav

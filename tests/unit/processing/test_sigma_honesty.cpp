@@ -12,6 +12,7 @@
 #include "engine/calibration/calibration.hpp"
 #include "engine/core/error.hpp"
 #include "engine/core/units.hpp"
+#include "engine/processing/cross_coupling_variance.hpp"
 #include "engine/processing/process.hpp"
 #include "engine/simulation/simulator.hpp"
 #include "tests/unit/lab_bsc.hpp"
@@ -101,39 +102,63 @@ bool has_warning(const SigmaRun& r, const std::string& code) {
   return false;
 }
 
-CalibrationHook thermal_bsc_of(const Scenario& flight, unsigned lab_seed) {
-  return make_calibration_hook(test::lab_thermal_bsc(flight.imu, flight.lab_errors, lab_seed),
-                               1.0 / flight.imu_rate_hz);
+/// The lab's thermal BSC of the flight's unit, and its hook.
+struct LabCalibration {
+  CalibrationDocument doc;
+  CalibrationHook hook;
+};
+
+LabCalibration thermal_bsc_of(const Scenario& flight, unsigned lab_seed) {
+  CalibrationDocument doc = test::lab_thermal_bsc(flight.imu, flight.lab_errors, lab_seed);
+  CalibrationHook hook = make_calibration_hook(doc, 1.0 / flight.imu_rate_hz);
+  return {std::move(doc), std::move(hook)};
 }
 
-/// How `process --calibration` sets the thermal residual for a thermal document.
+/// How `process --calibration` sets the thermal residual for a thermal
+/// document (the cross-coupling σ stays the class figure: a calibration
+/// that does not fit, or none, is what the callers model).
 void thermally_calibrated(ProcessingConfig& c) { resolve_thermal_residual(c.imu, true); }
+
+/// How `process --calibration` resolves the σ for this document.
+std::function<void(ProcessingConfig&)> calibrated_by(const CalibrationDocument& doc) {
+  const double coupling_rad = calibration_cross_coupling_sigma_rad(doc);
+  return [coupling_rad](ProcessingConfig& c) {
+    resolve_thermal_residual(c.imu, true);
+    resolve_cross_coupling_sigma(c.imu, coupling_rad);
+  };
+}
 
 }  // namespace
 
 // σ ratios of the documented navigation-grade profile, warming sensor,
 // uncalibrated and with the lab's thermal BSC (METHODS.md's 19-h session),
 // with and without the drift correction. Measured (seed 21): uncalibrated
-// 1.49 / 1.00 / 0.62 (N/E/D; D 5.81 before the thermal term: 4.05 mGal of
-// error against σ 0.70); thermal BSC 1.75 / 1.12 / 0.88, drift-corrected
-// 1.75 / 1.12 / 1.19.
+// 1.43 / 0.80 / 0.55 (N/E/D; D 5.20 with neither the thermal nor the
+// cross-coupling term: 3.50 mGal of error against σ 0.67; the unit's
+// cross-coupling, +2.9 mGal, and its thermal drift partly cancel here);
+// thermal BSC 1.71 / 1.01 / 0.95, drift-corrected 1.71 / 1.01 / 1.26.
 TEST(SigmaHonesty, RatiosWithinBandUncalibratedAndCalibrated) {
   const Scenario s = realistic_survey(21);
   const Flight flight(s);
-  const SigmaRun before = flight.process([](ProcessingConfig& c) { c.imu.accel_thermal_residual = 0.0; });
-  print("uncalibrated, no thermal term (the sigma before issue 13)", before);
+  const SigmaRun before = flight.process([](ProcessingConfig& c) {
+    c.imu.accel_thermal_residual = 0.0;
+    c.imu.accel_cross_coupling_sigma_rad = 0.0;
+  });
+  print("uncalibrated, no thermal or cross-coupling term (the sigma before issue 13)", before);
   EXPECT_GT(before.ratio.z(), 2.0);  // what the thermal term is for
   const SigmaRun raw = flight.process();
   print("uncalibrated", raw);
   expect_honest(raw, "uncalibrated");
-  const CalibrationHook cal = thermal_bsc_of(s, 1021u);
-  const SigmaRun bsc = flight.process(thermally_calibrated, cal.correct);
+  const LabCalibration cal = thermal_bsc_of(s, 1021u);
+  const auto calibrated = calibrated_by(cal.doc);
+  EXPECT_LT(calibration_cross_coupling_sigma_rad(cal.doc), 0.5 * kArcsec_rad);  // the lab's σ, not the class's 7″
+  const SigmaRun bsc = flight.process(calibrated, cal.hook.correct);
   print("thermal BSC", bsc);
   expect_honest(bsc, "thermal BSC");
-  const SigmaRun corrected = flight.process([](ProcessingConfig& c) {
-    thermally_calibrated(c);
+  const SigmaRun corrected = flight.process([&](ProcessingConfig& c) {
+    calibrated(c);
     c.drift_correction = true;
-  }, cal.correct);
+  }, cal.hook.correct);
   print("thermal BSC, drift-corrected", corrected);
   expect_honest(corrected, "thermal BSC, drift-corrected");
   // Clean runs: the closure is within what σ allows.
@@ -141,6 +166,29 @@ TEST(SigmaHonesty, RatiosWithinBandUncalibratedAndCalibrated) {
   // The uncalibrated σ is honest but mostly the thermal drift: said so.
   EXPECT_TRUE(has_warning(raw, "sigma_dominated_by_thermal_drift"));
   EXPECT_FALSE(has_warning(bsc, "sigma_dominated_by_thermal_drift"));
+}
+
+// The same survey at a constant sensor temperature (narrowed: no thermal
+// drift, so the thermal term cannot cover for anything), uncalibrated: the
+// accelerometers' cross-coupling is the largest vertical error (the z
+// accelerometer sees the change of pitch between the ground and cruise,
+// cross_coupling_variance.hpp). Measured (seed 21): D error 3.04 mGal (mean
+// 2.93) against σ 0.67 before the cross-coupling term (ratio 4.51), σ 2.18
+// with it (ratio 1.39); with the accelerometer misalignment removed from the
+// simulated unit, the error is 0.85 mGal.
+TEST(SigmaHonesty, RatiosWithinBandAtAConstantTemperatureUncalibrated) {
+  Scenario s = realistic_survey(21);
+  s.temperature.ambient_c = 35.0;
+  s.temperature.operating_c = 35.0;
+  const Flight flight(s);
+  const SigmaRun before = flight.process([](ProcessingConfig& c) { c.imu.accel_cross_coupling_sigma_rad = 0.0; });
+  print("constant temperature, uncalibrated, no cross-coupling term", before);
+  EXPECT_GT(before.ratio.z(), 2.0);  // what the cross-coupling term is for
+  const SigmaRun raw = flight.process();
+  print("constant temperature, uncalibrated", raw);
+  expect_honest(raw, "constant temperature, uncalibrated");
+  EXPECT_FALSE(has_warning(raw, "closure_exceeds_sigma"));
+  EXPECT_FALSE(has_warning(raw, "sigma_dominated_by_thermal_drift"));
 }
 
 // An uncorrected bias drift the σ does not hold gets the closure warning,
@@ -182,3 +230,4 @@ TEST(SigmaHonesty, AbsurdProductIsRefused) {
     EXPECT_NE(m.find("dgd reaches -2500.0 mGal at t = 101.0 s"), std::string::npos) << m;
   }
 }
+
