@@ -1,5 +1,7 @@
 #include "db/connection.hpp"
 
+#include "db/connection_options.hpp"
+
 #include <libpq-fe.h>
 #include <poll.h>
 
@@ -160,7 +162,27 @@ Params& Params::binary(const void* data, std::size_t size) {
 
 // ---------------------------------------------------------------- Connection
 
-Connection::Connection(const std::string& conninfo) : c_(PQconnectdb(conninfo.c_str())) {
+namespace {
+
+/// Opens `conninfo` with the TCP time-outs of db/connection_options.hpp added
+/// where it sets none (as it is when libpq cannot parse it: libpq says why).
+pg_conn* connect_with_timeouts(const std::string& conninfo) {
+  const std::vector<ConnParam> params = with_network_timeouts(conninfo);
+  if (params.empty()) return PQconnectdb(conninfo.c_str());
+  std::vector<const char*> keywords, values;
+  for (const ConnParam& p : params) {
+    keywords.push_back(p.keyword.c_str());
+    values.push_back(p.value.c_str());
+  }
+  keywords.push_back(nullptr);
+  values.push_back(nullptr);
+  // expand_dbname 0: the parsed dbname is a name, not another conninfo.
+  return PQconnectdbParams(keywords.data(), values.data(), 0);
+}
+
+}  // namespace
+
+Connection::Connection(const std::string& conninfo) : c_(connect_with_timeouts(conninfo)) {
   if (!c_) throw DbError("database: out of memory while connecting");
   if (PQstatus(c_) != CONNECTION_OK) {
     const std::string reason = connect_reason(PQerrorMessage(c_));
