@@ -60,6 +60,13 @@ if(TARGET test_pg_restart)
   add_dependencies(test_pg_restart strapgrav sg_test_worker)
   target_compile_definitions(test_pg_restart PRIVATE SG_TEST_WORKER="$<TARGET_FILE:sg_test_worker>")
 endif()
+# Fault injection by network cut (a worker and serve in a network namespace,
+# the link taken down) and by terminated backends (issue 13, "Prove it").
+strapgrav_integration_test(test_net_faults LIBS ${SERVICE_LIBS} LABELS long TIMEOUT 300)
+if(TARGET test_net_faults)
+  add_dependencies(test_net_faults strapgrav sg_test_worker)
+  target_compile_definitions(test_net_faults PRIVATE SG_TEST_WORKER="$<TARGET_FILE:sg_test_worker>")
+endif()
 if(TARGET test_serve_cli)
   add_dependencies(test_serve_cli strapgrav)
 endif()

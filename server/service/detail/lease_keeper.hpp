@@ -8,9 +8,11 @@
  */
 #pragma once
 
+#include <chrono>
 #include <condition_variable>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 
@@ -57,6 +59,14 @@ class LeaseKeeper {
 
   /// The heartbeat loop (the thread's body).
   void run();
+  /**
+   * One heartbeat, given until `deadline` (the end of the lease as this
+   * worker counts it): its outcome, or the statement's exception; when the
+   * deadline passes first (the statement hangs in a cut network), the job
+   * is stopped (lease lost) and std::nullopt returned once the statement
+   * ended.
+   */
+  std::optional<db::Heartbeat> beat_before(std::chrono::steady_clock::time_point deadline);
 };
 
 }  // namespace strapgrav::server::detail
