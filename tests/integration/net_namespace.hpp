@@ -14,6 +14,7 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <exception>
 #include <functional>
 #include <stdexcept>
 #include <string>
@@ -44,6 +45,8 @@ class NetNamespace {
     host_ip_ = subnet + ".1";
     ns_ip_ = subnet + ".2";
     ip_ = ip_tool();
+    // The host's namespace, joined again for the `ip` calls made from a thread inside (run_inside).
+    host_ns_fd_ = ::open("/proc/self/ns/net", O_RDONLY | O_CLOEXEC);
     if (ip_.empty()) throw std::runtime_error("the ip tool (iproute2) is not installed");
     step({ip_, "netns", "add", name_}, "ip netns add (needs CAP_NET_ADMIN)");
     created_ = true;
@@ -57,9 +60,11 @@ class NetNamespace {
   }
   /// Deletes the pair (with its host side) and the namespace.
   ~NetNamespace() {
-    if (!created_) return;
-    run_to_exit({ip_, "link", "del", host_dev_});
-    run_to_exit({ip_, "netns", "del", name_});
+    if (created_) {
+      run_to_exit({ip_, "link", "del", host_dev_});
+      run_to_exit({ip_, "netns", "del", name_});
+    }
+    if (host_ns_fd_ >= 0) ::close(host_ns_fd_);
   }
   NetNamespace(const NetNamespace&) = delete;
   NetNamespace& operator=(const NetNamespace&) = delete;
@@ -70,9 +75,9 @@ class NetNamespace {
     return argv;
   }
   /// Takes the host side down: the namespace is cut off.
-  void cut() const { step({ip_, "link", "set", host_dev_, "down"}, "ip link set down"); }
+  void cut() const { on_host({ip_, "link", "set", host_dev_, "down"}, "ip link set down"); }
   /// Brings the host side back up.
-  void restore() const { step({ip_, "link", "set", host_dev_, "up"}, "ip link set up"); }
+  void restore() const { on_host({ip_, "link", "set", host_dev_, "up"}, "ip link set up"); }
   /**
    * Runs `fn` on a thread that joined the namespace (setns): the sockets it
    * opens (an HTTP client to a server listening on the namespace's
@@ -80,20 +85,11 @@ class NetNamespace {
    * namespace, so the test's own database pool still works there.
    */
   void run_inside(const std::function<void()>& fn) const {
-    std::string error;
-    std::thread t([&] {
-      const std::string path = "/var/run/netns/" + name_;
-      const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-      if (fd < 0 || ::setns(fd, CLONE_NEWNET) != 0) {
-        error = "cannot join " + path;
-        if (fd >= 0) ::close(fd);
-        return;
-      }
-      ::close(fd);
-      fn();
-    });
-    t.join();
-    if (!error.empty()) throw std::runtime_error(error);
+    const std::string path = "/var/run/netns/" + name_;
+    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0) throw std::runtime_error("cannot open " + path);
+    run_in(fd, fn);
+    ::close(fd);
   }
   /// Address of the host side (where the database listens).
   [[nodiscard]] const std::string& host_ip() const noexcept { return host_ip_; }
@@ -104,8 +100,28 @@ class NetNamespace {
   std::string ip_, name_, host_dev_, ns_dev_, host_ip_, ns_ip_;
   bool created_ = false;
 
+  int host_ns_fd_ = -1;
+
   static void step(const std::vector<std::string>& argv, const std::string& what) {
     if (run_to_exit(argv) != 0) throw std::runtime_error(what + " failed");
+  }
+  /// step() from the host's namespace, whichever namespace the calling thread is in.
+  void on_host(const std::vector<std::string>& argv, const std::string& what) const {
+    run_in(host_ns_fd_, [&] { step(argv, what); });
+  }
+  /// Runs `fn` on a new thread in the namespace `ns_fd`; its exception is rethrown here.
+  static void run_in(int ns_fd, const std::function<void()>& fn) {
+    std::exception_ptr error;
+    std::thread t([&] {
+      try {
+        if (::setns(ns_fd, CLONE_NEWNET) != 0) throw std::runtime_error("setns failed");
+        fn();
+      } catch (...) {
+        error = std::current_exception();
+      }
+    });
+    t.join();
+    if (error) std::rethrow_exception(error);
   }
 };
 

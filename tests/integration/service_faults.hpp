@@ -236,9 +236,13 @@ class ServiceFaults : public ::testing::Test {
                                  {{"Content-Range", "bytes " + std::to_string(from) + "-" + std::to_string(file.size() - 1) +
                                                         "/" + std::to_string(file.size())}});
     ASSERT_EQ(r.status, 201) << "resumed at " << from << ": " << r.body;
+    EXPECT_EQ(r.json().value("sha256", ""), api::sha256_hex(file));
+    expect_stored_upload(file);
+    std::cout << "[ measure ] upload resumed at byte " << from << " of " << file.size() << "\n";
+  }
+  /// The flight's complete IMU upload holds `file`: its bytes read back chunk by chunk, and their SHA-256.
+  void expect_stored_upload(const std::string& file) {
     const std::string sha = api::sha256_hex(file);
-    EXPECT_EQ(r.json().value("sha256", ""), sha);
-    // The stored bytes themselves, read back chunk by chunk.
     auto h = pool->acquire();
     auto u = db::find_upload(*h, flight, "imu", "complete");
     ASSERT_TRUE(u.has_value());
@@ -247,7 +251,6 @@ class ServiceFaults : public ::testing::Test {
     std::string stored((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     EXPECT_EQ(stored.size(), file.size());
     EXPECT_EQ(api::sha256_hex(stored), sha);
-    std::cout << "[ measure ] upload resumed at byte " << from << " of " << file.size() << "\n";
   }
   /**
    * Streams `file` as one PUT: the first `pause_at` bytes, then `fault()`

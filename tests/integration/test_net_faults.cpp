@@ -19,6 +19,7 @@
 #include <gtest/gtest.h>
 #include <signal.h>
 
+#include <algorithm>
 #include <fstream>
 
 #include "tests/integration/net_namespace.hpp"
@@ -141,7 +142,7 @@ TEST_F(NetFaults, WorkerCutOffLosesItsLeaseAnotherTakesOverAndItRecoversWithoutR
   // Recovery without a restart: with the other worker gone, the cut-off worker's pool reconnects and runs a new job.
   ::kill(takeover, SIGTERM);
   EXPECT_EQ(wait_exit(takeover, 60s), 0);
-  others.clear();
+  others.erase(std::remove(others.begin(), others.end(), takeover), others.end());
   const std::int64_t job2 = start_job(1.0);
   const double ran_s = seconds_since(up_at);
   expect_completed_exactly_once(job2);
@@ -224,8 +225,9 @@ TEST_F(NetFaults, BackendsOfServeAndWorkerTerminatedMidJobAndMidUpload) {
   EXPECT_EQ(next.status, 200) << next.body;
   std::cout << "[ measure ] the first request after the kill answered " << next.status << " after "
             << seconds_since(killed_at) << " s\n";
-  if (cut.status == 201) {
+  if (cut.status == 201) {  // the kill fell between two chunks: the next one got a new connection
     EXPECT_EQ(cut.json().value("sha256", ""), api::sha256_hex(file));
+    expect_stored_upload(file);
   } else {
     ASSERT_NO_FATAL_FAILURE(complete_upload(file));
   }
