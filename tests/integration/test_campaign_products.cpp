@@ -9,6 +9,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -391,6 +392,155 @@ TEST_F(CampaignProducts, OtherOrganizationsGet404AndBadParameters400NamingThem) 
     EXPECT_EQ(r.status, 400) << target;
     EXPECT_EQ(r.field(), field) << target << " " << r.body;
   }
+}
+
+/// The mean sensor temperature of imu.csv between t0_s and t1_s (GPS s).
+double mean_temperature_c(const fs::path& imu_csv, double t0_s, double t1_s) {
+  std::ifstream in(imu_csv);
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> header;
+  for (std::istringstream h(line); std::getline(h, line, ',');) header.push_back(line);
+  const auto col = [&](const std::string& name) {
+    return static_cast<std::size_t>(std::find(header.begin(), header.end(), name) - header.begin());
+  };
+  const std::size_t ti = col("time_s"), ki = col("temp_c");
+  double sum = 0.0;
+  long n = 0;
+  while (std::getline(in, line)) {
+    std::vector<std::string> f;
+    for (std::istringstream r(line); std::getline(r, line, ',');) f.push_back(line);
+    if (f.size() <= std::max(ti, ki)) continue;
+    const double t = std::stod(f[ti]);
+    if (t >= t0_s && t <= t1_s) {
+      sum += std::stod(f[ki]);
+      ++n;
+    }
+  }
+  return n > 0 ? sum / static_cast<double>(n) : std::nan("");
+}
+
+/// Waits (up to 240 s: `strapgrav process` on a loaded machine) for a job's final state.
+json wait_final(Client& c, std::int64_t job) {
+  json st;
+  for (auto t0 = std::chrono::steady_clock::now(); std::chrono::steady_clock::now() - t0 < 240s;) {
+    st = c.get("/v1/jobs/" + std::to_string(job)).json();
+    const std::string s = st.value("state", "");
+    if (s == "succeeded" || s == "failed" || s == "cancelled") break;
+    std::this_thread::sleep_for(200ms);
+  }
+  return st;
+}
+
+// The service path with a calibration (issue 13, defect 10): a job queued
+// through HTTP with a calibration_id of the caller's organization runs
+// `strapgrav process --calibration` with that document. A thermal Z-bias
+// model of 2 µg/°C (a constant bias the static periods absorb; a slope
+// they cannot) changes the closure by 2 µg/°C × (T_post − T_pre) × 0.980665
+// mGal/µg, the report names the calibration, the product differs from the
+// same flight's uncalibrated one. Another organization's calibration_id is
+// refused like one that does not exist (400 naming calibration_id: the API
+// does not reveal other organizations' ids) and queues nothing.
+TEST_F(CampaignProducts, JobWithACalibrationUsesItAndAForeignCalibrationIsRefused) {
+  Client c(svc->port, crew);
+  const json campaign = {{"name", "calibrated"}, {"imu", {{"model", "sim"}, {"serial", "SIM"}}}, {"lever_arm_m", {0.0, 0.0, -1.5}}};
+  const std::int64_t k_cid = c.post("/v1/campaigns", campaign).json()["id"];
+  const TestFlight& a = flights[0];
+  const std::int64_t fid =
+      c.post("/v1/campaigns/" + std::to_string(k_cid) + "/flights",
+             {{"name", "flight 1 again"}, {"date", "2013-03-15"}, {"reference", a.reference}})
+          .json()["id"];
+  const std::string fp = "/v1/flights/" + std::to_string(fid);
+  for (const char* kind : {"imu", "gnss"})
+    ASSERT_EQ(c.send("PUT", fp + "/" + kind, read_whole(a.dir / (std::string(kind) + ".csv"))).status, 201);
+  json doc = json::parse(read_whole(fs::path(STRAPGRAV_SOURCE_DIR) / "tests/fuzz/corpus/fuzz_calibration/thermal_zbias"));
+  const double slope_ug_per_c = 2.0;
+  doc["imu_serial"] = "SIM";
+  doc["thermal"]["degree"] = 1;
+  doc["thermal"]["ref_c"] = 20.0;
+  doc["thermal"]["zbias_coeffs_ug"] = {0.0, slope_ug_per_c};
+  doc["thermal"]["zbias_coeff_sigmas_ug"] = {0.1, 0.01};
+  Reply k = c.post("/v1/calibrations", {{"method", "thermal"}, {"imu_serial", "SIM"}, {"document", doc}});
+  ASSERT_EQ(k.status, 201) << k.body;
+  const std::int64_t kid = k.json()["id"];
+
+  // Another organization's calibration, and one that does not exist: the same refusal, nothing queued.
+  Client b(svc->port, svc->token(api::Role::Crew, "org-b", "crew b"));
+  Reply kb = b.post("/v1/calibrations", {{"method", "thermal"}, {"imu_serial", "SIM"}, {"document", doc}});
+  ASSERT_EQ(kb.status, 201) << kb.body;
+  const std::int64_t foreign = kb.json()["id"];
+  const auto jobs_now = [&] {
+    auto conn = svc->pool->acquire();
+    return conn->exec("SELECT count(*) FROM jobs").int64(0, 0);
+  };
+  const std::int64_t jobs_before = jobs_now();
+  Reply refused = c.post(fp + "/jobs", {{"config", json::object()}, {"calibration_id", foreign}});
+  EXPECT_EQ(refused.status, 400) << refused.body;
+  EXPECT_EQ(refused.code(), "bad_request");
+  EXPECT_EQ(refused.field(), "calibration_id");
+  Reply missing = c.post(fp + "/jobs", {{"config", json::object()}, {"calibration_id", foreign + 1000}});
+  EXPECT_EQ(missing.status, 400);
+  EXPECT_EQ(refused.json()["error"]["message"].get<std::string>(),
+            "calibration_id: no calibration " + std::to_string(foreign));
+  EXPECT_EQ(missing.json()["error"]["message"].get<std::string>(),
+            "calibration_id: no calibration " + std::to_string(foreign + 1000));
+  EXPECT_EQ(jobs_now(), jobs_before);
+  EXPECT_EQ(Client(svc->port, crew).get("/v1/calibrations/" + std::to_string(foreign)).status, 404);
+
+  // The same flight without and with the calibration.
+  const json config = {{"imu", {{"profile", "navigation-grade"}}}, {"filter", {{"length_s", 120}}}};
+  const std::int64_t plain = c.post(fp + "/jobs", {{"config", config}}).json()["job_id"];
+  const std::int64_t calibrated = c.post(fp + "/jobs", {{"config", config}, {"calibration_id", kid}}).json()["job_id"];
+  EXPECT_EQ(jobs_now(), jobs_before + 2);
+  ASSERT_EQ(wait_final(c, plain).value("state", ""), "succeeded");
+  ASSERT_EQ(wait_final(c, calibrated).value("state", ""), "succeeded");
+  const auto stored = [&](const std::string& sql, std::int64_t job) {
+    auto conn = svc->pool->acquire();
+    return conn->exec(sql, db::Params().int64(job)).text(0, 0);
+  };
+  EXPECT_EQ(stored("SELECT coalesce(calibration_id::text, 'none') FROM jobs WHERE id = $1", calibrated), std::to_string(kid));
+  const json report = json::parse(stored("SELECT report FROM result_sets WHERE job_id = $1", calibrated));
+  ASSERT_TRUE(report.contains("calibration")) << report.dump().substr(0, 400);
+  EXPECT_EQ(report["calibration"]["method"], "thermal (zbias)");
+  EXPECT_EQ(report["calibration"]["imu_serial"], "SIM");
+  EXPECT_EQ(report["calibration"]["samples_corrected"], report["imu_samples"]);
+  EXPECT_FALSE(json::parse(stored("SELECT report FROM result_sets WHERE job_id = $1", plain)).contains("calibration"));
+
+  // The closure moves by the slope times the warming between the static periods.
+  const json c0 = json::parse(stored("SELECT document::text FROM closures WHERE job_id = $1", plain));
+  const json c1 = json::parse(stored("SELECT document::text FROM closures WHERE job_id = $1", calibrated));
+  const fs::path imu = a.dir / "imu.csv";
+  const double t_pre_c = mean_temperature_c(imu, c0["pre"]["t0"], c0["pre"]["t1"]);
+  const double t_post_c = mean_temperature_c(imu, c0["post"]["t0"], c0["post"]["t1"]);
+  const double expected_mgal = slope_ug_per_c * (t_post_c - t_pre_c) * 0.980665;
+  const double moved_mgal = c1["closure_mgal"].get<double>() - c0["closure_mgal"].get<double>();
+  std::cout << "[ measure ] thermal Z-bias calibration through the service: closure " << c0["closure_mgal"] << " -> "
+            << c1["closure_mgal"] << " mGal, moved " << moved_mgal << " (expected " << expected_mgal << " from "
+            << t_pre_c << " -> " << t_post_c << " degC)\n";
+  ASSERT_GT(std::abs(expected_mgal), 2.0);  // the flight warms enough for the test to mean something
+  EXPECT_NEAR(moved_mgal, expected_mgal, 0.1 * std::abs(expected_mgal));
+
+  // The products differ (by the thermal bias along the flight), row for row on the same times.
+  Reply g0 = c.get(fp + "/gravity?job=" + std::to_string(plain));
+  Reply g1 = c.get(fp + "/gravity?job=" + std::to_string(calibrated));
+  ASSERT_EQ(g0.status, 200);
+  ASSERT_EQ(g1.status, 200);
+  const json r0 = g0.json()["rows"], r1 = g1.json()["rows"];
+  ASSERT_EQ(r0.size(), r1.size());
+  double largest_mgal = 0.0;
+  for (std::size_t i = 0; i < r0.size(); ++i) {
+    EXPECT_EQ(r0[i][0], r1[i][0]);
+    if (r0[i][7].is_number() && r1[i][7].is_number())
+      largest_mgal = std::max(largest_mgal, std::abs(r1[i][7].get<double>() - r0[i][7].get<double>()));
+  }
+  EXPECT_GT(largest_mgal, 1.0);
+  // The closure table pairs them: the plain job and the thermal one with its calibration.
+  const json row = c.get("/v1/campaigns/" + std::to_string(k_cid) + "/closures").json()["closures"][0];
+  EXPECT_EQ(row["job_id"], plain);
+  EXPECT_EQ(row["thermal_job_id"], calibrated);
+  EXPECT_EQ(row["calibration_id"], kid);
+  EXPECT_EQ(row["calibration_method"], "thermal");
+  EXPECT_NEAR(row["closure_thermal_mgal"].get<double>(), c1["closure_mgal"].get<double>(), 1e-9);
 }
 
 }  // namespace
