@@ -11,6 +11,7 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <mutex>
 #include <set>
 #include <thread>
 
@@ -136,7 +137,7 @@ TEST_F(Workers, TwoWorkerProcessesRunTenJobsEachExactlyOnce) {
   // Both workers polling before the jobs arrive, so that both take some.
   pid_t a = spawn(5, 1), b = spawn(5, 1);
   for (int i = 0; i < 10; ++i) enqueue(R"({"test_duration_s": 0.3, "rows": 10})");
-  ASSERT_TRUE(wait_for([&] { return scalar("SELECT count(*) FROM jobs WHERE state = 'succeeded'") == 10; }, 30s))
+  ASSERT_TRUE(wait_for([&] { return scalar("SELECT count(*) FROM jobs WHERE state = 'succeeded'") == 10; }, 60s))
       << scalar("SELECT count(*) FROM jobs WHERE state = 'succeeded'");
   auto ex = executions();
   EXPECT_EQ(ex.size(), 10u);
@@ -158,31 +159,57 @@ TEST_F(Workers, TwoWorkerProcessesRunTenJobsEachExactlyOnce) {
   EXPECT_TRUE(WIFEXITED(sb) && WEXITSTATUS(sb) == 0);
 }
 
+// The re-run's delay is measured from the database's timestamps (the dead
+// attempt's last lease expiry, the rescue, the second claim), not from the
+// test's clock: a loaded machine stretches the test's steps, not those. The
+// job is long (30 s: it cannot end before the kill however slow the test
+// is) and is shortened in the database once its first worker is dead.
 TEST_F(Workers, KilledWorkersJobCompletesElsewhereWithExactlyOneResultSet) {
   const double lease = 2.0;
-  std::int64_t job = enqueue(R"({"test_duration_s": 2.0, "rows": 25})");
+  std::int64_t job = enqueue(R"({"test_duration_s": 30, "rows": 25})");
+  const std::string id = std::to_string(job);
   pid_t a = spawn(lease, 0.5);
   ASSERT_TRUE(wait_for([&] {
     return scalar("SELECT count(*) FROM jobs WHERE state = 'running' AND lease_owner LIKE '%:" + std::to_string(a) + "/%'") == 1;
-  }, 10s));
+  }, 60s));
   // Mid-job, with progress already written by a heartbeat.
-  ASSERT_TRUE(wait_for([&] { return scalar("SELECT (progress > 0)::int FROM jobs WHERE id = " + std::to_string(job)) == 1; }, 5s));
-  // The rescuer is already polling when the first worker dies: the time
-  // measured is the lease expiry and the rescue, not a process start.
+  ASSERT_TRUE(wait_for([&] { return scalar("SELECT (progress > 0)::int FROM jobs WHERE id = " + id) == 1; }, 60s));
+  // The rescuer is already running when the first worker dies, but frozen
+  // (SIGSTOP) while the test reads the dead attempt's last lease expiry, so
+  // that the rescue cannot come before that read; it resumes at once after.
   pid_t b = spawn(lease, 0.5);
-  EXPECT_EQ(scalar("SELECT attempt FROM jobs WHERE id = " + std::to_string(job)), 1);
+  ::kill(b, SIGSTOP);
   const int killed = stop(a, SIGKILL);
   EXPECT_TRUE(WIFSIGNALED(killed));
-  auto t_kill = std::chrono::steady_clock::now();
-  ASSERT_TRUE(wait_for([&] { return scalar("SELECT attempt FROM jobs WHERE id = " + std::to_string(job)) == 2; }, 15s));
-  const double lost = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_kill).count();
-  ASSERT_TRUE(wait_for([&] { return text("SELECT state FROM jobs WHERE id = " + std::to_string(job)) == "succeeded"; }, 15s));
-  std::cout << "[ measure ] SIGKILL'd worker: job re-run " << lost << " s after the kill (lease " << lease << " s)\n";
-  EXPECT_LT(lost, lease + 1.5);  // at most one lease (+ rescuer period and polling)
+  ASSERT_EQ(scalar("SELECT attempt FROM jobs WHERE id = " + id), 1);
+  const std::string lease_end = text("SELECT to_char(lease_expires, 'YYYY-MM-DD HH24:MI:SS.US TZH') FROM jobs WHERE id = " + id);
+  {
+    auto c = pool->acquire();
+    c->exec("UPDATE jobs SET config = jsonb_set(config, '{test_duration_s}', '1.0') WHERE id = " + id);
+  }
+  ::kill(b, SIGCONT);
+  ASSERT_TRUE(wait_for([&] { return text("SELECT state FROM jobs WHERE id = " + id) == "succeeded"; }, 60s));
+  const auto seconds = [&](const std::string& sql) {
+    auto c = pool->acquire();
+    return c->exec(sql).real(0, 0);
+  };
+  // Rescued no earlier than the dead lease ran out; claimed again after the rescue.
+  const double rescued_after_s = seconds(
+      "SELECT extract(epoch FROM (SELECT at FROM job_events WHERE kind = 'rescued' AND job_id = " + id +
+      ") - '" + lease_end + "'::timestamptz)::float8");
+  const double reclaimed_after_s = seconds(
+      "SELECT extract(epoch FROM (SELECT at FROM job_events WHERE kind = 'claimed' AND attempt = 2 AND job_id = " + id +
+      ") - '" + lease_end + "'::timestamptz)::float8");
+  std::cout << "[ measure ] SIGKILL'd worker: rescued " << rescued_after_s << " s and claimed again "
+            << reclaimed_after_s << " s after its lease ran out (lease " << lease << " s, rescuer 0.2 s)\n";
+  EXPECT_GE(rescued_after_s, 0.0);
+  EXPECT_GE(reclaimed_after_s, rescued_after_s);
+  EXPECT_LT(reclaimed_after_s, 10 * lease);  // the rescuer polls every 0.2 s: a bound with room, not a race
   // Exactly one result set, from attempt 2, by the second worker.
+  EXPECT_EQ(scalar("SELECT attempt FROM jobs WHERE id = " + id), 2);
   EXPECT_EQ(scalar("SELECT count(*) FROM result_sets"), 1);
   EXPECT_EQ(scalar("SELECT count(*) FROM gravity_rows"), 25);
-  EXPECT_EQ(scalar("SELECT count(*) FROM gravity_rows WHERE job_id = " + std::to_string(job)), 25);
+  EXPECT_EQ(scalar("SELECT count(*) FROM gravity_rows WHERE job_id = " + id), 25);
   EXPECT_EQ(scalar("SELECT count(*) FROM closures"), 1);
   auto ex = executions();
   ASSERT_EQ(ex.size(), 2u);
@@ -190,23 +217,35 @@ TEST_F(Workers, KilledWorkersJobCompletesElsewhereWithExactlyOneResultSet) {
   EXPECT_EQ(it->second, std::make_pair(1, static_cast<int>(a)));
   ++it;
   EXPECT_EQ(it->second, std::make_pair(2, static_cast<int>(b)));
-  EXPECT_EQ(scalar("SELECT count(*) FROM job_events WHERE kind = 'rescued' AND job_id = " + std::to_string(job)), 1);
-  EXPECT_EQ(scalar("SELECT failures FROM jobs WHERE id = " + std::to_string(job)), 1);
+  EXPECT_EQ(scalar("SELECT count(*) FROM job_events WHERE kind = 'rescued' AND job_id = " + id), 1);
+  EXPECT_EQ(scalar("SELECT failures FROM jobs WHERE id = " + id), 1);
 }
 
+// SIGTERM while the job runs: the job is long (60 s) so that the 0.2-s grace
+// can never let it finish; the stop is bounded well below the job's length
+// (it did not wait for the job). The handed-back job is then shortened in
+// the database so that the second worker's run is quick.
 TEST_F(Workers, StoppedWorkerHandsItsJobBack) {
-  std::int64_t job = enqueue(R"({"test_duration_s": 1.5, "rows": 5})");
+  std::int64_t job = enqueue(R"({"test_duration_s": 60, "rows": 5})");
+  const std::string id = std::to_string(job);
   pid_t a = spawn(10, 1);
-  ASSERT_TRUE(wait_for([&] { return text("SELECT state FROM jobs WHERE id = " + std::to_string(job)) == "running"; }, 10s));
+  ASSERT_TRUE(wait_for([&] { return text("SELECT state FROM jobs WHERE id = " + id) == "running"; }, 60s));
   auto t0 = std::chrono::steady_clock::now();
-  int st = stop(a, SIGTERM);  // grace 0.2 s < the job's remaining time
-  EXPECT_LT(std::chrono::steady_clock::now() - t0, 3s);
+  int st = stop(a, SIGTERM);
+  const double took_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::cout << "[ measure ] SIGTERM'd worker exited " << took_s << " s after the signal (grace 0.2 s)\n";
+  EXPECT_LT(took_s, 30.0);  // the job had ≥ 30 s left: it was stopped, not waited for
   EXPECT_TRUE(WIFEXITED(st) && WEXITSTATUS(st) == 0);
-  EXPECT_EQ(text("SELECT state FROM jobs WHERE id = " + std::to_string(job)), "queued");
-  EXPECT_EQ(scalar("SELECT failures FROM jobs WHERE id = " + std::to_string(job)), 0);
+  EXPECT_EQ(text("SELECT state FROM jobs WHERE id = " + id), "queued");
+  EXPECT_EQ(scalar("SELECT failures FROM jobs WHERE id = " + id), 0);
+  EXPECT_EQ(scalar("SELECT count(*) FROM job_events WHERE kind = 'released' AND job_id = " + id), 1);
+  {
+    auto c = pool->acquire();
+    c->exec("UPDATE jobs SET config = jsonb_set(config, '{test_duration_s}', '0.2') WHERE id = " + id);
+  }
   spawn(10, 1);
-  ASSERT_TRUE(wait_for([&] { return text("SELECT state FROM jobs WHERE id = " + std::to_string(job)) == "succeeded"; }, 10s));
-  EXPECT_EQ(scalar("SELECT attempt FROM jobs WHERE id = " + std::to_string(job)), 2);
+  ASSERT_TRUE(wait_for([&] { return text("SELECT state FROM jobs WHERE id = " + id) == "succeeded"; }, 60s));
+  EXPECT_EQ(scalar("SELECT attempt FROM jobs WHERE id = " + id), 2);
   EXPECT_EQ(scalar("SELECT count(*) FROM result_sets"), 1);
 }
 
@@ -238,20 +277,20 @@ TEST(WorkDirectories, StaleJobDirectoriesOfDeadProcessesAreRemoved) {
 
 // A new stage is in the database at once, not at the next heartbeat (issue
 // 13: the 10-s heartbeat hid the stages of short jobs). The runner itself
-// waits for each stage to appear; with a 10-s heartbeat only the stage
-// change can have written it within the 5 s it allows.
+// waits for each stage to appear; with a 10-min heartbeat only the stage
+// change can have written it within the 60 s it allows.
 TEST_F(Workers, StageChangesAreWrittenWhenTheyHappen) {
   namespace fs = std::filesystem;
   db::Pool own(PgEnvironment::conninfo(), 8);  // the pool's 4 + the runner's polls
   server::WorkerOptions o;
   o.workers = 1;
-  o.lease_s = 30;
-  o.heartbeat_s = 10;
+  o.lease_s = 1800;
+  o.heartbeat_s = 600;
   o.work_root = fs::temp_directory_path() / ("sg-stage-" + std::to_string(::getpid()));
   std::vector<std::string> seen;
-  const auto visible_within_5s = [&](std::int64_t job, const std::string& stage) {
+  const auto visible_within_60s = [&](std::int64_t job, const std::string& stage) {
     const auto t0 = std::chrono::steady_clock::now();
-    while (std::chrono::steady_clock::now() - t0 < 5s) {
+    while (std::chrono::steady_clock::now() - t0 < 60s) {
       auto c = own.acquire();
       if (c->exec("SELECT stage FROM jobs WHERE id = $1", db::Params().int64(job)).text(0, 0) == stage) return true;
       std::this_thread::sleep_for(20ms);
@@ -261,7 +300,7 @@ TEST_F(Workers, StageChangesAreWrittenWhenTheyHappen) {
   server::WorkerPool workers(own, o, [&](server::JobContext& ctx) -> db::JobResults {
     for (const std::string stage : {"aligning", "filtering", "smoothing"}) {
       ctx.progress(stage, 0.1);
-      if (visible_within_5s(ctx.job().fence.job_id, stage)) seen.push_back(stage);
+      if (visible_within_60s(ctx.job().fence.job_id, stage)) seen.push_back(stage);
       ctx.progress(stage, 0.5);  // the same stage again: no extra write needed
     }
     db::JobResults r;
@@ -273,9 +312,146 @@ TEST_F(Workers, StageChangesAreWrittenWhenTheyHappen) {
   });
   workers.start();
   const std::int64_t job = enqueue("{}");
-  ASSERT_TRUE(wait_for([&] { return text("SELECT state FROM jobs WHERE id = " + std::to_string(job)) == "succeeded"; }, 60s))
+  ASSERT_TRUE(wait_for([&] { return text("SELECT state FROM jobs WHERE id = " + std::to_string(job)) == "succeeded"; }, 240s))
       << text("SELECT state FROM jobs WHERE id = " + std::to_string(job));
   workers.stop();
   EXPECT_EQ(seen, (std::vector<std::string>{"aligning", "filtering", "smoothing"}));
   fs::remove_all(o.work_root);
+}
+
+// A job that outlives its lease several times over on a live worker (issue
+// 13, defect 10): lease 1 s, heartbeat 0.25 s, a 5-s job. It completes once,
+// on attempt 1, never re-queued by the rescuer (which runs in the same
+// process every 0.2 s), and its lease end moved forward again and again.
+TEST_F(Workers, JobRunsSeveralLeasesOnALiveWorker) {
+  const double lease_s = 1.0, job_s = 5.0;
+  std::int64_t job = enqueue(R"({"test_duration_s": 5.0, "rows": 7})");
+  const std::string id = std::to_string(job);
+  spawn(lease_s, 0.25);
+  std::set<std::string> lease_ends;  // the distinct lease_expires seen while it ran
+  ASSERT_TRUE(wait_for([&] {
+    auto c = pool->acquire();
+    db::Result r = c->exec("SELECT state, coalesce(to_char(lease_expires, 'HH24:MI:SS.US'), '') FROM jobs WHERE id = " + id);
+    if (r.text(0, 0) == "running" && !r.text(0, 1).empty()) lease_ends.insert(r.text(0, 1));
+    return r.text(0, 0) == "succeeded" || r.text(0, 0) == "failed";
+  }, 120s));
+  EXPECT_EQ(text("SELECT state FROM jobs WHERE id = " + id), "succeeded");
+  EXPECT_EQ(scalar("SELECT attempt FROM jobs WHERE id = " + id), 1);
+  EXPECT_EQ(scalar("SELECT failures FROM jobs WHERE id = " + id), 0);
+  EXPECT_EQ(scalar("SELECT count(*) FROM job_events WHERE kind IN ('rescued', 'retry', 'released') AND job_id = " + id), 0);
+  EXPECT_EQ(scalar("SELECT count(*) FROM job_events WHERE kind = 'claimed' AND job_id = " + id), 1);
+  EXPECT_EQ(executions().size(), 1u);
+  EXPECT_EQ(scalar("SELECT count(*) FROM gravity_rows WHERE job_id = " + id), 7);
+  // Ran for several leases (database clock, claim to success) and was renewed each time.
+  auto c = pool->acquire();
+  const double ran_s = c->exec("SELECT extract(epoch FROM (SELECT at FROM job_events WHERE kind = 'succeeded' AND job_id = " +
+                               id + ") - (SELECT at FROM job_events WHERE kind = 'claimed' AND job_id = " + id + "))::float8")
+                           .real(0, 0);
+  std::cout << "[ measure ] a " << job_s << "-s job ran " << ran_s << " s on a " << lease_s << "-s lease; "
+            << lease_ends.size() << " distinct lease ends seen\n";
+  EXPECT_GE(ran_s, 4 * lease_s);
+  EXPECT_GE(lease_ends.size(), 3u);
+}
+
+// The heartbeat keeps failing (a database error on every renewal, the
+// process and its connections alive) for longer than a lease: the keeper
+// tells the runner to stop (server/service/detail/lease_keeper.cpp, "no
+// heartbeat for a whole lease"), the attempt writes nothing, and the
+// rescuer's re-run completes the job exactly once. The failures come from a
+// statement-level trigger that refuses every UPDATE of jobs while the test
+// says so: a row trigger would not fire once the lease has run out (the
+// fence then matches no row and the heartbeat answers LeaseLost, the other
+// branch), and the rescuer is held off too, until the test lifts the
+// refusal after the runner stopped.
+TEST_F(Workers, HeartbeatFailingForAWholeLeaseStopsTheRunner) {
+  namespace fs = std::filesystem;
+  const auto refuse_updates = [&](bool on) {
+    auto c = pool->acquire();
+    c->exec(on ? "INSERT INTO test_refuse_job_updates VALUES (true)" : "TRUNCATE test_refuse_job_updates");
+  };
+  {
+    auto c = pool->acquire();
+    c->exec("CREATE TABLE IF NOT EXISTS test_refuse_job_updates (on_ boolean)");
+    c->exec("TRUNCATE test_refuse_job_updates");
+    c->exec(R"SQL(
+      CREATE OR REPLACE FUNCTION test_refuse_job_updates() RETURNS trigger LANGUAGE plpgsql AS $$
+      BEGIN
+        IF EXISTS (SELECT 1 FROM test_refuse_job_updates) THEN
+          RAISE EXCEPTION 'test: updates of jobs refused';
+        END IF;
+        RETURN NULL;
+      END $$)SQL");
+    c->exec("DROP TRIGGER IF EXISTS test_refuse_job_updates ON jobs");
+    c->exec("CREATE TRIGGER test_refuse_job_updates BEFORE UPDATE ON jobs FOR EACH STATEMENT"
+            " EXECUTE FUNCTION test_refuse_job_updates()");
+  }
+  const std::int64_t job = enqueue("{}");
+  const std::string id = std::to_string(job);
+  db::Pool own(PgEnvironment::conninfo(), 8);
+  server::WorkerOptions o;
+  o.workers = 1;
+  o.lease_s = 1.0;
+  o.heartbeat_s = 0.25;
+  o.poll_s = 0.2;
+  o.rescue_s = 0.2;
+  o.backoff_base_s = 0.05;
+  o.backoff_cap_s = 0.1;
+  o.work_root = fs::temp_directory_path() / ("sg-hbfail-" + std::to_string(::getpid()));
+  std::mutex m;
+  std::map<int, server::StopReason> stopped;  // attempt -> why its runner stopped
+  std::map<int, double> ran_s;                // attempt -> how long its runner ran
+  server::WorkerPool workers(own, o, [&](server::JobContext& ctx) -> db::JobResults {
+    const int attempt = ctx.job().fence.attempt;
+    const auto t0 = std::chrono::steady_clock::now();
+    // Attempt 1 runs until told to stop (or 120 s, which fails the test); attempt 2 at once.
+    while (attempt == 1 && !ctx.stop_requested() && std::chrono::steady_clock::now() - t0 < 120s)
+      std::this_thread::sleep_for(10ms);
+    {
+      std::lock_guard lk(m);
+      stopped[attempt] = ctx.stop_reason();
+      ran_s[attempt] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    }
+    db::JobResults r;
+    r.gravity_csv = ctx.work_dir() / "gravity.csv";
+    std::ofstream(r.gravity_csv) << "time_s,lat_deg,lon_deg,h_m,line,dgn_mgal,dge_mgal,dgd_mgal,sdgn_mgal,sdge_mgal,sdgd_mgal\n"
+                                 << "1,50,10,1000,L1,0,0," << attempt << ",1,1,1\n";
+    r.report = "attempt " + std::to_string(attempt);
+    return r;  // attempt 1 returns results too: the pool must discard them
+  });
+  workers.start();
+  // Attempt 1 is running (claimed, its stage written): from now on every renewal fails.
+  const bool running = wait_for([&] { return text("SELECT state FROM jobs WHERE id = " + id) == "running"; }, 120s);
+  EXPECT_TRUE(running);
+  refuse_updates(true);
+  const bool told = running && wait_for([&] {
+    std::lock_guard lk(m);
+    return stopped.count(1) == 1;
+  }, 240s);
+  EXPECT_EQ(scalar("SELECT count(*) FROM job_events WHERE kind = 'rescued' AND job_id = " + id), 0);
+  refuse_updates(false);  // the rescuer may take the job back now
+  const bool done = told && wait_for([&] { return text("SELECT state FROM jobs WHERE id = " + id) == "succeeded"; }, 240s);
+  workers.stop();
+  {
+    auto c = pool->acquire();
+    c->exec("DROP TRIGGER IF EXISTS test_refuse_job_updates ON jobs");
+  }
+  fs::remove_all(o.work_root);
+  ASSERT_TRUE(done) << text("SELECT state FROM jobs WHERE id = " + id);
+  std::lock_guard lk(m);
+  ASSERT_EQ(stopped.count(1), 1u);
+  EXPECT_EQ(stopped[1], server::StopReason::LeaseLost);
+  EXPECT_LT(ran_s[1], 120.0);  // stopped, not run out
+  EXPECT_GT(ran_s[1], 0.9 * o.lease_s);  // not before a whole lease without a renewal (the runner starts just after the keeper)
+  EXPECT_EQ(stopped[2], server::StopReason::None);
+  std::cout << "[ measure ] heartbeats refused: attempt 1 told to stop after " << ran_s[1] << " s (lease "
+            << o.lease_s << " s)\n";
+  // Attempt 1 wrote nothing; attempt 2's result is the only one.
+  EXPECT_EQ(scalar("SELECT attempt FROM jobs WHERE id = " + id), 2);
+  EXPECT_EQ(scalar("SELECT count(*) FROM result_sets WHERE job_id = " + id), 1);
+  EXPECT_EQ(scalar("SELECT count(*) FROM gravity_rows WHERE job_id = " + id), 1);
+  EXPECT_EQ(scalar("SELECT dgd_mgal::int FROM gravity_rows WHERE job_id = " + id), 2);
+  EXPECT_EQ(text("SELECT report FROM result_sets WHERE job_id = " + id), "attempt 2");
+  EXPECT_EQ(scalar("SELECT count(*) FROM job_events WHERE kind = 'succeeded' AND job_id = " + id), 1);
+  EXPECT_EQ(scalar("SELECT count(*) FROM job_events WHERE kind = 'succeeded' AND attempt = 1 AND job_id = " + id), 0);
+  EXPECT_EQ(scalar("SELECT count(*) FROM job_events WHERE kind = 'rescued' AND attempt = 1 AND job_id = " + id), 1);
 }
