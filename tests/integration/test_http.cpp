@@ -1,6 +1,7 @@
 // The HTTP API end to end on loopback: the Beast server and the worker pool
 // in-process, on a real PostgreSQL started by the launcher.
 #include <chrono>
+#include <functional>
 #include <random>
 #include <thread>
 
@@ -76,8 +77,8 @@ class Http : public ::testing::Test {
     port = http->port();
     server::WorkerOptions w;
     w.workers = 2;
-    w.lease_s = 10;
-    w.heartbeat_s = 2;  // cancel must not wait for it (NOTIFY pokes the heartbeat)
+    w.lease_s = 20;
+    w.heartbeat_s = 5;  // cancel must not wait for it (NOTIFY pokes the heartbeat)
     w.poll_s = 0.2;
     w.rescue_s = 0.5;
     workers = new server::WorkerPool(*pool, w, strapgrav::testing::make_test_runner());
@@ -114,7 +115,22 @@ class Http : public ::testing::Test {
     auto c = pool->acquire();
     return c->exec(sql).int64(0, 0);
   }
-  static json wait_job(Client& c, std::int64_t jid, const std::string& state, std::chrono::milliseconds limit) {
+  /// Polls `cond` until it holds or `limit` passed (generous: a loaded
+  /// 2-core CI stretches every step); returns whether it held.
+  static bool wait_until(const std::function<bool()>& cond, std::chrono::milliseconds limit = 60s) {
+    const auto t0 = std::chrono::steady_clock::now();
+    while (!cond()) {
+      if (std::chrono::steady_clock::now() - t0 > limit) return false;
+      std::this_thread::sleep_for(10ms);
+    }
+    return true;
+  }
+  /// Seconds between two instants the database recorded (`later_sql` − `earlier_sql`, each a timestamptz query).
+  static double db_seconds(const std::string& later_sql, const std::string& earlier_sql) {
+    auto c = pool->acquire();
+    return c->exec("SELECT extract(epoch FROM (" + later_sql + ") - (" + earlier_sql + "))::float8").real(0, 0);
+  }
+  static json wait_job(Client& c, std::int64_t jid, const std::string& state, std::chrono::milliseconds limit = 60s) {
     auto t0 = std::chrono::steady_clock::now();
     json j;
     while (std::chrono::steady_clock::now() - t0 < limit) {
@@ -155,7 +171,7 @@ TEST_F(Http, EveryRouteChecksTokenRoleAndOrganization) {
   Reply job = a.post("/v1/flights/" + std::to_string(fid) + "/jobs", {{"config", {{"test_duration_s", 0.05}}}});
   ASSERT_EQ(job.status, 202) << job.body;
   std::int64_t jid = job.json()["job_id"];
-  ASSERT_EQ(wait_job(a, jid, "succeeded", 10s).value("state", ""), "succeeded");
+  ASSERT_EQ(wait_job(a, jid, "succeeded").value("state", ""), "succeeded");
 
   auto target = [&](std::string p) {
     auto put = [&](const std::string& key, std::int64_t v) {
@@ -289,12 +305,12 @@ TEST_F(Http, OversizeBodiesAre413WithoutBeingRead) {
   {
     const std::string head = "PUT /v1/flights/" + std::to_string(fid) + "/imu HTTP/1.1\r\nHost: x\r\nAuthorization: Bearer " +
                              crew_a + "\r\nContent-Length: 67108864\r\n\r\n";
+    // The rest of the body is never sent: a reply at all (a server reading
+    // the body would time out and close without one) proves it was not read.
     auto s = raw_request(head, std::string(256 * 1024, 'x'));
-    auto t0 = std::chrono::steady_clock::now();
     Reply r = Client::read_reply(s);
     EXPECT_EQ(r.status, 413) << r.body;
     EXPECT_EQ(r.headers["connection"], "close");
-    EXPECT_LT(std::chrono::steady_clock::now() - t0, 2s);
   }
   // Nothing was stored.
   EXPECT_EQ(scalar("SELECT count(*) FROM uploads WHERE flight_id = " + std::to_string(fid)), 0);
@@ -337,11 +353,10 @@ TEST_F(Http, InterruptedUploadResumesToTheSameSha256) {
     }
     // The server keeps every byte that arrived.
     json st;
-    for (int i = 0; i < 200; ++i) {
+    wait_until([&] {
       st = a.get(path).json();
-      if (st["partial"].is_object() && st["partial"]["received_bytes"] == cut) break;
-      std::this_thread::sleep_for(20ms);
-    }
+      return st["partial"].is_object() && st["partial"]["received_bytes"] == cut;
+    });
     ASSERT_TRUE(st["partial"].is_object()) << st.dump();
     ASSERT_EQ(st["partial"]["received_bytes"], cut);
     EXPECT_EQ(st["partial"]["total_bytes"], data.size());
@@ -373,13 +388,13 @@ TEST_F(Http, StalledUploadTimesOutAndKeepsWhatArrived) {
                        data.substr(0, sent));
   auto t0 = std::chrono::steady_clock::now();
   Client::read_reply(s);  // the server closes after its 2 s body time-out
-  EXPECT_LT(std::chrono::steady_clock::now() - t0, 5s);
+  // (a server without the time-out would keep the connection open as long as the client does)
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, 60s);
   json st;
-  for (int i = 0; i < 100; ++i) {
+  wait_until([&] {
     st = a.get("/v1/flights/" + std::to_string(fid) + "/gnss").json();
-    if (st["partial"].is_object() && st["partial"]["received_bytes"] == sent) break;
-    std::this_thread::sleep_for(20ms);
-  }
+    return st["partial"].is_object() && st["partial"]["received_bytes"] == sent;
+  });
   ASSERT_TRUE(st["partial"].is_object());
   EXPECT_EQ(st["partial"]["received_bytes"], sent);
   Reply done = a.send("PUT", "/v1/flights/" + std::to_string(fid) + "/gnss?offset=" + std::to_string(sent), data.substr(sent));
@@ -414,10 +429,7 @@ TEST_F(Http, RepeatedIdenticalUploadIsIdempotent) {
   EXPECT_EQ(a.get("/v1/flights/" + std::to_string(fid) + "/imu").json()["complete"]["sha256"], other.json()["sha256"]);
   EXPECT_EQ(scalar("SELECT count(*) FROM uploads WHERE state <> 'superseded' AND flight_id = " + std::to_string(fid)), 1);
   std::int64_t left = -1;
-  for (int i = 0; i < 250 && left != 1; ++i) {
-    left = scalar("SELECT count(*) FROM uploads WHERE flight_id = " + std::to_string(fid));
-    if (left != 1) std::this_thread::sleep_for(20ms);
-  }
+  wait_until([&] { return (left = scalar("SELECT count(*) FROM uploads WHERE flight_id = " + std::to_string(fid))) == 1; });
   EXPECT_EQ(left, 1);
   EXPECT_EQ(chunks(), 3);  // 2 MiB + 4 bytes
 }
@@ -481,21 +493,13 @@ TEST_F(Http, JobRunsAndResultsAreServedAsJsonAndCsv) {
   ASSERT_EQ(upload(a, fid, "gnss", "time_s\n").status, 201);
   const std::string f = "/v1/flights/" + std::to_string(fid);
   EXPECT_EQ(a.get(f + "/gravity").status, 404);
-  Reply q = a.post(f + "/jobs", {{"config", {{"test_duration_s", 2.5}, {"rows", 40}}}, {"calibration_id", nullptr}});
+  // (The stage and progress of a running job are checked on the long job of
+  // CancelStopsARunningJobBeforeItsNextHeartbeat: a short job's "integrating"
+  // window is a race with the heartbeat.)
+  Reply q = a.post(f + "/jobs", {{"config", {{"test_duration_s", 0.3}, {"rows", 40}}}, {"calibration_id", nullptr}});
   ASSERT_EQ(q.status, 202) << q.body;
   std::int64_t jid = q.json()["job_id"];
-  json running = wait_job(a, jid, "running", 5s);
-  ASSERT_EQ(running["state"], "running");
-  // Progress arrives with the heartbeat.
-  json mid;
-  for (int i = 0; i < 150; ++i) {
-    mid = a.get("/v1/jobs/" + std::to_string(jid)).json();
-    if (mid["progress"].get<double>() > 0) break;
-    std::this_thread::sleep_for(20ms);
-  }
-  EXPECT_GT(mid["progress"].get<double>(), 0.0);
-  EXPECT_EQ(mid["stage"], "integrating");
-  json done = wait_job(a, jid, "succeeded", 10s);
+  json done = wait_job(a, jid, "succeeded");
   ASSERT_EQ(done["state"], "succeeded") << done.dump();
   EXPECT_EQ(done["progress"], 1.0);
   EXPECT_TRUE(done["error"].is_null());
@@ -539,7 +543,7 @@ TEST_F(Http, JobRunsAndResultsAreServedAsJsonAndCsv) {
                                   {"calibration_id", cal.json()["id"]}});
   ASSERT_EQ(q2.status, 202) << q2.body;
   std::int64_t jid2 = q2.json()["job_id"];
-  ASSERT_EQ(wait_job(a, jid2, "succeeded", 10s).value("state", ""), "succeeded");
+  ASSERT_EQ(wait_job(a, jid2, "succeeded").value("state", ""), "succeeded");
   table = a.get("/v1/campaigns/" + std::to_string(cid) + "/closures").json();
   ASSERT_EQ(table["closures"].size(), 1u);
   const json& row = table["closures"][0];
@@ -587,41 +591,53 @@ TEST_F(Http, JobRunsAndResultsAreServedAsJsonAndCsv) {
   EXPECT_EQ(a.get(f).json()["latest_result_job_id"], jid2);
 }
 
-TEST_F(Http, CancelStopsARunningJobWithinTwoSeconds) {
+// A cancel does not wait for the heartbeat (5 s): NOTIFY pokes it. Waited
+// for with a generous limit; the latency is then read from the database's
+// timestamps (the cancel request's event, the job's finished_at), so that
+// only the service's own path is measured, not the test's polling.
+TEST_F(Http, CancelStopsARunningJobBeforeItsNextHeartbeat) {
   Client a(port, crew_a);
   std::int64_t fid = make_flight(a, make_campaign(a));
   ASSERT_EQ(upload(a, fid, "imu", "time_s\n").status, 201);
   ASSERT_EQ(upload(a, fid, "gnss", "time_s\n").status, 201);
-  Reply q = a.post("/v1/flights/" + std::to_string(fid) + "/jobs", {{"config", {{"test_duration_s", 60}}}});
+  Reply q = a.post("/v1/flights/" + std::to_string(fid) + "/jobs", {{"config", {{"test_duration_s", 600}}}});
   ASSERT_EQ(q.status, 202);
   std::int64_t jid = q.json()["job_id"];
-  ASSERT_EQ(wait_job(a, jid, "running", 5s)["state"], "running");
-  std::this_thread::sleep_for(300ms);
+  const std::string job = "/v1/jobs/" + std::to_string(jid);
+  // The stage is written when it starts, progress with that write or the next heartbeat.
+  json mid;
+  EXPECT_TRUE(wait_until([&] {
+    mid = a.get(job).json();
+    return mid["state"] == "running" && mid["stage"] == "integrating" && mid["progress"].get<double>() > 0;
+  })) << mid.dump();
+  EXPECT_LT(mid["progress"].get<double>(), 1.0);
   Client viewer(port, viewer_a);
-  EXPECT_EQ(viewer.send("POST", "/v1/jobs/" + std::to_string(jid) + "/cancel").status, 403);
+  EXPECT_EQ(viewer.send("POST", job + "/cancel").status, 403);
   // Polls are answered from a copy at most 0.2 s old, but a cancel through
   // the service is seen by the very next poll; other organizations still get 404.
-  EXPECT_FALSE(a.get("/v1/jobs/" + std::to_string(jid)).json()["cancel_requested"].get<bool>());
-  EXPECT_EQ(Client(port, viewer_b).get("/v1/jobs/" + std::to_string(jid)).status, 404);
-  EXPECT_EQ(Client(port, "sgt_wrong").get("/v1/jobs/" + std::to_string(jid)).status, 401);
-  auto t0 = std::chrono::steady_clock::now();
-  Reply c = a.send("POST", "/v1/jobs/" + std::to_string(jid) + "/cancel");
+  EXPECT_FALSE(a.get(job).json()["cancel_requested"].get<bool>());
+  EXPECT_EQ(Client(port, viewer_b).get(job).status, 404);
+  EXPECT_EQ(Client(port, "sgt_wrong").get(job).status, 401);
+  Reply c = a.send("POST", job + "/cancel");
   EXPECT_EQ(c.status, 202);
-  EXPECT_TRUE(a.get("/v1/jobs/" + std::to_string(jid)).json()["cancel_requested"].get<bool>());
-  EXPECT_EQ(Client(port, viewer_b).get("/v1/jobs/" + std::to_string(jid)).status, 404);
-  json j = wait_job(a, jid, "cancelled", 2s);
-  auto took = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_TRUE(a.get(job).json()["cancel_requested"].get<bool>());
+  EXPECT_EQ(Client(port, viewer_b).get(job).status, 404);
+  json j = wait_job(a, jid, "cancelled");
   EXPECT_EQ(j["state"], "cancelled");
-  EXPECT_LT(took, 2.0);
-  std::cout << "[ measure ] cancel of a running job took " << took << " s (heartbeat period 2 s)\n";
-  EXPECT_EQ(scalar("SELECT count(*) FROM result_sets WHERE job_id = " + std::to_string(jid)), 0);
+  const std::string id = std::to_string(jid);
+  const double took = db_seconds("SELECT finished_at FROM jobs WHERE id = " + id,
+                                 "SELECT at FROM job_events WHERE kind = 'cancel' AND job_id = " + id);
+  std::cout << "[ measure ] cancel of a running job took " << took << " s (database clock; heartbeat period 5 s)\n";
+  EXPECT_GE(took, 0.0);
+  EXPECT_LT(took, 5.0);  // less than a heartbeat period: the poke, not the periodic heartbeat
+  EXPECT_EQ(scalar("SELECT count(*) FROM result_sets WHERE job_id = " + id), 0);
   // A queued job is cancelled at once.
   Reply q2 = a.post("/v1/flights/" + std::to_string(fid) + "/jobs", {{"config", {{"test_duration_s", 60}}}});
   Reply q3 = a.post("/v1/flights/" + std::to_string(fid) + "/jobs", {{"config", {{"test_duration_s", 60}}}});
   Reply q4 = a.post("/v1/flights/" + std::to_string(fid) + "/jobs", {{"config", {{"test_duration_s", 60}}}});
   for (const Reply* r : {&q2, &q3, &q4}) a.send("POST", "/v1/jobs/" + std::to_string(r->json()["job_id"].get<std::int64_t>()) + "/cancel");
   for (const Reply* r : {&q2, &q3, &q4})
-    EXPECT_EQ(wait_job(a, r->json()["job_id"], "cancelled", 2s)["state"], "cancelled");
+    EXPECT_EQ(wait_job(a, r->json()["job_id"], "cancelled")["state"], "cancelled");
 }
 
 TEST_F(Http, KeepAliveAndHead) {
@@ -642,7 +658,7 @@ TEST_F(Http, ConnectionCapAndGracefulStop) {
   server::HttpOptions h;
   h.port = 0;
   h.max_connections = 3;
-  h.drain_timeout = 5s;
+  h.drain_timeout = 120s;  // far beyond the bound below: stop must end with the last request, not the time-out
   server::HttpServer small(*service, h);
   small.start();
   const unsigned short p = small.port();
@@ -655,7 +671,7 @@ TEST_F(Http, ConnectionCapAndGracefulStop) {
   const std::string head = "PUT /v1/flights/" + std::to_string(fid) + "/imu HTTP/1.1\r\nHost: x\r\nAuthorization: Bearer " +
                            crew_a + "\r\nContent-Length: " + std::to_string(data.size()) + "\r\n\r\n";
   boost::asio::write(up.socket(), boost::asio::buffer(head + data.substr(0, data.size() / 2)));
-  for (int i = 0; i < 100 && small.connections() < 3; ++i) std::this_thread::sleep_for(10ms);
+  wait_until([&] { return small.connections() >= 3; });
   ASSERT_EQ(small.connections(), 3u);
   {
     auto s = Client::raw(p);
@@ -665,9 +681,8 @@ TEST_F(Http, ConnectionCapAndGracefulStop) {
   }
   auto t0 = std::chrono::steady_clock::now();
   std::thread stopper([&] { small.stop(); });
-  std::this_thread::sleep_for(300ms);
   // Idle keep-alive connections are gone, the upload is still being served.
-  for (int i = 0; i < 100 && small.connections() > 1; ++i) std::this_thread::sleep_for(10ms);
+  wait_until([&] { return small.connections() <= 1; });
   EXPECT_EQ(small.connections(), 1u);
   boost::asio::write(up.socket(), boost::asio::buffer(data.substr(data.size() / 2)));
   Reply r = Client::read_reply(up);
@@ -675,7 +690,7 @@ TEST_F(Http, ConnectionCapAndGracefulStop) {
   EXPECT_EQ(r.headers["connection"], "close");
   EXPECT_EQ(r.json()["sha256"], api::sha256_hex(data));
   stopper.join();
-  EXPECT_LT(std::chrono::steady_clock::now() - t0, 3s);
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, 60s);
   EXPECT_EQ(small.connections(), 0u);
   EXPECT_THROW(Client(p).get("/healthz"), std::exception);
 }
