@@ -7,6 +7,8 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cerrno>
+#include <functional>
 #include <fstream>
 #include <map>
 #include <iostream>
@@ -174,31 +176,14 @@ TEST(EndToEnd, UploadQueuePollDownloadMatchesProcess) {
   EXPECT_DOUBLE_EQ(table["closures"][0]["closure_mgal"].get<double>(),
                    json::parse(read_whole(dir / "reference" / "closure.json"))["closure_mgal"].get<double>());
 
-  // Cancel while `strapgrav process` runs: the child is killed, the job is
-  // cancelled within 2 s and stores nothing.
-  auto q2 = c.post(flight + "/jobs", {{"config", config}});
-  ASSERT_EQ(q2.status, 202);
-  const std::string job2 = "/v1/jobs/" + std::to_string(q2.json()["job_id"].get<std::int64_t>());
-  auto processing = [&] { return c.get(job2).json()["stage"].get<std::string>().rfind("processing", 0) == 0; };
-  for (int i = 0; i < 600 && !processing(); ++i) std::this_thread::sleep_for(20ms);
-  ASSERT_TRUE(processing()) << c.get(job2).body;
-  std::this_thread::sleep_for(500ms);
-  auto tc = std::chrono::steady_clock::now();
-  ASSERT_EQ(c.send("POST", job2 + "/cancel").status, 202);
-  json s2;
-  while (std::chrono::steady_clock::now() - tc < 3s) {
-    s2 = c.get(job2).json();
-    if (s2["state"] != "running") break;
-    std::this_thread::sleep_for(20ms);
-  }
-  const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - tc).count();
-  EXPECT_EQ(s2["state"], "cancelled") << s2.dump();
-  EXPECT_LT(took, 2.0);
-  std::cout << "[ measure ] cancel during `strapgrav process`: " << took << " s\n";
-  {
-    auto conn = pool.acquire();
-    EXPECT_EQ(conn->exec("SELECT count(*) FROM result_sets").int64(0, 0), 1);
-  }
+  // Polls for up to 60 s (a loaded 2-core CI stretches every step).
+  const auto eventually = [](const std::function<bool()>& cond) {
+    for (auto since = std::chrono::steady_clock::now(); std::chrono::steady_clock::now() - since < 60s;) {
+      if (cond()) return true;
+      std::this_thread::sleep_for(20ms);
+    }
+    return cond();
+  };
 
   // A config the engine refuses: failed with its message, not retried.
   json bad = config;
@@ -207,11 +192,10 @@ TEST(EndToEnd, UploadQueuePollDownloadMatchesProcess) {
   ASSERT_EQ(q3.status, 202);
   const std::string job3 = "/v1/jobs/" + std::to_string(q3.json()["job_id"].get<std::int64_t>());
   json s3;
-  for (int i = 0; i < 1500; ++i) {
+  eventually([&] {
     s3 = c.get(job3).json();
-    if (s3["state"] == "failed" || s3["state"] == "succeeded") break;
-    std::this_thread::sleep_for(20ms);
-  }
+    return s3["state"] == "failed" || s3["state"] == "succeeded";
+  });
   EXPECT_EQ(s3["state"], "failed") << s3.dump();
   EXPECT_NE(s3["error"].get<std::string>().find("no_such_key"), std::string::npos) << s3.dump();
   EXPECT_EQ(s3["attempt"], 1);
@@ -219,10 +203,13 @@ TEST(EndToEnd, UploadQueuePollDownloadMatchesProcess) {
 
   // The progress protocol (STRAPGRAV_PROGRESS_FD) with named stages, from a
   // stand-in for `strapgrav process` that reports "progress F STAGE" lines.
+  // It goes on from each step only when the test has seen it (the file
+  // DIR/go-F), not after a fixed 0.6 s a loaded poller may miss.
   const fs::path fake = dir / "fake-process.sh";
   std::ofstream(fake) << "#!/bin/sh\n"
                          "for a; do out=\"$a\"; done\n"
-                         "for f in 0.25 0.5 0.75; do echo \"progress $f filter\" >&3; sleep 0.6; done\n"
+                         "for f in 0.25 0.5 0.75; do echo \"progress $f filter\" >&3;"
+                         " while [ ! -e \"" << dir.string() << "/go-$f\" ]; do sleep 0.02; done; done\n"
                          "mkdir -p \"$out\"\n"
                          "printf 'time_s,lat_deg,lon_deg,h_m,line,dgn_mgal,dge_mgal,dgd_mgal,sdgn_mgal,sdge_mgal,sdgd_mgal\\n"
                          "1,50,10,300,L1,0,0,1.5,1,1,0.5\\n' > \"$out/gravity.csv\"\n";
@@ -234,23 +221,61 @@ TEST(EndToEnd, UploadQueuePollDownloadMatchesProcess) {
   auto q4 = c.post(flight + "/jobs", {{"config", config}});
   ASSERT_EQ(q4.status, 202);
   const std::string job4 = "/v1/jobs/" + std::to_string(q4.json()["job_id"].get<std::int64_t>());
-  std::map<double, std::string> seen;  // progress -> stage
   json s4;
-  for (int i = 0; i < 1500; ++i) {
+  for (const char* reported : {"0.25", "0.5", "0.75"}) {
+    const double p = 0.05 + 0.9 * std::stod(reported);
+    EXPECT_TRUE(eventually([&] {
+      s4 = c.get(job4).json();
+      return s4["state"] == "running" && std::abs(s4["progress"].get<double>() - p) < 1e-9;
+    })) << "progress " << p << " not seen: " << s4.dump();
+    EXPECT_EQ(s4["stage"], "processing: filter");
+    std::ofstream(dir / (std::string("go-") + reported));
+  }
+  eventually([&] {
     s4 = c.get(job4).json();
-    if (s4["state"] == "running") seen[s4["progress"].get<double>()] = s4["stage"];
-    if (s4["state"] == "succeeded" || s4["state"] == "failed") break;
-    std::this_thread::sleep_for(20ms);
-  }
+    return s4["state"] == "succeeded" || s4["state"] == "failed";
+  });
   EXPECT_EQ(s4["state"], "succeeded") << s4.dump();
-  for (double reported : {0.25, 0.5, 0.75}) {
-    const double p = 0.05 + 0.9 * reported;
-    auto it = seen.lower_bound(p - 1e-9);
-    ASSERT_TRUE(it != seen.end() && std::abs(it->first - p) < 1e-9) << "progress " << p << " not seen: " << json(seen).dump();
-    EXPECT_EQ(it->second, "processing: filter");
-  }
   EXPECT_EQ(c.get(flight + "/gravity?format=csv").body.substr(0, 6), "time_s");
   fake_workers.stop();
+
+  // Cancel while the child runs: a stand-in that runs until it is killed
+  // (a ~2-s `strapgrav process` could end before a cancel from a loaded
+  // test arrives). Its process group is killed, the job is cancelled and
+  // stores nothing. The latency is read from the database's timestamps.
+  const fs::path slow = dir / "slow-process.sh";
+  const fs::path slow_pid = dir / "slow-process.pid";
+  std::ofstream(slow) << "#!/bin/sh\necho $$ > " << slow_pid.string()
+                      << "\necho \"progress 0.1 integrating\" >&3\nsleep 600\n";
+  fs::permissions(slow, fs::perms::owner_all);
+  server::ProcessRunnerOptions slow_options;
+  slow_options.executable = slow;
+  server::WorkerPool slow_workers(pool, w, server::make_process_runner(slow_options));
+  slow_workers.start();
+  auto q2 = c.post(flight + "/jobs", {{"config", config}});
+  ASSERT_EQ(q2.status, 202);
+  const std::int64_t jid2 = q2.json()["job_id"].get<std::int64_t>();
+  const std::string job2 = "/v1/jobs/" + std::to_string(jid2);
+  ASSERT_TRUE(eventually([&] { return c.get(job2).json()["stage"] == "processing: integrating"; })) << c.get(job2).body;
+  pid_t child = 0;
+  ASSERT_TRUE(std::ifstream(slow_pid) >> child);
+  ASSERT_EQ(c.send("POST", job2 + "/cancel").status, 202);
+  json s2;
+  EXPECT_TRUE(eventually([&] { return (s2 = c.get(job2).json())["state"] != "running"; }));
+  EXPECT_EQ(s2["state"], "cancelled") << s2.dump();
+  double took = 0;
+  {
+    auto conn = pool.acquire();
+    took = conn->exec("SELECT extract(epoch FROM (SELECT finished_at FROM jobs WHERE id = $1)"
+                      " - (SELECT at FROM job_events WHERE kind = 'cancel' AND job_id = $1))::float8",
+                      db::Params().int64(jid2))
+               .real(0, 0);
+    EXPECT_EQ(conn->exec("SELECT count(*) FROM result_sets WHERE job_id = $1", db::Params().int64(jid2)).int64(0, 0), 0);
+  }
+  std::cout << "[ measure ] cancel during a running child: " << took << " s (database clock)\n";
+  EXPECT_LT(took, 2.0);  // SIGTERM to the child's group at once (SIGKILL after 1 s), not its 600 s
+  EXPECT_TRUE(eventually([&] { return ::kill(-child, 0) != 0 && errno == ESRCH; })) << "child group " << child << " still alive";
+  slow_workers.stop();
   http.stop();
 }
 

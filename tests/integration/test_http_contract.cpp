@@ -183,8 +183,8 @@ TEST_F(HttpContract, ATokenRevokedInTheDatabaseIsRefusedOnceItsCacheEntryExpires
     auto c = pool->acquire();
     ASSERT_TRUE(db::revoke_token(*c, t.id));
   }
-  bool refused = false;
-  for (int i = 0; i < 100 && !refused; ++i) {
+  bool refused = false;  // polled for up to 60 s: the 0.2-s cache, with room for a loaded CI
+  for (auto t0 = std::chrono::steady_clock::now(); !refused && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(60);) {
     refused = v.get("/v1/campaigns").status == 401;
     if (!refused) std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
