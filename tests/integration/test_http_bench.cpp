@@ -65,7 +65,7 @@ struct Bench : ::testing::Test {
     }
     api::ServiceOptions so;
     so.max_upload_bytes = 2ull << 30;
-    service = new api::Service(*pool, so, api::engine_validators());  // as `serve` runs
+    service = new api::Service(*pool, so);  // the test runner's jobs (the upload bench has its own, validated)
     server::HttpOptions h;
     h.port = 0;
     h.max_connections = 512;
@@ -126,7 +126,15 @@ std::string imu_csv(std::size_t n) {
 }  // namespace
 
 TEST_F(Bench, UploadThroughputOnLoopback) {
-  Client c(http->port(), token);
+  // The service as `serve` runs it: the engine's validators read every upload.
+  api::ServiceOptions so;
+  so.max_upload_bytes = 2ull << 30;
+  api::Service validated(*pool, so, api::engine_validators());
+  server::HttpOptions h;
+  h.port = 0;
+  server::HttpServer validated_http(validated, h);
+  validated_http.start();
+  Client c(validated_http.port(), token);
   const std::int64_t fid = flight(c);
   const std::size_t mib = std::getenv("STRAPGRAV_BENCH_MIB") ? std::strtoul(std::getenv("STRAPGRAV_BENCH_MIB"), nullptr, 10) : 256;
   const std::string data = imu_csv(mib << 20);
@@ -141,7 +149,7 @@ TEST_F(Bench, UploadThroughputOnLoopback) {
                              "Authorization: Bearer " + token + "\r\nContent-Length: " +
                              std::to_string(body.size()) + "\r\n\r\n";
     auto t0 = std::chrono::steady_clock::now();
-    auto stream = Client::raw(http->port());
+    auto stream = Client::raw(validated_http.port());
     boost::asio::write(stream, boost::asio::buffer(head));
     for (std::size_t at = 0; at < body.size(); at += 64 << 10)
       boost::asio::write(stream, boost::asio::buffer(body.data() + at, std::min<std::size_t>(64 << 10, body.size() - at)));
@@ -156,6 +164,7 @@ TEST_F(Bench, UploadThroughputOnLoopback) {
   }
   std::cout << "[ measure ] validated upload throughput best " << best << " MB/s (target >= 100)\n";
   EXPECT_GT(best, 5.0);  // loose: CI machines are shared; the figure is the report
+  validated_http.stop();
 }
 
 TEST_F(Bench, JobPollLatencyWith100PollersWhileTwoJobsRun) {
