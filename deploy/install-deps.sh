@@ -18,6 +18,7 @@ PACKAGES=(
   libbenchmark-dev
   gmt                      # GMT x2sys: the reference crossover implementation the tests compare with
   python3-jsonschema       # the tests validate the GeoJSON export against an RFC 7946 schema (another JSON library than the writer's)
+  chromium
   clang libclang-rt-14-dev # the ASan+UBSan build and the libFuzzer targets (deploy/test-sanitizers.sh)
 )
 

@@ -316,6 +316,9 @@ void GravityFilter::apply_update(MeasurementKind kind,
   } catch (const std::invalid_argument& e) {
     throw std::invalid_argument(std::string(e.what()) + at_time(nav_.time_s));
   }
+  if (kind == MeasurementKind::kPosition)
+    position_innovations_.push_back({nav_.time_s, static_cast<float>(res.innovation.template head<3>().norm()),
+                                     static_cast<float>(res.chi2), res.accepted});
   if (res.accepted) {
     run = 0;
     ++counter;

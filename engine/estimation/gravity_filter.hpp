@@ -208,6 +208,8 @@ class GravityFilter {
   [[nodiscard]] FilterStatistics statistics() const;
   /// The measurements the gate rejected, in time order.
   [[nodiscard]] const std::vector<RejectedMeasurement>& rejected() const { return rejected_; }
+  /// Every GNSS position update, accepted or rejected, in time order (one per fix).
+  [[nodiscard]] const std::vector<InnovationRecord>& position_innovations() const { return position_innovations_; }
   /// The configuration.
   [[nodiscard]] const GravityFilterConfig& config() const { return config_; }
 
@@ -261,6 +263,7 @@ class GravityFilter {
   RtsSmoother<kNumErrorStates, detail::StoredNominal> smoother_;
   std::function<void(const FilterEpoch&)> filtered_sink_;
   std::vector<RejectedMeasurement> rejected_;
+  std::vector<InnovationRecord> position_innovations_;
   /// Consecutive rejections per measurement kind (index: bit position of the kind).
   std::array<int, 8> consecutive_rejections_{};
   /// The last rejected innovation per measurement kind.

@@ -20,6 +20,19 @@ enum class MeasurementKind : std::uint8_t {
   kGravityReference = 16,  ///< known gravity disturbance at a parking position
 };
 
+/**
+ * @brief One GNSS position update as the gate saw it, accepted or not: the
+ *        compact per-fix record the quality report plots (innovations vs
+ *        time with the rejected fixes marked). 16 bytes a fix, so a 5-h
+ *        flight at 10 Hz keeps < 3 MB; the forward pass only appends.
+ */
+struct InnovationRecord {
+  double time_s = 0.0;       ///< epoch, GPS s
+  float norm_m = 0.0F;       ///< |ν| of the antenna position, m
+  float chi2 = 0.0F;         ///< its νᵀS⁻¹ν
+  bool accepted = true;      ///< passed the gate (or applied by the gate recovery)
+};
+
 /// A measurement the χ² gate rejected.
 struct RejectedMeasurement {
   double time_s = 0.0;                                    ///< epoch

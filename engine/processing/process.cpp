@@ -313,6 +313,7 @@ ProcessResult process_flight(const FlightData& data, const ProcessingConfig& con
   std::vector<SmoothedEpoch> epochs = smooth_flight(filter, config, data.imu, res, lowpass_variance);
   res.statistics = filter.statistics();
   res.rejected = filter.rejected();
+  res.innovations = filter.position_innovations();
 
   res.times.smoother_s = lap();
   report(progress, "products", 0.95);

@@ -43,6 +43,7 @@ struct ProcessResult {
   std::vector<TimeInterval> statics;          ///< parked periods found
   FilterStatistics statistics;                  ///< filter counters
   std::vector<RejectedMeasurement> rejected;    ///< gated-out measurements
+  std::vector<InnovationRecord> innovations;    ///< every GNSS position update (report.html)
   std::string alignment;                        ///< how the initial attitude was found
   bool reference_used = false;                  ///< a reference fixed the pre-flight gravity
   std::vector<SmoothedEpoch> epochs;            ///< the smoothed epochs the products were built from

@@ -8,10 +8,12 @@
 #include <system_error>
 
 #include "engine/core/error.hpp"
+#include "engine/formats/atomic_file.hpp"
 #include "engine/formats/gravity_csv.hpp"
 #include "engine/processing/closure.hpp"
 #include "engine/processing/line_summary.hpp"
 #include "engine/processing/product_metadata_of_run.hpp"
+#include "engine/processing/report_html.hpp"
 
 namespace strapgrav {
 
@@ -78,7 +80,7 @@ nlohmann::json process_report(const ProcessResult& r, const ProcessingConfig& co
 }
 
 void write_process_outputs(const ProcessResult& r, const ProcessingConfig& config, const std::string& dir,
-                           const nlohmann::json& report_extra) {
+                           const nlohmann::json& report_extra, bool with_report_html) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) throw InputError(dir + ": cannot create directory: " + ec.message());
@@ -93,6 +95,8 @@ void write_process_outputs(const ProcessResult& r, const ProcessingConfig& confi
   nlohmann::json report = process_report(r, config);
   for (const auto& [key, value] : report_extra.items()) report[key] = value;
   write_json("report.json", report);
+  // report.html is written whole or not at all (a reader never sees half a page).
+  if (with_report_html) write_file_atomically(dir + "/report.html", report_html(r, report));
   // product.json: the product's metadata, with the report's software and
   // inputs (hashed once, by the caller).
   write_product_metadata(product_metadata_of_run(r, config, report), dir);

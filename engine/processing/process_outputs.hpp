@@ -18,9 +18,11 @@ namespace strapgrav {
 /// Writes gravity.csv, closure.json, lines.json, report.json and
 /// product.json (product_metadata_of_run.hpp) into dir; report_extra: keys
 /// added to report.json (e.g. the calibration applied; its "software" and
-/// "inputs" also go into product.json).
+/// "inputs" also go into product.json); with_report_html: also the quality
+/// report, report.html (report_html.hpp; `process --report`).
 void write_process_outputs(const ProcessResult& r, const ProcessingConfig& config,
-                           const std::string& dir, const nlohmann::json& report_extra = nlohmann::json::object());
+                           const std::string& dir, const nlohmann::json& report_extra = nlohmann::json::object(),
+                           bool with_report_html = false);
 
 /// The run's report (what report.json holds).
 [[nodiscard]] nlohmann::json process_report(const ProcessResult& r, const ProcessingConfig& config);

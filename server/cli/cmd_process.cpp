@@ -24,7 +24,7 @@ namespace {
 
 struct ProcessOpts {
   std::string imu, gnss, config, calibration, out;
-  bool quiet = false, example_config = false;
+  bool quiet = false, example_config = false, report_html = false;
 };
 
 /// SHA-256 of a file, read in 1-MiB blocks.
@@ -71,6 +71,9 @@ void add_process(CLI::App& app, Registry& reg) {
   c->add_option("--calibration", o->calibration, "calibration document (strapgrav calibrate; default: none)");
   c->add_option("--out", o->out, "output directory; required");
   c->add_flag("--quiet", o->quiet, "no progress bar and no summary");
+  c->add_flag("--report", o->report_html,
+              "also write report.html: the flight's quality report (one self-contained page with SVG plots: "
+              "track, height, speed, temperature, dgd per line with its sigma, GNSS innovations, parked periods)");
   c->add_flag("--example-config", o->example_config,
               "print a complete, commented processing config (every key, its default and unit) and exit");
   reg.push_back({c, [o]() {
@@ -115,7 +118,7 @@ void add_process(CLI::App& app, Registry& reg) {
     }
     nlohmann::json extra = provenance.get();
     if (hook) extra["calibration"] = applied;
-    write_process_outputs(r, cfg, o->out, extra);
+    write_process_outputs(r, cfg, o->out, extra, o->report_html);
     // Warnings go to stderr even with --quiet (and into report.json and
     // closure.json, which is how the service's job result carries them).
     std::cerr << process_warnings_text(r);
@@ -126,7 +129,8 @@ void add_process(CLI::App& app, Registry& reg) {
                   << applied["imu_serial"].get<std::string>() << "\" (" << o->calibration << "), "
                   << applied["samples_corrected"].get<long>() << " samples corrected, "
                   << applied["samples_temperature_clamped"].get<long>() << " outside its temperature range\n";
-      std::cout << process_summary(r, cfg) << "wrote " << o->out << "/{gravity.csv,closure.json,lines.json,report.json,product.json} in "
+      std::cout << process_summary(r, cfg) << "wrote " << o->out << "/{gravity.csv,closure.json,lines.json,report.json,product.json"
+                << (o->report_html ? ",report.html" : "") << "} in "
                 << el << " s\n";
     }
     return 0;
