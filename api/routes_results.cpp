@@ -1,5 +1,6 @@
-// Routes of results: the gravity product (streamed), closure.json and
-// lines.json of a flight, the closure table of a campaign.
+// Routes of results: the gravity product (streamed), closure.json,
+// lines.json and the quality report (report.html) of a flight, the closure
+// table of a campaign.
 #include "api/service.hpp"
 
 #include "api/detail/route_helpers.hpp"
@@ -26,11 +27,9 @@ Response latest_job_document(db::Pool& pool, Request& r,
   return json_response(200, *doc);
 }
 
-/// GET /v1/flights/{fid}/gravity[?job=J][&format=json|csv]: the product of the
-/// latest successful job, or of job J, streamed.
-Response gravity_product(db::Pool& pool, Request& r) {
-  auto c = pool.acquire();
-  db::Flight f = flight_for(*c, r);
+/// The job whose results a request asks for: ?job=J (404 unless J succeeded
+/// with results for the flight), else the flight's latest successful job.
+std::optional<std::int64_t> requested_job(db::Connection& c, Request& r, const db::Flight& f) {
   std::optional<std::int64_t> job;
   if (auto it = r.query.find("job"); it != r.query.end()) {
     // A given job's product (e.g. with and without calibration side by side).
@@ -42,7 +41,7 @@ Response gravity_product(db::Pool& pool, Request& r) {
     } catch (const ApiError& e) {
       throw ApiError(e.status(), e.code(), e.what(), "job");  // the query parameter is the field
     }
-    db::Result ok_job = c->exec(
+    db::Result ok_job = c.exec(
         "SELECT 1 FROM result_sets r JOIN jobs j ON j.id = r.job_id"
         " WHERE r.job_id = $1 AND r.flight_id = $2 AND j.state = 'succeeded'",
         db::Params().int64(id).int64(f.id));
@@ -51,8 +50,17 @@ Response gravity_product(db::Pool& pool, Request& r) {
                      "job");
     job = id;
   } else {
-    job = db::latest_result_job(*c, f.id);
+    job = db::latest_result_job(c, f.id);
   }
+  return job;
+}
+
+/// GET /v1/flights/{fid}/gravity[?job=J][&format=json|csv]: the product of the
+/// latest successful job, or of job J, streamed.
+Response gravity_product(db::Pool& pool, Request& r) {
+  auto c = pool.acquire();
+  db::Flight f = flight_for(*c, r);
+  const std::optional<std::int64_t> job = requested_job(*c, r, f);
   if (!job) throw ApiError(404, "not_found", "flight " + std::to_string(f.id) + " has no results yet");
   std::string format = r.query.count("format") ? r.query.at("format") : "json";
   if (format != "json" && format != "csv")
@@ -62,6 +70,26 @@ Response gravity_product(db::Pool& pool, Request& r) {
   out.content_type = format == "csv" ? "text/csv" : "application/json";
   out.headers.emplace_back("X-Job-Id", std::to_string(*job));
   out.stream = gravity_body(pool, *job, format == "csv" ? GravityFormat::Csv : GravityFormat::Json);
+  return out;
+}
+
+/// GET /v1/flights/{fid}/report[?job=J]: report.html of the latest
+/// successful job, or of job J; 404 when that job kept none.
+Response quality_report(db::Pool& pool, Request& r) {
+  auto c = pool.acquire();
+  db::Flight f = flight_for(*c, r);
+  const std::optional<std::int64_t> job = requested_job(*c, r, f);
+  auto doc = job ? db::report_html_document(*c, *job) : std::nullopt;
+  if (!doc)
+    throw ApiError(404, "not_found", "flight " + std::to_string(f.id) + " has no quality report" +
+                                         (job ? " for job " + std::to_string(*job) : std::string(" yet")));
+  Response out;
+  out.content_type = "text/html; charset=utf-8";
+  out.body = std::move(*doc);
+  out.headers.emplace_back("X-Job-Id", std::to_string(*job));
+  // The page needs nothing from anywhere (report_html.hpp); the header says
+  // so too, for browsers that meet it outside the file's own meta tag.
+  out.headers.emplace_back("Content-Security-Policy", "default-src 'none'; style-src 'unsafe-inline'");
   return out;
 }
 
@@ -114,6 +142,10 @@ void Service::add_result_routes() {
   router_.add({"GET", "/v1/flights/{fid}/lines", Access::Read, BodyKind::None,
                "lines.json of the latest successful job",
                [&pool](Request& r) { return latest_job_document(pool, r, db::lines_document, "lines"); },
+               {}});
+  router_.add({"GET", "/v1/flights/{fid}/report", Access::Read, BodyKind::None,
+               "report.html, the quality report of the latest successful job (or ?job=J)",
+               [&pool](Request& r) { return quality_report(pool, r); },
                {}});
   router_.add({"GET", "/v1/campaigns/{cid}/closures", Access::Read, BodyKind::None,
                "closure table of a campaign: one row per flight",

@@ -171,6 +171,12 @@ ALTER TABLE flights ADD COLUMN gnss_format jsonb NOT NULL DEFAULT '{}'::jsonb;
 ALTER TABLE result_sets ADD COLUMN product jsonb;
 )SQL";
 
+// A result set keeps the flight's quality report (report.html of
+// `strapgrav process --report`; none for older result sets).
+const char* kV4 = R"SQL(
+ALTER TABLE result_sets ADD COLUMN report_html text;
+)SQL";
+
 }  // namespace
 
 const std::vector<Migration>& migrations() {
@@ -178,6 +184,7 @@ const std::vector<Migration>& migrations() {
       {1, "campaigns, flights, chunked uploads, jobs, results, tokens", kV1},
       {2, "superseded uploads, deleted after the replacing upload completes", kV2},
       {3, "the GNSS CSV layout of a flight, the product metadata of a result set", kV3},
+      {4, "the quality report (report.html) of a result set", kV4},
   };
   return all;
 }

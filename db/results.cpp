@@ -83,8 +83,8 @@ void copy_gravity(Connection& c, std::int64_t job_id, const std::filesystem::pat
 }  // namespace
 
 void store_results(Connection& c, std::int64_t job_id, std::int64_t flight_id, const JobResults& r) {
-  c.exec("INSERT INTO result_sets (job_id, flight_id, report, product) VALUES ($1, $2, $3, $4::jsonb)",
-         Params().int64(job_id).int64(flight_id).text(r.report).optional_text(r.product_json));
+  c.exec("INSERT INTO result_sets (job_id, flight_id, report, product, report_html) VALUES ($1, $2, $3, $4::jsonb, $5)",
+         Params().int64(job_id).int64(flight_id).text(r.report).optional_text(r.product_json).optional_text(r.report_html));
   if (!r.gravity_csv.empty()) copy_gravity(c, job_id, r.gravity_csv);
   if (r.closure_json)
     c.exec("INSERT INTO closures (job_id, document) VALUES ($1, $2::jsonb)",
@@ -143,6 +143,13 @@ std::optional<std::string> lines_document(Connection& c, std::int64_t job_id) {
 
 std::optional<std::string> product_document(Connection& c, std::int64_t job_id) {
   Result r = c.exec("SELECT product::text FROM result_sets WHERE job_id = $1 AND product IS NOT NULL",
+                    Params().int64(job_id));
+  if (r.rows() == 0) return std::nullopt;
+  return r.text(0, 0);
+}
+
+std::optional<std::string> report_html_document(Connection& c, std::int64_t job_id) {
+  Result r = c.exec("SELECT report_html FROM result_sets WHERE job_id = $1 AND report_html IS NOT NULL",
                     Params().int64(job_id));
   if (r.rows() == 0) return std::nullopt;
   return r.text(0, 0);

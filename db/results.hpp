@@ -33,6 +33,7 @@ struct JobResults {
   std::optional<std::string> lines_json;    ///< lines.json text
   std::optional<std::string> product_json;  ///< product.json text (the product's metadata)
   std::string report;                       ///< free-text report
+  std::optional<std::string> report_html;   ///< report.html (the quality report), when written
 };
 
 /**
@@ -71,6 +72,10 @@ std::optional<std::string> lines_document(Connection& c, std::int64_t job_id);
 /// The product metadata (product.json) of a job, if stored (result sets of
 /// schema version 3 on).
 std::optional<std::string> product_document(Connection& c, std::int64_t job_id);
+
+/// The quality report (report.html) of a job, if stored (result sets of
+/// schema version 4 on, processed with --report).
+std::optional<std::string> report_html_document(Connection& c, std::int64_t job_id);
 
 /**
  * @brief Per-flight closure summary of a campaign: the closure of the

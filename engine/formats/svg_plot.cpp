@@ -18,6 +18,14 @@ std::string px(double v) {
   return buf;
 }
 
+/// Appends a path command with its point ("M12.3 45.6").
+void point(std::string& out, char command, double x, double y) {
+  out += command;
+  out += px(x);
+  out += ' ';
+  out += px(y);
+}
+
 /// A tick label with as many decimals as the step needs.
 std::string tick_text(double v, double step) {
   const int decimals = step > 0 ? std::max(0, static_cast<int>(-std::floor(std::log10(step) + 1e-9))) : 0;
@@ -214,12 +222,17 @@ void SvgPlot::draw_series(std::string& out, const Frame& f, const Series& s, std
       const double r = s.size_px;
       std::string tip = i < s.tooltips.size() && !s.tooltips[i].empty()
                             ? "<title>" + xml_escape(s.tooltips[i]) + "</title>" : std::string();
-      if (s.shape == "cross")
-        out += "<path stroke-width=\"1.5\" d=\"M" + px(f.px_x(s.x[i]) - r) + " " + px(f.px_y(s.y[i]) - r) + "L" +
-               px(f.px_x(s.x[i]) + r) + " " + px(f.px_y(s.y[i]) + r) + "M" + px(f.px_x(s.x[i]) - r) + " " +
-               px(f.px_y(s.y[i]) + r) + "L" + px(f.px_x(s.x[i]) + r) + " " + px(f.px_y(s.y[i]) - r) + "\">" + tip +
-               "</path>";
-      else if (s.shape == "square")
+      const double X = f.px_x(s.x[i]), Y = f.px_y(s.y[i]);
+      if (s.shape == "cross") {
+        out += "<path stroke-width=\"1.5\" d=\"";
+        point(out, 'M', X - r, Y - r);
+        point(out, 'L', X + r, Y + r);
+        point(out, 'M', X - r, Y + r);
+        point(out, 'L', X + r, Y - r);
+        out += "\">";
+        out += tip;
+        out += "</path>";
+      } else if (s.shape == "square")
         out += "<rect x=\"" + px(f.px_x(s.x[i]) - r) + "\" y=\"" + px(f.px_y(s.y[i]) - r) + "\" width=\"" +
                px(2 * r) + "\" height=\"" + px(2 * r) + "\">" + tip + "</rect>";
       else
@@ -242,9 +255,8 @@ void SvgPlot::draw_series(std::string& out, const Frame& f, const Series& s, std
       }
       ++k;
       if (run.size() < 2) continue;
-      for (std::size_t j = 0; j < run.size(); ++j)
-        out += (j == 0 ? "M" : "L") + px(f.px_x(s.x[run[j]])) + " " + px(f.px_y(s.y2[run[j]]));
-      for (std::size_t j = run.size(); j-- > 0;) out += "L" + px(f.px_x(s.x[run[j]])) + " " + px(f.px_y(s.y[run[j]]));
+      for (std::size_t j = 0; j < run.size(); ++j) point(out, j == 0 ? 'M' : 'L', f.px_x(s.x[run[j]]), f.px_y(s.y2[run[j]]));
+      for (std::size_t j = run.size(); j-- > 0;) point(out, 'L', f.px_x(s.x[run[j]]), f.px_y(s.y[run[j]]));
       out += "Z";
     }
     out += "\"/>\n";
@@ -259,7 +271,7 @@ void SvgPlot::draw_series(std::string& out, const Frame& f, const Series& s, std
       pen_down = false;
       continue;
     }
-    out += (pen_down ? "L" : "M") + px(f.px_x(s.x[i])) + " " + px(f.px_y(s.y[i]));
+    point(out, pen_down ? 'L' : 'M', f.px_x(s.x[i]), f.px_y(s.y[i]));
     pen_down = true;
   }
   out += "\"/>\n";

@@ -217,6 +217,7 @@ JobRunner make_process_runner(ProcessRunnerOptions options) {
     ctx.check_stop();
     argv.push_back("--out");
     argv.push_back((dir / "out").string());
+    argv.push_back("--report");  // report.html, served at GET /v1/flights/{fid}/report
     // The engine's progress (0…1 of the processing) maps onto 0.05…0.95 of
     // the job; its stage, when the child names one, follows: "processing: filter".
     ctx.progress("processing", 0.05);
@@ -236,6 +237,7 @@ JobRunner make_process_runner(ProcessRunnerOptions options) {
     r.closure_json = read_text(dir / "out" / "closure.json");
     r.lines_json = read_text(dir / "out" / "lines.json");
     r.product_json = read_text(dir / "out" / "product.json");
+    r.report_html = read_text(dir / "out" / "report.html");
     for (const char* name : {"report.json", "report.txt", "report.md"})
       if (auto t = read_text(dir / "out" / name)) {
         r.report = *t;
