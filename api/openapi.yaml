@@ -622,6 +622,38 @@ paths:
               schema: {type: object}
         "401": {$ref: "#/components/responses/Unauthorized"}
         "404": {$ref: "#/components/responses/NotFound"}
+  /v1/flights/{fid}/report:
+    parameters:
+      - $ref: "#/components/parameters/fid"
+      - name: job
+        in: query
+        description: a successful job of this flight (default the latest); 404 otherwise
+        schema: {type: integer}
+    get:
+      summary: report.html, the quality report of the latest successful job
+      description: >-
+        The page `strapgrav process --report` writes: one self-contained
+        HTML document with inline SVG plots (track map, height and speed,
+        sensor temperature, dgd per line with its sigma band, GNSS
+        innovations with the rejected fixes, the parked periods with their
+        estimates and the closure) and a header with the software, the
+        inputs' SHA-256 and the warnings. It references nothing outside
+        itself (no script, font or image; Content-Security-Policy
+        default-src 'none'). 404 when the job kept no report (result sets
+        stored before schema version 4).
+      responses:
+        "200":
+          description: the report page
+          headers:
+            X-Job-Id:
+              description: the job whose report is served
+              schema: {type: integer}
+          content:
+            text/html:
+              schema: {type: string}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "404": {$ref: "#/components/responses/NotFound"}
 
 components:
   securitySchemes:

@@ -39,8 +39,12 @@ std::string header_section(const ProcessResult& r, const nlohmann::json& report)
   out += row("processed", num((r.end_s - r.start_s) / 3600.0, 2) + " h, GPS " + num(r.start_s, 1) + " … " +
                               num(r.end_s, 1) + " s");
   out += row("IMU", std::to_string(r.imu_samples) + " samples at " + num(r.imu_rate_hz, 0) + " Hz");
+  std::size_t position_rejected = 0;
+  for (const InnovationRecord& x : r.innovations) position_rejected += x.accepted ? 0 : 1;
   out += row("GNSS", std::to_string(r.gnss_fixes) + " fixes; " + std::to_string(r.statistics.position_updates) +
-                         " position updates accepted, " + std::to_string(r.statistics.rejected) + " rejected");
+                         " position updates accepted, " + std::to_string(position_rejected) +
+                         " rejected; " + std::to_string(r.statistics.rejected) +
+                         " updates of all kinds (position, velocity, zero velocity) rejected by the gate");
   out += row("alignment", xml_escape(r.alignment));
   out += row("lines", "<span id=\"line-count\">" + std::to_string(r.products.lines.size()) + "</span>");
   out += "</table>\n";

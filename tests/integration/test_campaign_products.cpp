@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -21,6 +22,7 @@
 #include <thread>
 
 #include "api/service.hpp"
+#include "db/results.hpp"
 #include "engine/formats/gravity_csv.hpp"
 #include "engine/formats/json_reader.hpp"
 #include "engine/simulation/scenario.hpp"
@@ -541,6 +543,43 @@ TEST_F(CampaignProducts, JobWithACalibrationUsesItAndAForeignCalibrationIsRefuse
   EXPECT_EQ(row["calibration_id"], kid);
   EXPECT_EQ(row["calibration_method"], "thermal");
   EXPECT_NEAR(row["closure_thermal_mgal"].get<double>(), c1["closure_mgal"].get<double>(), 1e-9);
+
+  // The quality report of each job (issue 15): report.html as `process --report` wrote it,
+  // with the job's closure and line count; the latest successful job's without ?job.
+  Reply h0 = c.get(fp + "/report?job=" + std::to_string(plain));
+  ASSERT_EQ(h0.status, 200) << h0.body.substr(0, 300);
+  EXPECT_EQ(h0.headers["content-type"], "text/html; charset=utf-8");
+  EXPECT_EQ(h0.headers["x-job-id"], std::to_string(plain));
+  EXPECT_EQ(h0.body.rfind("<!DOCTYPE html>", 0), 0u);
+  char closure[64];
+  std::snprintf(closure, sizeof closure, "<span id=\"closure-mgal\">%.3f</span>", c0["closure_mgal"].get<double>());
+  EXPECT_NE(h0.body.find(closure), std::string::npos) << closure;
+  const std::size_t line_count =
+      json::parse(stored("SELECT document::text FROM lines WHERE job_id = $1", plain))["lines"].size();
+  EXPECT_NE(h0.body.find("<span id=\"line-count\">" + std::to_string(line_count) + "</span>"), std::string::npos);
+  std::cout << "[ measure ] report.html of the test flight: " << h0.body.size() << " bytes, " << line_count
+            << " lines\n";
+  Reply latest = c.get(fp + "/report");
+  ASSERT_EQ(latest.status, 200);
+  const std::int64_t latest_job = [&] {
+    auto conn = svc->pool->acquire();
+    return *db::latest_result_job(*conn, fid);
+  }();
+  EXPECT_EQ(latest.headers["x-job-id"], std::to_string(latest_job));
+  EXPECT_EQ(latest.body, c.get(fp + "/report?job=" + std::to_string(latest_job)).body);
+  // Not there: a job of no result of this flight, a flight without results, another organization.
+  Reply no_job = c.get(fp + "/report?job=999999");
+  EXPECT_EQ(no_job.status, 404);
+  EXPECT_EQ(no_job.code(), "not_found");
+  EXPECT_EQ(no_job.field(), "job");
+  const std::int64_t bare = c.post("/v1/campaigns/" + std::to_string(k_cid) + "/flights",
+                                   {{"name", "not processed"}, {"date", "2013-03-16"}})
+                                .json()["id"];
+  Reply none = c.get("/v1/flights/" + std::to_string(bare) + "/report");
+  EXPECT_EQ(none.status, 404) << none.body;
+  EXPECT_EQ(none.code(), "not_found");
+  EXPECT_EQ(Client(svc->port, viewer_b).get(fp + "/report").status, 404);
+  EXPECT_EQ(Client(svc->port).get(fp + "/report").status, 401);
 }
 
 }  // namespace
