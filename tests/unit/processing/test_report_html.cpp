@@ -26,7 +26,11 @@ namespace fs = std::filesystem;
 
 namespace {
 
-/// Two 12-km lines with parking before and after (a few seconds to process).
+/// GNSS fixes made outliers (50 m up) in flight, for the gate to reject.
+constexpr double kOutlierFractions[] = {0.35, 0.55};
+
+/// Two 12-km lines with parking before and after (a few seconds to process),
+/// with two GNSS height outliers.
 const ProcessResult& flight() {
   static const ProcessResult r = [] {
     Scenario s;
@@ -51,6 +55,7 @@ const ProcessResult& flight() {
     FlightData d;
     d.imu = rec.imu;
     d.gnss = rec.gnss;
+    for (double f : kOutlierFractions) d.gnss[static_cast<std::size_t>(f * static_cast<double>(d.gnss.size()))].h_m += 50.0;
     d.imu_dt_s = 1.0 / s.imu_rate_hz;
     d.has_temperature = true;
     return process_flight(d, processing_config_from_json(processing_config_for(sim)));
@@ -177,6 +182,29 @@ TEST(ReportHtml, IsOneSelfContainedPageWithEveryPlotDrawn) {
   std::istringstream lines(listed);
   for (std::string name; std::getline(lines, name);) checked.insert(name);
   EXPECT_EQ(checked, expected_plots(r));
+}
+
+// The filter's record of the position updates: one per update, in time
+// order, the accepted ones as many as the filter counted, the outliers rejected.
+TEST(ReportHtml, InnovationRecordsAreEveryPositionUpdate) {
+  const ProcessResult& r = flight();
+  std::size_t accepted = 0, rejected = 0;
+  for (std::size_t i = 0; i < r.innovations.size(); ++i) {
+    const InnovationRecord& x = r.innovations[i];
+    (x.accepted ? accepted : rejected) += 1;
+    EXPECT_TRUE(std::isfinite(x.norm_m) && std::isfinite(x.chi2));
+    if (i > 0) {
+      EXPECT_GE(x.time_s, r.innovations[i - 1].time_s);
+    }
+    if (!x.accepted) {
+      EXPECT_GT(x.norm_m, 20.0) << "rejected at " << x.time_s;
+    }
+  }
+  EXPECT_EQ(accepted, r.statistics.position_updates);
+  EXPECT_EQ(rejected, std::size(kOutlierFractions));
+  EXPECT_LE(r.innovations.size(), r.gnss_fixes);
+  const std::string html = read_text(written_report());
+  EXPECT_NE(html.find("rejected (" + std::to_string(rejected) + ")"), std::string::npos);
 }
 
 TEST(ReportHtml, WithoutTheFlagNoReportIsWritten) {
