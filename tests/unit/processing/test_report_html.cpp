@@ -207,6 +207,20 @@ TEST(ReportHtml, InnovationRecordsAreEveryPositionUpdate) {
   EXPECT_NE(html.find("rejected (" + std::to_string(rejected) + ")"), std::string::npos);
 }
 
+// A run with nothing to plot (no epochs, fixes, lines or parked periods)
+// still gives a page, each empty plot saying why instead of a blank frame.
+TEST(ReportHtml, AnEmptyRunSaysWhatIsMissing) {
+  ProcessResult r;
+  r.products.closure.note = "no static period";
+  const std::string html = report_html(r, nlohmann::json::object());
+  EXPECT_EQ(plots_on(html), expected_plots(r));
+  EXPECT_NE(html.find("no epochs"), std::string::npos);
+  EXPECT_NE(html.find("no GNSS position updates"), std::string::npos);
+  EXPECT_NE(html.find("no sensor temperature"), std::string::npos);
+  EXPECT_NE(html.find("not available</span> (no static period)"), std::string::npos);
+  EXPECT_NE(html.find("no lines found"), std::string::npos);
+}
+
 TEST(ReportHtml, WithoutTheFlagNoReportIsWritten) {
   const fs::path d = temp_dir("noreport");
   write_process_outputs(flight(), default_processing_config(), d.string());
