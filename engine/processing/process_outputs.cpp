@@ -96,7 +96,7 @@ void write_process_outputs(const ProcessResult& r, const ProcessingConfig& confi
   for (const auto& [key, value] : report_extra.items()) report[key] = value;
   write_json("report.json", report);
   // report.html is written whole or not at all (a reader never sees half a page).
-  if (with_report_html) write_file_atomically(dir + "/report.html", report_html(r, report));
+  if (with_report_html || config.output_report_html) write_file_atomically(dir + "/report.html", report_html(r, report));
   // product.json: the product's metadata, with the report's software and
   // inputs (hashed once, by the caller).
   write_product_metadata(product_metadata_of_run(r, config, report), dir);

@@ -19,7 +19,8 @@ namespace strapgrav {
 /// product.json (product_metadata_of_run.hpp) into dir; report_extra: keys
 /// added to report.json (e.g. the calibration applied; its "software" and
 /// "inputs" also go into product.json); with_report_html: also the quality
-/// report, report.html (report_html.hpp; `process --report`).
+/// report, report.html (report_html.hpp; `process --report`; also when the
+/// config's output.report_html says so).
 void write_process_outputs(const ProcessResult& r, const ProcessingConfig& config,
                            const std::string& dir, const nlohmann::json& report_extra = nlohmann::json::object(),
                            bool with_report_html = false);

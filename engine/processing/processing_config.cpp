@@ -253,6 +253,7 @@ ProcessingConfig processing_config_from_json(const nlohmann::json& j, const std:
   if (o.has("output")) {
     JsonObject out = o.object("output");
     c.output_rate_hz = out.number_or("rate_hz", c.output_rate_hz, 0.01, 100.0);
+    c.output_report_html = out.boolean_or("report_html", c.output_report_html);
     out.finish();
   }
   o.finish();
@@ -322,7 +323,7 @@ nlohmann::json to_json(const ProcessingConfig& c) {
           {"drift_correction", c.drift_correction},
           {"tie_to_reference", c.tie_to_reference},
           {"hold_vertical_bias", c.hold_vertical_bias},
-          {"output", {{"rate_hz", c.output_rate_hz}}}};
+          {"output", {{"rate_hz", c.output_rate_hz}, {"report_html", c.output_report_html}}}};
   if (!p.path.empty()) j["lines"]["plan"] = p.path;
   return j;
 }

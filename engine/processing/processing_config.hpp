@@ -50,6 +50,7 @@
  * | tie_to_reference | bool | true | shift δg_D so the pre-flight static estimate equals its reference |
  * | hold_vertical_bias | bool | true | hold the vertical accelerometer bias at its pre-flight static value in the product (gravity_product.hpp hold_vertical_bias); false keeps the filter's prior-driven split |
  * | output.rate_hz | Hz | 1 | rate of gravity.csv |
+ * | output.report_html | bool | false | always write report.html, the quality report (report_html.hpp), as `process --report` does |
  */
 #pragma once
 
@@ -158,6 +159,7 @@ struct ProcessingConfig {
   bool tie_to_reference = true;                     ///< level tie to the pre-flight reference
   bool hold_vertical_bias = true;                   ///< vertical bias held at its pre-flight value
   double output_rate_hz = 1.0;                      ///< gravity.csv rate
+  bool output_report_html = false;                  ///< always write report.html (output.report_html)
 };
 
 /**

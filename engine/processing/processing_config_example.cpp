@@ -113,7 +113,10 @@ const std::string& processing_config_example_text() {
   "tie_to_reference": true,     // shift dgd so the pre-flight parked estimate equals its reference
   "hold_vertical_bias": true,   // hold the vertical accelerometer bias at its pre-flight parked value
 
-  "output": {"rate_hz": 1}      // rate of gravity.csv, Hz
+  "output": {
+    "rate_hz": 1,               // rate of gravity.csv, Hz
+    "report_html": false        // always write report.html, the quality report (as process --report)
+  }
 }
 )";
   return text;

@@ -221,11 +221,17 @@ TEST(ReportHtml, AnEmptyRunSaysWhatIsMissing) {
   EXPECT_NE(html.find("no lines found"), std::string::npos);
 }
 
-TEST(ReportHtml, WithoutTheFlagNoReportIsWritten) {
+TEST(ReportHtml, WrittenOnlyWithTheFlagOrTheConfigKey) {
   const fs::path d = temp_dir("noreport");
   write_process_outputs(flight(), default_processing_config(), d.string());
   EXPECT_TRUE(fs::exists(d / "report.json"));
   EXPECT_FALSE(fs::exists(d / "report.html"));
+  // The config's output.report_html asks for it always (as --report does).
+  ProcessingConfig always = default_processing_config();
+  always.output_report_html = true;
+  write_process_outputs(flight(), always, d.string());
+  EXPECT_TRUE(fs::exists(d / "report.html"));
+  EXPECT_TRUE(processing_config_from_json(nlohmann::json{{"output", {{"report_html", true}}}}).output_report_html);
 }
 
 // Issue 15's acceptance: report.html opens in Chromium without network
