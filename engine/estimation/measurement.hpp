@@ -23,8 +23,8 @@ enum class MeasurementKind : std::uint8_t {
 /**
  * @brief One GNSS position update as the gate saw it, accepted or not: the
  *        compact per-fix record the quality report plots (innovations vs
- *        time with the rejected fixes marked). 16 bytes a fix, so a 5-h
- *        flight at 10 Hz keeps < 3 MB; the forward pass only appends.
+ *        time with the rejected fixes marked). 24 bytes a fix, so a 5-h
+ *        flight at 10 Hz keeps < 5 MB; the forward pass only appends.
  */
 struct InnovationRecord {
   double time_s = 0.0;       ///< epoch, GPS s
