@@ -74,6 +74,57 @@ paths:
             application/json:
               schema: {$ref: "#/components/schemas/Health"}
 
+  /:
+    get:
+      summary: the dashboard (HTML; sign-in through the URL fragment)
+      description: >-
+        No token: the page carries no data. It reads
+        `#token=TOKEN&campaign=CID[&flight=FID]` from the URL fragment (never
+        sent to a server) and calls the /v1 routes with `Authorization:
+        Bearer`. `Cache-Control: no-cache` with a strong ETag (304 on
+        `If-None-Match`), and a Content-Security-Policy allowing only the
+        service's own scripts, styles and API.
+      security: []
+      responses:
+        "200":
+          description: index.html
+          content:
+            text/html:
+              schema: {type: string}
+        "304":
+          description: the client's copy (If-None-Match) is current
+
+  /static/{bundle}/{file}:
+    parameters:
+      - name: bundle
+        in: path
+        required: true
+        description: the bundle id that index.html names (a hash of every file; new with any change)
+        schema: {type: string}
+      - name: file
+        in: path
+        required: true
+        schema: {type: string}
+    get:
+      summary: a script, style or library of the dashboard
+      description: >-
+        Embedded into the binary at build time. Under the current bundle id:
+        `Cache-Control: public, max-age=31536000, immutable`; under another
+        (a page open across an upgrade) the current file with `no-cache`.
+        Strong ETag and 304 as for `/`.
+      security: []
+      responses:
+        "200":
+          description: the file (text/javascript, text/css)
+          content:
+            text/javascript:
+              schema: {type: string}
+            text/css:
+              schema: {type: string}
+        "304":
+          description: the client's copy (If-None-Match) is current
+        "404": {$ref: "#/components/responses/NotFound"}
+
   /v1/tokens:
     post:
       summary: create a token (admin)

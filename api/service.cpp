@@ -255,6 +255,7 @@ void Service::build_routes() {
   add_job_routes();
   add_result_routes();
   add_campaign_product_routes();
+  add_dashboard_routes();
 }
 
 }  // namespace strapgrav::api

@@ -170,6 +170,7 @@ class Service {
   void add_job_routes();          ///< /v1/flights/{fid}/jobs, /v1/jobs/{jid}[/events|/cancel]
   void add_result_routes();       ///< gravity, closure, lines of a flight; closures of a campaign
   void add_campaign_product_routes();  ///< crossovers and products of a campaign
+  void add_dashboard_routes();    ///< GET / and /static/{bundle}/{file} (web/, embedded)
 };
 
 /**
