@@ -19,7 +19,13 @@ PACKAGES=(
   gmt                      # GMT x2sys: the reference crossover implementation the tests compare with
   python3-jsonschema       # the tests validate the GeoJSON export against an RFC 7946 schema (another JSON library than the writer's)
   clang libclang-rt-14-dev # the ASan+UBSan build and the libFuzzer targets (deploy/test-sanitizers.sh)
+  chromium                 # headless browser of the dashboard test (tests/integration/test_dashboard)
 )
+# The dashboard's npm libraries (web/package.json) need node and npm; a
+# machine that has them from elsewhere (NodeSource) keeps its own.
+if ! command -v npm >/dev/null 2>&1; then
+  PACKAGES+=(npm)
+fi
 
 missing=()
 for p in "${PACKAGES[@]}"; do
@@ -36,4 +42,13 @@ if [ ${#missing[@]} -gt 0 ]; then
   export DEBIAN_FRONTEND=noninteractive
   apt-get update -qq
   apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
+
+# The dashboard's libraries (uPlot), embedded into the binary at build time:
+# `npm ci` from the committed package-lock.json into web/node_modules, only
+# when the lock file changed since the last install (npm records it in
+# node_modules/.package-lock.json), so that the build then works offline.
+web="$(cd "$(dirname "$0")/.." && pwd)/web"
+if [ ! -f "$web/node_modules/.package-lock.json" ] || [ "$web/package-lock.json" -nt "$web/node_modules/.package-lock.json" ]; then
+  (cd "$web" && npm ci --no-audit --no-fund --loglevel=error)
 fi

@@ -463,6 +463,12 @@ double print_accuracy(DemoClient& api, const std::vector<DemoFlight>& flights) {
   return worst;
 }
 
+/// The dashboard (GET /) signed in as `token` on campaign `cid`: the URL
+/// fragment is never sent to the server (DESIGN.md "Dashboard").
+std::string dashboard_url(const std::string& base_url, const std::string& token, std::int64_t cid) {
+  return base_url + "/#token=" + token + "&campaign=" + std::to_string(cid);
+}
+
 /// Step 8: where to look (URLs and tokens).
 void print_where_to_look(const fs::path& data, const std::string& base_url, const DemoService& svc,
                          const DemoCampaign& campaign) {
@@ -474,6 +480,7 @@ void print_where_to_look(const fs::path& data, const std::string& base_url, cons
             << "   data directory: " << data.string() << " (database in pg/, simulated flights in demo/flight-N/)\n"
             << "   viewer token:   " << viewer << "\n"
             << "   crew token:     " << crew << "\n"
+            << "   dashboard:      " << dashboard_url(base_url, viewer, campaign.id) << "\n"
             << "   closures:       " << base_url << "/v1/campaigns/" << k << "/closures\n"
             << "   crossovers:     " << base_url << "/v1/campaigns/" << k << "/crossovers[?model=bias-drift]\n"
             << "   products:       " << base_url << "/v1/campaigns/" << k
@@ -549,12 +556,16 @@ void add_demo(CLI::App& app, Registry& reg) {
     print_where_to_look(data, base_url, svc, campaign);
     std::cout << "demo finished in " << std::setprecision(0) << seconds_since(t_start) << " s (worst RMS dgd error with the thermal correction "
               << std::setprecision(3) << worst << " mGal)\n";
+    // Last, so that it is what a terminal shows: the dashboard of the campaign.
+    const std::string dashboard = dashboard_url(base_url, svc.viewer, campaign.id);
     if (o->serve) {
-      std::cout << "serving on " << base_url << " until Ctrl-C\n" << std::flush;
+      std::cout << "serving on " << base_url << " until Ctrl-C; the dashboard (viewer token):\n   " << dashboard << "\n"
+                << std::flush;
       svc.http_server.wait_for_signal();
     } else {
       std::cout << "the service stops now; `strapgrav serve --data " << data.string() << " --listen " << h.address << ":"
-                << port << "` serves the same URLs and tokens again\n";
+                << port << "` serves the same URLs and tokens again, and the dashboard (viewer token):\n   " << dashboard
+                << "\n";
     }
     svc.stop();
     return 0;

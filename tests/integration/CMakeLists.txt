@@ -87,3 +87,10 @@ strapgrav_integration_test(test_demo LIBS ${SERVICE_LIBS} TIMEOUT 600)
 if(TARGET test_demo)
   add_dependencies(test_demo strapgrav)
 endif()
+
+# The dashboard in headless Chromium on `strapgrav demo --quick`'s campaign
+# (skipped without /usr/bin/chromium).
+strapgrav_integration_test(test_dashboard LIBS ${SERVICE_LIBS} TIMEOUT 300)
+if(TARGET test_dashboard)
+  add_dependencies(test_dashboard strapgrav)
+endif()
