@@ -20,7 +20,8 @@ foreach(f IN LISTS WEB_OWN)
 endforeach()
 
 set(WEB_CPP ${CMAKE_CURRENT_BINARY_DIR}/web_assets.cpp)
-string(REPLACE ";" "\\;" WEB_ASSETS_ARG "${WEB_ASSETS}")
+# A list cannot cross the command line whole: "|" separates its entries.
+string(REPLACE ";" "|" WEB_ASSETS_ARG "${WEB_ASSETS}")
 add_custom_command(
   OUTPUT ${WEB_CPP}
   COMMAND ${CMAKE_COMMAND} -DOUT=${WEB_CPP} "-DASSETS=${WEB_ASSETS_ARG}" -DINDEX=${WEB_DIR}/src/index.html

@@ -72,6 +72,11 @@ std::string cell(const std::string& html, std::size_t from, const std::string& a
   return html.substr(start, html.find('<', start) - start);
 }
 
+/// `j[key]`, or null when absent (a const json's operator[] must not be asked for a missing key).
+nlohmann::json member(const nlohmann::json& j, const std::string& key) {
+  return j.is_object() && j.contains(key) ? j.at(key) : nlohmann::json();
+}
+
 /// The dashboard's number `text` equals the API's `value` as shown (3 decimals), or both are absent.
 void expect_shown(const std::string& text, const nlohmann::json& value, const std::string& what) {
   if (!value.is_number()) {
@@ -189,7 +194,7 @@ TEST_F(Dashboard, ShowsTheApiNumbersAndDrawsTheProfiles) {
     ASSERT_NE(tr, std::string::npos) << row.dump();
     for (const char* field : {"closure_mgal", "closure_thermal_mgal", "drift_mgal_per_h", "drift_thermal_mgal_per_h",
                               "duration_h"})
-      expect_shown(cell(dom, tr, std::string("data-field=\"") + field + "\""), row[field],
+      expect_shown(cell(dom, tr, std::string("data-field=\"") + field + "\""), member(row, field),
                    row["flight"].get<std::string>() + " " + field);
   }
   // The crossover statistics before/after the adjustment, both models.
@@ -200,14 +205,14 @@ TEST_F(Dashboard, ShowsTheApiNumbersAndDrawsTheProfiles) {
     for (const char* field : {"crossovers", "used", "rejected", "rms_before_mgal", "rms_after_mgal", "sigma0"}) {
       const std::string model = (*x)["model"];
       const std::string text = cell(dom, stats, "data-model=\"" + model + "\" data-field=\"" + field + "\"");
-      expect_shown(text, (*x)["adjustment"][field], model + " " + field);
+      expect_shown(text, member(member(*x, "adjustment"), field), model + " " + field);
     }
   // The profiles: one uPlot per line, drawn with points, on a canvas with a size.
   const std::string drawn = find(dom, "class=\"plot profile\" data-line=\"[^\"]+\" data-drawn=\"([0-9]+)\"");
   ASSERT_FALSE(drawn.empty()) << "no profile drawn:\n" << dom;
   EXPECT_GT(std::stoi(drawn), 10);
   EXPECT_NE(dom.find("class=\"uplot"), std::string::npos);
-  EXPECT_FALSE(find(dom, "<canvas width=\"([1-9][0-9]+)\" height=\"[1-9][0-9]+\"").empty()) << "uPlot's canvas";
+  EXPECT_FALSE(find(dom, "class=\"uplot[^\"]*\"[\\s\\S]*?<canvas[^>]*width=\"([1-9][0-9]+)\"").empty()) << "uPlot's canvas";
   EXPECT_FALSE(find(dom, "id=\"map-canvas\"[^>]*data-drawn=\"([1-9][0-9]*)\"").empty()) << "the map";
 
   const fs::path png = campaign->dir / "dashboard.png";
