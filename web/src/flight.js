@@ -34,7 +34,7 @@ function linesView(lines) {
 function plot(box, title, series, data, bands) {
   const width = Math.max(400, Math.min(1100, box.parentElement?.clientWidth || 900));
   const u = new uPlot({ title, width, height: 240, series, bands, scales: { x: { time: false } },
-                        axes: [{ label: 'time s' }, { label: series[1].label }] }, data, box);
+                        axes: [{ label: 'time since the start s' }, { label: series[1].label }] }, data, box);
   box.dataset.drawn = String(data[0].length);
   return u;
 }
@@ -45,9 +45,10 @@ function lineProfile(box, g, id, idx) {
   const k = thin(idx, MAX_POINTS);
   const lo = k.map((i) => (s && s[i] !== null ? d[i] - s[i] : null));
   const hi = k.map((i) => (s && s[i] !== null ? d[i] + s[i] : null));
-  plot(box, `line ${id}: dgd ±1σ`, [{}, { label: 'dgd mGal', stroke: '#1f5fa8', width: 1.5 },
+  const t0 = t[k[0]];
+  plot(box, `line ${id}: dgd ±1σ`, [{ label: 's' }, { label: 'dgd mGal', stroke: '#1f5fa8', width: 1.5 },
     { label: '+σ', stroke: 'rgba(31,95,168,0.3)' }, { label: '−σ', stroke: 'rgba(31,95,168,0.3)' }],
-  [k.map((i) => t[i]), k.map((i) => d[i]), hi, lo], [{ series: [2, 3], fill: 'rgba(31,95,168,0.15)' }]);
+  [k.map((i) => t[i] - t0), k.map((i) => d[i]), hi, lo], [{ series: [2, 3], fill: 'rgba(31,95,168,0.15)' }]);
 }
 
 /** Renders flight `fid` into `box`. */
@@ -69,6 +70,6 @@ export async function showFlight(box, token, fid) {
     const all = thin([...t.keys()], MAX_POINTS);
     const p = el('div', { class: 'plot temperature' });
     plots.append(el('h3', {}, 'Sensor temperature'), p);
-    plot(p, tempName, [{}, { label: tempName, stroke: '#b3261e' }], [all.map((i) => t[i]), all.map((i) => v[i])]);
+    plot(p, tempName, [{ label: 's' }, { label: tempName, stroke: '#b3261e' }], [all.map((i) => t[i] - t[0]), all.map((i) => v[i])]);
   }
 }

@@ -41,11 +41,8 @@ export function thin(idx, max) {
   return out;
 }
 
-/** A colour for `v` on a blue–white–red scale between lo and hi. */
+/** A colour for `v` on a blue–green–red hue scale between lo and hi (readable on white). */
 export function colour(v, lo, hi) {
   const t = hi > lo ? Math.min(1, Math.max(0, (v - lo) / (hi - lo))) : 0.5;
-  const r = Math.round(t < 0.5 ? 60 + 390 * t : 255);
-  const b = Math.round(t < 0.5 ? 255 : 255 - 390 * (t - 0.5));
-  const g = Math.round(t < 0.5 ? 90 + 300 * t : 240 - 300 * (t - 0.5));
-  return `rgb(${r},${g},${b})`;
+  return `hsl(${Math.round(240 * (1 - t))}, 85%, 45%)`;
 }
