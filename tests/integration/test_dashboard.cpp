@@ -26,11 +26,14 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr const char* kChromium = "/usr/bin/chromium";
+/// Chromium's virtual time for a page (timers run in it; waiting on the network does not count).
+constexpr int kBudgetMs = 20000;
 
 /// The campaign processed once for every test, and the serve process on it.
 struct Campaign {
   fs::path dir;              ///< temporary directory (data, logs, browser profile)
   std::string viewer;        ///< viewer token
+  std::string crew;          ///< crew token (queues a job that no worker takes)
   std::string cid;           ///< campaign id
   std::string fid;           ///< the first flight's id
   pid_t serve = -1;          ///< `strapgrav serve`
@@ -53,7 +56,8 @@ std::string browse(const std::string& url, const std::vector<std::string>& args,
                                    "exec \"$@\" >\"$OUT\" 2>>\"$LOG\"", "sh", kChromium, "--headless", "--no-sandbox",
                                    "--disable-gpu", "--no-first-run",
                                    "--user-data-dir=" + (campaign->dir / ("profile-" + tag)).string(),
-                                   "--window-size=1280,2400", "--virtual-time-budget=20000"};
+                                   "--window-size=1280,2400",
+                                   "--virtual-time-budget=" + std::to_string(kBudgetMs)};
   argv.insert(argv.end(), args.begin(), args.end());
   argv.push_back(url);
   ::setenv("OUT", out.c_str(), 1);
@@ -106,6 +110,7 @@ class Dashboard : public ::testing::Test {
     const std::string out = read_whole(log);
     if (rc != 0) return void(campaign->failure = "demo failed:\n" + out);
     campaign->viewer = find(out, "viewer token: +(sgt_[A-Za-z0-9_-]+)");
+    campaign->crew = find(out, "crew token: +(sgt_[A-Za-z0-9_-]+)");
     campaign->cid = find(out, "dashboard: +http://[0-9.:]+/#token=sgt_[A-Za-z0-9_-]+&campaign=([0-9]+)");
     if (campaign->viewer.empty() || campaign->cid.empty()) return void(campaign->failure = "no dashboard URL:\n" + out);
     const fs::path port_file = campaign->dir / "port";
@@ -235,6 +240,25 @@ TEST_F(Dashboard, WrongTokenShowsTheSignInErrorAndNoData) {
   const std::string none = browse("http://127.0.0.1:" + std::to_string(campaign->port) + "/", {"--dump-dom"}, "no-token");
   EXPECT_NE(none.find("id=\"signin\""), std::string::npos) << none;
   EXPECT_EQ(none.find("closure-table"), std::string::npos);
+}
+
+TEST_F(Dashboard, PollsAnUnfinishedJobEveryTwoSecondsAtMost) {
+  // serve runs without workers: a job queued now stays queued while the page is open.
+  Client crew(campaign->port, campaign->crew);
+  auto queued = crew.post("/v1/flights/" + campaign->fid + "/jobs", nlohmann::json{{"config", nlohmann::json::object()}});
+  ASSERT_EQ(queued.status, 202) << queued.body;
+  const long jid = queued.json()["job_id"].get<long>();
+  const std::string dom = browse(url(campaign->viewer, false), {"--dump-dom"}, "polling");
+  ASSERT_NE(dom.find("data-ready=\"true\""), std::string::npos) << dom;
+  EXPECT_NE(dom.find("data-job-id=\"" + std::to_string(jid) + "\" data-state=\"queued\""), std::string::npos) << dom;
+  const std::string polls = find(dom, "data-polls=\"([0-9]+)\"");
+  ASSERT_FALSE(polls.empty()) << "the unfinished job was not polled:\n" << dom;
+  // One request per 2 s per flight (issue 15: below 2 per second), and it does poll.
+  std::cout << "[ measure ] " << polls << " polls of the queued job in " << kBudgetMs / 1000 << " s of page time\n";
+  EXPECT_GE(std::stoi(polls), 3);
+  EXPECT_LE(std::stoi(polls), kBudgetMs / 2000 + 1);
+  EXPECT_EQ(dom.find("data-polls", dom.find("data-polls") + 1), std::string::npos) << "only the flight with a queued job polls";
+  EXPECT_EQ(crew.send("POST", "/v1/jobs/" + std::to_string(jid) + "/cancel").status, 202);
 }
 
 int main(int argc, char** argv) {

@@ -25,6 +25,7 @@ function jobView(job) {
 
 /** Renders `jobs` into `cell` and keeps unfinished ones up to date; `onDone` runs when a job finishes. */
 export function trackJobs(token, cell, jobs, onDone) {
+  let polls = 0;  // shown as data-polls: the browser test checks the rate
   const byId = new Map(jobs.map((j) => [j.job_id, j]));
   const render = () => cell.replaceChildren(...[...byId.values()].flatMap((j, i) => (i ? [el('br'), jobView(j)] : [jobView(j)])));
   render();
@@ -32,6 +33,7 @@ export function trackJobs(token, cell, jobs, onDone) {
     const pending = [...byId.values()].filter((j) => !FINISHED.has(j.state));
     if (!pending.length) return;
     try {
+      cell.dataset.polls = String(++polls);
       const job = await getJson(token, `/v1/jobs/${pending[0].job_id}`);  // one request per tick
       byId.set(job.job_id, job);
       render();
