@@ -39,6 +39,8 @@ async function route() {
   stopAllPolls();
   const { token, campaign, flight } = readFragment();
   document.getElementById('home').setAttribute('href', token ? fragment({ token }) : '#');
+  // Signing out forgets the token: it lived only in this tab's URL fragment.
+  document.getElementById('who').replaceChildren(token ? el('a', { href: '#', id: 'sign-out' }, 'sign out') : '');
   if (!token) return showSignIn();
   let list;
   try {
