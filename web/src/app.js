@@ -39,8 +39,8 @@ async function route() {
   stopAllPolls();
   const { token, campaign, flight } = readFragment();
   document.getElementById('home').setAttribute('href', token ? fragment({ token }) : '#');
-  // Signing out forgets the token: it lived only in this tab's URL fragment.
-  document.getElementById('who').replaceChildren(token ? el('a', { href: '#', id: 'sign-out' }, 'sign out') : '');
+  const who = document.getElementById('who');
+  who.replaceChildren();
   if (!token) return showSignIn();
   let list;
   try {
@@ -50,6 +50,8 @@ async function route() {
                                                            : 'The service did not answer: ' + e.message;
     return showSignIn(why);
   }
+  // Signing out forgets the token: it lived only in this tab's URL fragment.
+  who.replaceChildren(el('a', { href: '#', id: 'sign-out' }, 'sign out'));
   try {
     if (campaign) await showCampaign(main, token, campaign, flight);
     else showCampaigns(token, list);
