@@ -22,6 +22,8 @@
 # Any sanitizer report aborts the process (no recovery), so it fails its step.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# Idempotent; also the dashboard's npm libraries (web/node_modules), which configuring needs.
+bash deploy/install-deps.sh
 root=$PWD
 jobs=$(nproc)
 fuzz_seconds=15
