@@ -88,8 +88,10 @@ if(TARGET test_demo)
   add_dependencies(test_demo strapgrav)
 endif()
 
-# The dashboard in headless Chromium on `strapgrav demo --quick`'s campaign
+# The dashboard's files from the route table (no database, no browser), and
+# the dashboard in headless Chromium on `strapgrav demo --quick`'s campaign
 # (skipped without /usr/bin/chromium).
+strapgrav_integration_test(test_dashboard_files LIBS ${SERVICE_LIBS})
 strapgrav_integration_test(test_dashboard LIBS ${SERVICE_LIBS} TIMEOUT 300)
 if(TARGET test_dashboard)
   add_dependencies(test_dashboard strapgrav)
