@@ -67,16 +67,16 @@ function downloadSection(token, cid) {
 
 /** The flights with their jobs; a finished job reloads the view (new results). */
 async function flightSection(token, cid, flights, current) {
-  const rows = [];
-  for (const f of flights) {
+  const jobLists = await Promise.all(flights.map((f) => getJson(token, `/v1/flights/${f.id}/jobs`)));
+  const reload = (job) => { if (job.state === 'succeeded') window.dispatchEvent(new HashChangeEvent('hashchange')); };
+  const rows = flights.map((f, k) => {
     const jobsCell = el('td', {});
-    rows.push(el('tr', { 'data-flight-id': f.id, class: String(f.id) === current ? 'current' : undefined },
+    trackJobs(token, jobsCell, jobLists[k].jobs, reload);
+    return el('tr', { 'data-flight-id': f.id, class: String(f.id) === current ? 'current' : undefined },
       el('td', {}, el('a', { href: fragment({ token, campaign: cid, flight: f.id }) }, f.name)), el('td', {}, f.date),
       el('td', {}, f.uploads?.imu?.complete ? 'imu ✓' : 'imu –', ' ', f.uploads?.gnss?.complete ? 'gnss ✓' : 'gnss –'),
-      jobsCell));
-    const { jobs } = await getJson(token, `/v1/flights/${f.id}/jobs`);
-    trackJobs(token, jobsCell, jobs, (job) => { if (job.state === 'succeeded') window.dispatchEvent(new HashChangeEvent('hashchange')); });
-  }
+      jobsCell);
+  });
   return el('section', { id: 'flights' }, el('h2', {}, 'Flights'), table({ id: 'flight-table' }, ['flight', 'date', 'uploads', 'jobs'], rows));
 }
 
