@@ -18,9 +18,8 @@ PACKAGES=(
   libbenchmark-dev
   gmt                      # GMT x2sys: the reference crossover implementation the tests compare with
   python3-jsonschema       # the tests validate the GeoJSON export against an RFC 7946 schema (another JSON library than the writer's)
-  chromium
   clang libclang-rt-14-dev # the ASan+UBSan build and the libFuzzer targets (deploy/test-sanitizers.sh)
-  chromium                 # headless browser of the dashboard test (tests/integration/test_dashboard)
+  chromium                 # headless browser of the dashboard and report.html tests (test_dashboard, test_report_html)
 )
 # The dashboard's npm libraries (web/package.json) need node and npm; a
 # machine that has them from elsewhere (NodeSource) keeps its own.
