@@ -207,7 +207,7 @@ TEST(EndToEnd, UploadQueuePollDownloadMatchesProcess) {
   // DIR/go-F), not after a fixed 0.6 s a loaded poller may miss.
   const fs::path fake = dir / "fake-process.sh";
   std::ofstream(fake) << "#!/bin/sh\n"
-                         "for a; do out=\"$a\"; done\n"
+                         "while [ $# -gt 0 ]; do [ \"$1\" = --out ] && out=\"$2\"; shift; done\n"
                          "for f in 0.25 0.5 0.75; do echo \"progress $f filter\" >&3;"
                          " while [ ! -e \"" << dir.string() << "/go-$f\" ]; do sleep 0.02; done; done\n"
                          "mkdir -p \"$out\"\n"

@@ -73,6 +73,8 @@ inline server::JobRunner make_test_runner(std::string runs_file = {}) {
                          .dump();
     r.lines_json = R"({"lines":[{"id":"L1"}]})";
     r.report = "test runner";
+    // What `process --report` writes, in miniature: the report route serves it.
+    r.report_html = "<!DOCTYPE html><html><head><title>test runner</title></head><body><svg></svg></body></html>";
     return r;
   };
 }
