@@ -80,3 +80,11 @@ strapgrav_integration_test(test_demo LIBS ${SERVICE_LIBS} TIMEOUT 600)
 if(TARGET test_demo)
   add_dependencies(test_demo strapgrav)
 endif()
+
+# Soak (issue 13): `strapgrav serve` under concurrent uploads, jobs and
+# pollers for STRAPGRAV_SOAK_S seconds (45; STRAPGRAV_LONG=1: 600); RSS,
+# descriptors and database backends must not grow after the warm-up.
+strapgrav_integration_test(test_soak LIBS ${SERVICE_LIBS} LABELS long TIMEOUT 900)
+if(TARGET test_soak)
+  add_dependencies(test_soak strapgrav)
+endif()

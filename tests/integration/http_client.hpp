@@ -80,11 +80,16 @@ class Client {
         return r;
       } catch (const std::exception&) {
         stream_.reset();
+        ++broken_;
         if (attempt == 1) throw;
       }
     }
     return {};
   }
+
+  /// Attempts that failed on the connection (each retried once on a new one):
+  /// a load test counts them as errors, which the retry would hide.
+  [[nodiscard]] std::size_t broken_connections() const noexcept { return broken_; }
 
   /// GET with the client's token.
   Reply get(const std::string& target) { return send("GET", target); }
@@ -130,6 +135,7 @@ class Client {
   unsigned short port_;
   std::string token_;
   std::optional<beast::tcp_stream> stream_;
+  std::size_t broken_ = 0;  ///< failed attempts (see broken_connections())
 
   void connect() {
     if (stream_) return;
