@@ -105,6 +105,28 @@ void delete_upload(Connection& c, std::int64_t upload_id) {
   c.exec("DELETE FROM uploads WHERE id = $1", Params().int64(upload_id));
 }
 
+std::optional<UploadInfo> read_complete_upload(Connection& c, std::int64_t flight_id, const std::string& kind,
+                                               const std::function<void(std::string_view)>& sink) {
+  Transaction tx(c, "ISOLATION LEVEL REPEATABLE READ READ ONLY");
+  auto u = find_upload(c, flight_id, kind, "complete");
+  if (!u) return std::nullopt;
+  std::int64_t bytes = 0;
+  for (int seq = 0;; ++seq) {
+    Result r = c.exec_binary("SELECT data FROM upload_chunks WHERE upload_id = $1 AND seq = $2",
+                             Params().int64(u->id).int64(seq));
+    if (r.rows() == 0) break;
+    const std::string_view chunk = r.view(0, 0);
+    bytes += static_cast<std::int64_t>(chunk.size());
+    sink(chunk);
+  }
+  if (bytes != u->total_bytes)
+    throw DbError("upload " + std::to_string(u->id) + " (flight " + std::to_string(flight_id) + " " + kind +
+                      "): its chunks hold " + std::to_string(bytes) + " bytes of " + std::to_string(u->total_bytes),
+                  "XX001");
+  tx.commit();
+  return u;
+}
+
 ChunkReader::ChunkReader(Connection& c, std::int64_t upload_id) : c_(c), upload_id_(upload_id) {}
 
 ChunkReader::int_type ChunkReader::underflow() {

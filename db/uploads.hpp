@@ -14,6 +14,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <streambuf>
@@ -73,6 +74,21 @@ int purge_all_superseded(Connection& c);
 
 /// Deletes an upload and its chunks.
 void delete_upload(Connection& c, std::int64_t upload_id);
+
+/**
+ * @brief Passes the complete upload of a flight and kind to `sink` chunk by
+ *        chunk (one chunk in memory), every chunk read from one snapshot: a
+ *        REPEATABLE READ READ ONLY transaction (PostgreSQL docs, 13.2.2).
+ *
+ * Without the snapshot a replacing upload that completes and purges the old
+ * file meanwhile ends the read early, and the reader got a truncated file
+ * (the soak test's jobs failed on `imu.csv:47489: missing value`, issue 13).
+ * Throws DbError ("XX001", data corrupted) when the chunks do not add up to
+ * the upload's total_bytes. Returns the upload read, nullopt when there is none.
+ * The connection must not be in a transaction.
+ */
+std::optional<UploadInfo> read_complete_upload(Connection& c, std::int64_t flight_id, const std::string& kind,
+                                               const std::function<void(std::string_view)>& sink);
 
 /**
  * @brief Reads a stored upload chunk by chunk (one chunk in memory) as a

@@ -15,6 +15,7 @@
 #include <functional>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <string_view>
 #include <thread>
 
 #include "db/catalog.hpp"
@@ -28,30 +29,43 @@ using nlohmann::json;
 
 namespace {
 
-/// Writes the complete upload of `kind` to a file named after its content.
+/// The name of an input file by its first bytes: Waypoint IMR header, the binary IMU format, or text (CSV).
+std::string extension_of(std::string_view head) {
+  if (head.size() >= 7 && head.substr(0, 7) == "$IMURAW") return ".imr";
+  for (char c : head) {
+    auto ch = static_cast<unsigned char>(c);
+    if (ch < 9 || (ch > 13 && ch < 32)) return ".bin";
+  }
+  return ".csv";
+}
+
+/// Writes the complete upload of `kind` to a file named after its content,
+/// read from one snapshot (db::read_complete_upload: a file replaced while
+/// it is fetched is still fetched whole).
 fs::path fetch_input(db::Connection& c, std::int64_t flight, const std::string& kind,
                      const fs::path& dir) {
-  auto u = db::find_upload(c, flight, kind, "complete");
-  if (!u) throw PermanentJobError("flight " + std::to_string(flight) + " has no complete " + kind + " upload");
-  db::ChunkReader reader(c, u->id);
-  std::istream in(&reader);
-  // Name by content: Waypoint IMR header, text (CSV), or the binary IMU format.
-  char head[8] = {0};
-  in.read(head, sizeof head);
-  std::streamsize got = in.gcount();
-  std::string ext = ".csv";
-  if (got >= 7 && std::memcmp(head, "$IMURAW", 7) == 0) {
-    ext = ".imr";
-  } else {
-    for (std::streamsize i = 0; i < got; ++i) {
-      auto ch = static_cast<unsigned char>(head[i]);
-      if (ch < 9 || (ch > 13 && ch < 32)) ext = ".bin";
+  constexpr std::size_t kHeadBytes = 8;  // enough for extension_of()
+  std::string head;
+  std::ofstream f;
+  fs::path out;
+  auto open_by_head = [&] {
+    out = dir / (kind + extension_of(head));
+    f.open(out, std::ios::binary);
+    f.write(head.data(), static_cast<std::streamsize>(head.size()));
+  };
+  auto u = db::read_complete_upload(c, flight, kind, [&](std::string_view chunk) {
+    if (!f.is_open()) {
+      const std::size_t take = std::min(kHeadBytes - head.size(), chunk.size());
+      head.append(chunk.substr(0, take));
+      chunk.remove_prefix(take);
+      if (head.size() < kHeadBytes) return;
+      open_by_head();
     }
-  }
-  fs::path out = dir / (kind + ext);
-  std::ofstream f(out, std::ios::binary);
-  f.write(head, got);
-  f << in.rdbuf();
+    f.write(chunk.data(), static_cast<std::streamsize>(chunk.size()));
+  });
+  if (!u) throw PermanentJobError("flight " + std::to_string(flight) + " has no complete " + kind + " upload");
+  if (!f.is_open()) open_by_head();  // a file shorter than the head
+  f.close();
   if (!f) throw std::runtime_error("cannot write " + out.string());
   return out;
 }

@@ -11,10 +11,12 @@
 #include <iterator>
 #include <thread>
 
+#include "db/catalog.hpp"
 #include "db/connection.hpp"
 #include "db/embedded_postgres.hpp"
 #include "db/migrations.hpp"
 #include "db/pool.hpp"
+#include "db/uploads.hpp"
 #include "tests/integration/pg_fixture.hpp"
 
 using namespace strapgrav;
@@ -219,6 +221,75 @@ TEST(Db, EmbeddedClusterIsReusedAndStopsCleanly) {
   }
   EXPECT_FALSE(std::filesystem::exists(dir / "pg" / "postmaster.pid"));
   std::filesystem::remove_all(dir);
+}
+
+namespace {
+
+/// Stores `file` as the complete `kind` upload of `flight` in chunks of `chunk_bytes`; returns its id.
+std::int64_t store_upload(db::Connection& c, std::int64_t flight, const std::string& kind, const std::string& file,
+                          std::size_t chunk_bytes) {
+  db::UploadInfo u = db::begin_upload(c, flight, kind, static_cast<std::int64_t>(file.size()));
+  const std::string no_sha(64, '0');  // the chunks' SHA-256 is the HTTP layer's business
+  int seq = 0;
+  for (std::size_t at = 0; at < file.size(); at += chunk_bytes, ++seq) {
+    const std::size_t n = std::min(chunk_bytes, file.size() - at);
+    db::append_chunk(c, u, seq, static_cast<std::int64_t>(at), file.data() + at, n, no_sha);
+    u.received_bytes += static_cast<std::int64_t>(n);
+  }
+  db::complete_upload(c, u.id, no_sha);
+  return u.id;
+}
+
+}  // namespace
+
+// A job fetching its inputs while the flight's file is replaced (a new
+// upload completed and the old one purged) got the old file cut at the
+// chunk it had reached (issue 13, found by test_soak: jobs failed on
+// "imu.csv:47489: missing value"). read_complete_upload reads from one
+// snapshot: the old file whole.
+TEST(Db, ACompleteUploadIsReadWholeWhileItIsReplaced) {
+  db::Connection c(PgEnvironment::conninfo());
+  db::Connection other(PgEnvironment::conninfo());
+  db::Campaign k;
+  k.org = "o";
+  k.name = "k";
+  k.imu_model = k.imu_serial = "m";
+  db::Flight f;
+  f.campaign_id = db::create_campaign(c, k);
+  f.org = "o";
+  f.name = "f";
+  f.date = "2024-01-01";
+  f.reference_json = "[]";
+  const std::int64_t flight = db::create_flight(c, f);
+  std::string old_file, new_file;
+  for (int i = 0; i < 4000; ++i) old_file += "old row " + std::to_string(i) + "\n";
+  for (int i = 0; i < 4000; ++i) new_file += "new row " + std::to_string(i) + "\n";
+  const std::int64_t old_id = store_upload(c, flight, "imu", old_file, 8192);
+
+  std::string read;
+  int chunks = 0;
+  auto u = db::read_complete_upload(c, flight, "imu", [&](std::string_view chunk) {
+    if (chunks++ == 0) {  // replaced and purged after the first chunk, as the upload route does it
+      store_upload(other, flight, "imu", new_file, 8192);
+      EXPECT_EQ(db::purge_superseded(other, flight, "imu"), 1);
+    }
+    read.append(chunk);
+  });
+  ASSERT_TRUE(u.has_value());
+  EXPECT_EQ(u->id, old_id);
+  EXPECT_GT(chunks, 1);
+  EXPECT_EQ(read.size(), old_file.size());
+  EXPECT_TRUE(read == old_file);
+  // The next read is the new file; a flight without one has none.
+  read.clear();
+  db::read_complete_upload(c, flight, "imu", [&](std::string_view chunk) { read.append(chunk); });
+  EXPECT_TRUE(read == new_file);
+  EXPECT_FALSE(db::read_complete_upload(c, flight, "gnss", [](std::string_view) {}).has_value());
+  // Chunks missing from a complete upload are an error, not a shorter file.
+  c.exec("DELETE FROM upload_chunks WHERE upload_id = (SELECT id FROM uploads WHERE flight_id = $1 AND kind = 'imu'"
+         " AND state = 'complete') AND seq = 2",
+         db::Params().int64(flight));
+  EXPECT_THROW(db::read_complete_upload(c, flight, "imu", [](std::string_view) {}), db::DbError);
 }
 
 STRAPGRAV_PG_TEST_MAIN()
