@@ -141,7 +141,7 @@ class DbUploadSink final : public UploadSink {
   /// Resuming: the digest (and the validator) cover the stored prefix too.
   void feed_stored_prefix() {
     {
-      auto c = pool_.acquire();
+      auto c = pool_.acquire(db::Pool::Use::Bulk);
       db::ChunkReader reader(*c, u_.id);
       std::istream in(&reader);
       for (;;) {
@@ -271,7 +271,7 @@ class DbUploadSink final : public UploadSink {
       lk.unlock();
       try {
         const std::string chunk_sha = sha256_hex(*pending_);
-        auto c = pool_.acquire();
+        auto c = pool_.acquire(db::Pool::Use::Bulk);
         db::append_chunk(*c, u_, pending_seq_, pending_offset_, pending_->data(), pending_->size(),
                          chunk_sha);
       } catch (...) {

@@ -1,40 +1,46 @@
 #include "db/pool.hpp"
 
 #include <algorithm>
+#include <iterator>
 
 namespace strapgrav::db {
 
-Pool::Handle::Handle(Pool* p, std::unique_ptr<Connection> c) noexcept
-    : pool_(p), c_(std::move(c)) {}
+Pool::Handle::Handle(Pool* p, std::unique_ptr<Connection> c, bool bulk) noexcept
+    : pool_(p), c_(std::move(c)), bulk_(bulk) {}
 
-Pool::Handle::Handle(Handle&& o) noexcept : pool_(o.pool_), c_(std::move(o.c_)) {
+Pool::Handle::Handle(Handle&& o) noexcept : pool_(o.pool_), c_(std::move(o.c_)), bulk_(o.bulk_) {
   o.pool_ = nullptr;
 }
 
 Pool::Handle::~Handle() {
-  if (pool_ && c_) pool_->give_back(std::move(c_));
+  if (pool_ && c_) pool_->give_back(std::move(c_), bulk_);
 }
 
 Pool::Pool(std::string conninfo, std::size_t max_size, std::chrono::milliseconds acquire_timeout)
     : conninfo_(std::move(conninfo)), max_(max_size == 0 ? 1 : max_size),
       timeout_(acquire_timeout) {}
 
-Pool::Handle Pool::acquire() {
+Pool::Handle Pool::acquire(Use use) {
+  const bool bulk = use == Use::Bulk;
   std::unique_lock lk(m_);
   auto deadline = std::chrono::steady_clock::now() + timeout_;
   for (;;) {
     if (!idle_.empty()) {
-      std::unique_ptr<Connection> c = std::move(idle_.back());
-      idle_.pop_back();
+      // The most recently returned connection of the same use, else the most recent one.
+      auto it = std::find_if(idle_.rbegin(), idle_.rend(), [bulk](const Idle& i) { return i.bulk == bulk; });
+      if (it == idle_.rend()) it = idle_.rbegin();
+      Idle picked = std::move(*it);
+      idle_.erase(std::next(it).base());
       lk.unlock();
-      if (c->alive()) return Handle(this, std::move(c));
+      std::unique_ptr<Connection> c = std::move(picked.c);
+      if (c->alive()) return Handle(this, std::move(c), bulk || picked.bulk);
       // A dead idle connection (the server restarted or went away): replace it.
       c.reset();
       lk.lock();
       --open_;
       continue;
     }
-    if (open_ < max_) return Handle(this, open_connection(lk));
+    if (open_ < max_) return Handle(this, open_connection(lk), bulk);
     if (cv_.wait_until(lk, deadline) == std::cv_status::timeout && idle_.empty() &&
         open_ >= max_)
       throw DbError("database: no free connection in the pool after " +
@@ -69,12 +75,12 @@ std::unique_ptr<Connection> Pool::open_connection(std::unique_lock<std::mutex>& 
   }
 }
 
-void Pool::give_back(std::unique_ptr<Connection> c) noexcept {
+void Pool::give_back(std::unique_ptr<Connection> c, bool bulk) noexcept {
   bool reuse = c->idle_ok();
   if (!reuse) c.reset();
   std::lock_guard lk(m_);
   if (reuse)
-    idle_.push_back(std::move(c));
+    idle_.push_back({std::move(c), bulk});
   else
     --open_;
   cv_.notify_one();

@@ -30,6 +30,15 @@ namespace strapgrav::db {
  * backoff (reconnect_backoff_min, doubling up to reconnect_backoff_max;
  * reset by a success); acquire() meanwhile fails at once with DbError
  * "08001" instead of every request knocking on a server that is away.
+ *
+ * Bulk work (Use::Bulk: upload chunks written or read, 1-MiB messages) is
+ * lent the idle connections that did bulk work before, ordinary work the
+ * others: libpq keeps a connection's send and receive buffers at the largest
+ * message it carried (about 2 MiB each after a chunk) for the connection's
+ * life. Lent at random, every connection of the pool came to hold them and
+ * the service's memory crept up for minutes (test_soak, issue 13: +12 % after
+ * the warm-up); sorted, the buffers stay with as many connections as bulk
+ * work runs at once.
  */
 class Pool {
  public:
@@ -48,9 +57,16 @@ class Pool {
 
    private:
     friend class Pool;
-    Handle(Pool* p, std::unique_ptr<Connection> c) noexcept;
+    Handle(Pool* p, std::unique_ptr<Connection> c, bool bulk) noexcept;
     Pool* pool_;
     std::unique_ptr<Connection> c_;
+    bool bulk_;  ///< the connection did bulk work (now or before)
+  };
+
+  /// What a connection is borrowed for (see the class comment).
+  enum class Use {
+    Ordinary,  ///< statements with small parameters and results
+    Bulk,      ///< upload chunks (db::kChunkBytes) written or read
   };
 
   /// @param conninfo libpq conninfo or URL; @param max_size upper bound of open connections
@@ -59,8 +75,9 @@ class Pool {
   Pool(const Pool&) = delete;
   Pool& operator=(const Pool&) = delete;
 
-  /// Borrows a connection (opens one if below the bound); throws DbError on time-out.
-  Handle acquire();
+  /// Borrows a connection (opens one if below the bound), an idle one of the
+  /// same use first; throws DbError on time-out.
+  Handle acquire(Use use = Use::Ordinary);
   /// The conninfo the pool connects with (for dedicated LISTEN connections).
   [[nodiscard]] const std::string& conninfo() const noexcept { return conninfo_; }
   /// Upper bound of open connections.
@@ -76,7 +93,12 @@ class Pool {
   static constexpr std::chrono::milliseconds reconnect_backoff_max{1000};
 
  private:
-  void give_back(std::unique_ptr<Connection> c) noexcept;
+  /// An idle connection and whether it did bulk work.
+  struct Idle {
+    std::unique_ptr<Connection> c;
+    bool bulk = false;
+  };
+  void give_back(std::unique_ptr<Connection> c, bool bulk) noexcept;
   /// Opens a connection (a slot is reserved); records the failure for the backoff.
   std::unique_ptr<Connection> open_connection(std::unique_lock<std::mutex>& lk);
   int failures_ = 0;                                ///< failed connection attempts in a row
@@ -86,7 +108,7 @@ class Pool {
   std::chrono::milliseconds timeout_;
   mutable std::mutex m_;
   std::condition_variable cv_;
-  std::vector<std::unique_ptr<Connection>> idle_;
+  std::vector<Idle> idle_;  ///< the most recently returned last
   std::size_t open_ = 0;
 };
 

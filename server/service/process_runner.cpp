@@ -211,7 +211,7 @@ JobRunner make_process_runner(ProcessRunnerOptions options) {
     ctx.progress("fetching inputs", 0.01);
     std::vector<std::string> argv = {options.executable.string(), "process"};
     {
-      auto c = ctx.pool().acquire();
+      auto c = ctx.pool().acquire(db::Pool::Use::Bulk);  // the inputs' chunks
       argv.push_back("--imu");
       argv.push_back(fetch_input(*c, *job.flight_id, "imu", dir).string());
       ctx.check_stop();

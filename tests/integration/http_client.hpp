@@ -62,20 +62,21 @@ class Client {
         for (const auto& [k, v] : headers) req.set(k, v);
         req.body() = body;
         req.prepare_payload();
-        http::write(*stream_, req);
         beast::flat_buffer buf;
+        try {
+          http::write(*stream_, req);
+        } catch (const std::exception&) {
+          // A server may answer early and close before the body is all sent
+          // (a 409 for a colliding upload): read that answer, as RFC 9112
+          // §9.5 asks of a client, before counting the connection broken.
+          if (auto early = early_reply(buf)) return *early;
+          throw;
+        }
         http::response_parser<http::string_body> p;
         p.body_limit(boost::none);
         if (method == "HEAD") p.skip(true);
         http::read(*stream_, buf, p);
-        Reply r;
-        r.status = static_cast<int>(p.get().result_int());
-        r.body = p.get().body();
-        for (const auto& f : p.get()) {
-          std::string k(f.name_string());
-          for (char& ch : k) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
-          r.headers[k] = std::string(f.value());
-        }
+        Reply r = to_reply(p);
         if (!p.get().keep_alive()) stream_.reset();
         return r;
       } catch (const std::exception&) {
@@ -114,13 +115,7 @@ class Client {
       http::response_parser<http::string_body> p;
       p.body_limit(boost::none);
       http::read(s, buf, p);
-      r.status = static_cast<int>(p.get().result_int());
-      r.body = p.get().body();
-      for (const auto& f : p.get()) {
-        std::string k(f.name_string());
-        for (char& ch : k) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
-        r.headers[k] = std::string(f.value());
-      }
+      r = to_reply(p);
     } catch (const std::exception&) {
     }
     return r;
@@ -136,6 +131,32 @@ class Client {
   std::string token_;
   std::optional<beast::tcp_stream> stream_;
   std::size_t broken_ = 0;  ///< failed attempts (see broken_connections())
+
+  /// A parsed response as the tests look at it (header names in lower case).
+  static Reply to_reply(http::response_parser<http::string_body>& p) {
+    Reply r;
+    r.status = static_cast<int>(p.get().result_int());
+    r.body = p.get().body();
+    for (const auto& f : p.get()) {
+      std::string k(f.name_string());
+      for (char& ch : k) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+      r.headers[k] = std::string(f.value());
+    }
+    return r;
+  }
+
+  /// The answer already on the connection after a failed write, if one is there whole.
+  std::optional<Reply> early_reply(beast::flat_buffer& buf) {
+    try {
+      http::response_parser<http::string_body> p;
+      p.body_limit(boost::none);
+      http::read(*stream_, buf, p);
+      stream_.reset();  // the server closes it
+      return to_reply(p);
+    } catch (const std::exception&) {
+      return std::nullopt;
+    }
+  }
 
   void connect() {
     if (stream_) return;

@@ -223,6 +223,37 @@ TEST(Db, EmbeddedClusterIsReusedAndStopsCleanly) {
   std::filesystem::remove_all(dir);
 }
 
+// libpq keeps a connection's buffers at the largest message it carried: bulk
+// work goes to the connections that did bulk work before, ordinary work to
+// the others, so the buffers stay with few connections (test_soak, issue 13).
+TEST(Db, PoolLendsBulkWorkTheConnectionsThatDidItBefore) {
+  db::Pool pool(PgEnvironment::conninfo(), 3);
+  const db::Connection* bulk = nullptr;
+  const db::Connection* ordinary = nullptr;
+  {
+    auto b = pool.acquire(db::Pool::Use::Bulk);
+    auto o = pool.acquire();
+    bulk = &*b;
+    ordinary = &*o;
+    EXPECT_NE(bulk, ordinary);
+  }  // o returned first, b last: plain LIFO would lend b to the next ordinary request
+  for (int round = 0; round < 3; ++round) {
+    {
+      auto o = pool.acquire();
+      EXPECT_EQ(&*o, ordinary) << round;
+    }
+    auto b = pool.acquire(db::Pool::Use::Bulk);
+    EXPECT_EQ(&*b, bulk) << round;
+  }
+  // With only the other kind idle, that one is lent (no new connection).
+  {
+    auto b = pool.acquire(db::Pool::Use::Bulk);
+    auto b2 = pool.acquire(db::Pool::Use::Bulk);
+    EXPECT_EQ(&*b2, ordinary);
+  }
+  EXPECT_EQ(pool.open_count(), 2u);
+}
+
 namespace {
 
 /// Stores `file` as the complete `kind` upload of `flight` in chunks of `chunk_bytes`; returns its id.

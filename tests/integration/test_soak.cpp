@@ -57,7 +57,10 @@ constexpr auto kUploadPause = 200ms;      ///< between two PUTs of one uploader 
 constexpr auto kPollPause = 50ms;         ///< between two GETs of one poller
 constexpr double kRssGrowth = 1.05;       ///< issue 13: RSS growth < 5 % after the warm-up
 constexpr long kFdSlack = 4;              ///< descriptors the end may hold above the warm-up's (a job's pipe and log)
-constexpr long kBackendSlack = 0;         ///< client backends the end may hold above the warm-up's maximum
+/// Client backends `serve --workers 2` may hold: its pool's bound (http threads 4 + 2 per worker + 4,
+/// server/cli/cmd_serve.cpp) and the workers' notification listener (server/service/worker_pool.cpp).
+/// The pool opens connections lazily, so the count may rise after the warm-up up to this bound, never past it.
+constexpr long kServeBackends = 4 + 2 * 2 + 4 + 1;
 constexpr std::size_t kTail = 3;          ///< samples (seconds) of a phase's tail compared
 
 /// The load's length: STRAPGRAV_SOAK_S, else 600 s with STRAPGRAV_LONG=1, else 45 s (CI).
@@ -425,13 +428,16 @@ TEST_F(Soak, ConcurrentUploadsJobsAndPollersLeakNothing) {
             << "[ measure ] serve fds: start " << samples.front().fds << ", after warm-up " << fds_warm
             << ", load max " << max_of(samples, 0, samples.size(), &Sample::fds) << ", end (idle) " << fds_end << "\n"
             << "[ measure ] client backends: after warm-up (max) " << backends_warm << ", load max " << backends_load
-            << ", end " << backends_end << "\n";
+            << ", end " << backends_end << " (bound " << kServeBackends << ")\n"
+            << "[ measure ] serve RSS every 5 s (MiB):";
+  for (std::size_t i = 0; i < samples.size(); i += 5) std::cout << " " << samples[i].rss_kib / 1024;
+  std::cout << "\n";
 
   EXPECT_EQ(stats.failures(), 0u) << "unexpected answers, the first ones:\n" << stats.first_failures();
   EXPECT_LE(static_cast<double>(rss_end), kRssGrowth * static_cast<double>(rss_warm));
   EXPECT_LE(fds_end, fds_warm + kFdSlack);
-  EXPECT_LE(backends_end, backends_warm + kBackendSlack);
-  EXPECT_LE(backends_load, backends_warm + kBackendSlack);
+  EXPECT_LE(backends_load, kServeBackends);
+  EXPECT_LE(backends_end, backends_load);
   for (const char* kind : {"PUT imu", "PUT gnss", "POST job", "GET job", "GET gravity?format=csv"})
     EXPECT_GT(stats.count(kind), 0u) << kind;
   // The service logs every 5xx and every job failure ("error" / "warn" lines).
