@@ -24,11 +24,22 @@ Pool::Handle Pool::acquire(Use use) {
   const bool bulk = use == Use::Bulk;
   std::unique_lock lk(m_);
   auto deadline = std::chrono::steady_clock::now() + timeout_;
+  bool may_open = true;  // false once opening failed while idle connections were there
   for (;;) {
-    if (!idle_.empty()) {
-      // The most recently returned connection of the same use, else the most recent one.
-      auto it = std::find_if(idle_.rbegin(), idle_.rend(), [bulk](const Idle& i) { return i.bulk == bulk; });
-      if (it == idle_.rend()) it = idle_.rbegin();
+    // The most recently returned idle connection of the same use; else a new
+    // one while below the bound; else the most recent idle one of the other use.
+    auto it = std::find_if(idle_.rbegin(), idle_.rend(), [bulk](const Idle& i) { return i.bulk == bulk; });
+    if (it == idle_.rend() && open_ < max_ && may_open) {
+      try {
+        return Handle(this, open_connection(lk), bulk);
+      } catch (...) {  // the server refuses new connections (or is away): an idle one may still work
+        if (idle_.empty()) throw;
+        may_open = false;
+        continue;
+      }
+    }
+    if (it == idle_.rend()) it = idle_.rbegin();
+    if (it != idle_.rend()) {
       Idle picked = std::move(*it);
       idle_.erase(std::next(it).base());
       lk.unlock();
@@ -40,7 +51,6 @@ Pool::Handle Pool::acquire(Use use) {
       --open_;
       continue;
     }
-    if (open_ < max_) return Handle(this, open_connection(lk), bulk);
     if (cv_.wait_until(lk, deadline) == std::cv_status::timeout && idle_.empty() &&
         open_ >= max_)
       throw DbError("database: no free connection in the pool after " +

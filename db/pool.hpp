@@ -38,7 +38,8 @@ namespace strapgrav::db {
  * life. Lent at random, every connection of the pool came to hold them and
  * the service's memory crept up for minutes (test_soak, issue 13: +12 % after
  * the warm-up); sorted, the buffers stay with as many connections as bulk
- * work runs at once.
+ * work runs at once. So a new connection is opened (below the bound) before
+ * one of the other use is lent.
  */
 class Pool {
  public:
@@ -75,8 +76,8 @@ class Pool {
   Pool(const Pool&) = delete;
   Pool& operator=(const Pool&) = delete;
 
-  /// Borrows a connection (opens one if below the bound), an idle one of the
-  /// same use first; throws DbError on time-out.
+  /// Borrows a connection: an idle one of the same use, else a new one while
+  /// below the bound, else an idle one of the other use; throws DbError on time-out.
   Handle acquire(Use use = Use::Ordinary);
   /// The conninfo the pool connects with (for dedicated LISTEN connections).
   [[nodiscard]] const std::string& conninfo() const noexcept { return conninfo_; }

@@ -9,6 +9,7 @@
 #include "db/pool.hpp"
 #include "server/cli/commands.hpp"
 #include "server/service/http_server.hpp"
+#include "server/service/memory_trimmer.hpp"
 #include "server/service/service_database.hpp"
 #include "server/service/service_log.hpp"
 #include "server/service/process_runner.hpp"
@@ -94,6 +95,7 @@ void add_serve(CLI::App& app, Registry& reg) {
     api::Service service(pool, so, api::engine_validators());
     server::HttpServer http(service, h);
     http.start();
+    const server::MemoryTrimmer trimmer;  // a steady resident set under a steady load
     std::unique_ptr<server::WorkerPool> workers;
     if (o->workers > 0) {
       server::WorkerOptions w;

@@ -245,13 +245,17 @@ TEST(Db, PoolLendsBulkWorkTheConnectionsThatDidItBefore) {
     auto b = pool.acquire(db::Pool::Use::Bulk);
     EXPECT_EQ(&*b, bulk) << round;
   }
-  // With only the other kind idle, that one is lent (no new connection).
+  // With only the other kind idle, a new connection while below the bound,
+  // then the other kind.
   {
     auto b = pool.acquire(db::Pool::Use::Bulk);
     auto b2 = pool.acquire(db::Pool::Use::Bulk);
-    EXPECT_EQ(&*b2, ordinary);
+    EXPECT_NE(&*b2, ordinary);
+    EXPECT_EQ(pool.open_count(), 3u);
+    auto b3 = pool.acquire(db::Pool::Use::Bulk);
+    EXPECT_EQ(&*b3, ordinary);
   }
-  EXPECT_EQ(pool.open_count(), 2u);
+  EXPECT_EQ(pool.open_count(), 3u);
 }
 
 namespace {

@@ -61,7 +61,7 @@ constexpr long kFdSlack = 4;              ///< descriptors the end may hold abov
 /// server/cli/cmd_serve.cpp) and the workers' notification listener (server/service/worker_pool.cpp).
 /// The pool opens connections lazily, so the count may rise after the warm-up up to this bound, never past it.
 constexpr long kServeBackends = 4 + 2 * 2 + 4 + 1;
-constexpr std::size_t kTail = 3;          ///< samples (seconds) of a phase's tail compared
+constexpr std::size_t kEndSamples = 5;    ///< the load's last samples (seconds) whose maximum is its end
 
 /// The load's length: STRAPGRAV_SOAK_S, else 600 s with STRAPGRAV_LONG=1, else 45 s (CI).
 double soak_seconds() {
@@ -398,16 +398,19 @@ TEST_F(Soak, ConcurrentUploadsJobsAndPollersLeakNothing) {
   const double load_s = ms_since(load_start) / 1000.0;
   drain_jobs();
 
-  // The phases: the warm-up is the first third of the load; its "end" and
-  // the load's end are each the maximum of their last kTail samples, so one
-  // sample taken during an upload's peak does not decide either alone.
+  // The phases: the warm-up is the first third of the load. The resident
+  // set moves by several MiB from one second to the next (each running
+  // upload holds a few 1-MiB chunk buffers, each fetching job one), so a
+  // phase's RSS is the maximum of its samples: the warm-up's over its second
+  // half, the end's over the last kEndSamples seconds; a leak raises both
+  // the floor and the peaks, a peak alone does not decide.
   std::size_t warm_end = 0;
   while (warm_end < samples.size() && samples[warm_end].t_s < soak_s / 3.0) ++warm_end;
-  ASSERT_GE(warm_end, kTail);
-  ASSERT_GE(samples.size(), warm_end + kTail);
+  ASSERT_GE(warm_end, 2u);
+  ASSERT_GE(samples.size(), warm_end + kEndSamples);
   const long rss_start = samples.front().rss_kib;
-  const long rss_warm = max_of(samples, warm_end - kTail, warm_end, &Sample::rss_kib);
-  const long rss_end = max_of(samples, samples.size() - kTail, samples.size(), &Sample::rss_kib);
+  const long rss_warm = max_of(samples, warm_end / 2, warm_end, &Sample::rss_kib);
+  const long rss_end = max_of(samples, samples.size() - kEndSamples, samples.size(), &Sample::rss_kib);
   const long fds_warm = samples[warm_end - 1].fds;
   const long backends_warm = max_of(samples, 0, warm_end, &Sample::backends);
   const long backends_load = max_of(samples, 0, samples.size(), &Sample::backends);
