@@ -16,9 +16,10 @@ Pool::Handle::~Handle() {
   if (pool_ && c_) pool_->give_back(std::move(c_), bulk_);
 }
 
-Pool::Pool(std::string conninfo, std::size_t max_size, std::chrono::milliseconds acquire_timeout)
+Pool::Pool(std::string conninfo, std::size_t max_size, std::chrono::milliseconds acquire_timeout,
+           std::chrono::milliseconds max_idle)
     : conninfo_(std::move(conninfo)), max_(max_size == 0 ? 1 : max_size),
-      timeout_(acquire_timeout) {}
+      timeout_(acquire_timeout), max_idle_(max_idle) {}
 
 Pool::Handle Pool::acquire(Use use) {
   const bool bulk = use == Use::Bulk;
@@ -88,12 +89,26 @@ std::unique_ptr<Connection> Pool::open_connection(std::unique_lock<std::mutex>& 
 void Pool::give_back(std::unique_ptr<Connection> c, bool bulk) noexcept {
   bool reuse = c->idle_ok();
   if (!reuse) c.reset();
-  std::lock_guard lk(m_);
-  if (reuse)
-    idle_.push_back({std::move(c), bulk});
-  else
-    --open_;
-  cv_.notify_one();
+  const auto now = std::chrono::steady_clock::now();
+  std::vector<Idle> stale;  // closed outside the lock
+  {
+    std::lock_guard lk(m_);
+    for (auto it = idle_.begin(); it != idle_.end();) {
+      if (now - it->since < max_idle_) {
+        ++it;
+        continue;
+      }
+      stale.push_back(std::move(*it));
+      it = idle_.erase(it);
+      --open_;
+    }
+    if (reuse)
+      idle_.push_back({std::move(c), bulk, now});
+    else
+      --open_;
+  }
+  // Bulk and ordinary waiters wait on one condition: wake them all.
+  cv_.notify_all();
 }
 
 int Pool::connect_failures() const {

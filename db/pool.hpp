@@ -39,7 +39,9 @@ namespace strapgrav::db {
  * the service's memory crept up for minutes (test_soak, issue 13: +12 % after
  * the warm-up); sorted, the buffers stay with as many connections as bulk
  * work runs at once. So a new connection is opened (below the bound) before
- * one of the other use is lent.
+ * one of the other use is lent. A connection idle for `max_idle` is closed
+ * when another one comes back: the pool, and the buffers with it, follows the
+ * concurrency of the last seconds, not the highest there ever was.
  */
 class Pool {
  public:
@@ -70,9 +72,12 @@ class Pool {
     Bulk,      ///< upload chunks (db::kChunkBytes) written or read
   };
 
-  /// @param conninfo libpq conninfo or URL; @param max_size upper bound of open connections
+  /// @param conninfo libpq conninfo or URL; @param max_size upper bound of open connections;
+  /// @param acquire_timeout longest wait of acquire(); @param max_idle an idle connection
+  /// unused this long is closed (see the class comment)
   Pool(std::string conninfo, std::size_t max_size,
-       std::chrono::milliseconds acquire_timeout = std::chrono::seconds(10));
+       std::chrono::milliseconds acquire_timeout = std::chrono::seconds(10),
+       std::chrono::milliseconds max_idle = std::chrono::seconds(10));
   Pool(const Pool&) = delete;
   Pool& operator=(const Pool&) = delete;
 
@@ -98,6 +103,7 @@ class Pool {
   struct Idle {
     std::unique_ptr<Connection> c;
     bool bulk = false;
+    std::chrono::steady_clock::time_point since;  ///< returned at
   };
   void give_back(std::unique_ptr<Connection> c, bool bulk) noexcept;
   /// Opens a connection (a slot is reserved); records the failure for the backoff.
@@ -107,6 +113,7 @@ class Pool {
   std::string conninfo_;
   std::size_t max_;
   std::chrono::milliseconds timeout_;
+  std::chrono::milliseconds max_idle_;
   mutable std::mutex m_;
   std::condition_variable cv_;
   std::vector<Idle> idle_;  ///< the most recently returned last

@@ -6,6 +6,7 @@
 
 #include "db/pool.hpp"
 #include "server/cli/commands.hpp"
+#include "server/service/memory_trimmer.hpp"
 #include "server/service/service_database.hpp"
 #include "server/service/service_log.hpp"
 #include "server/service/process_runner.hpp"
@@ -59,6 +60,7 @@ void add_worker(CLI::App& app, Registry& reg) {
     w.heartbeat_s = o->heartbeat_s;
     if (!o->data.empty()) w.work_root = std::filesystem::path(o->data) / "work";
     w.shutdown_grace = std::chrono::milliseconds(static_cast<long>(o->grace_s * 1000));
+    const server::MemoryTrimmer trimmer;  // inputs are fetched in 1-MiB chunks, job after job
     server::WorkerPool workers(pool, w, server::make_process_runner());
     workers.start();
     int sig = 0;

@@ -4,7 +4,10 @@
 
 namespace strapgrav::server {
 
-MemoryTrimmer::MemoryTrimmer(std::chrono::milliseconds period) : period_(period), thread_([this] { run(); }) {}
+MemoryTrimmer::MemoryTrimmer(std::chrono::milliseconds period) : period_(period) {
+  ::mallopt(M_MMAP_THRESHOLD, kMmapThresholdBytes);
+  thread_ = std::thread([this] { run(); });
+}
 
 MemoryTrimmer::~MemoryTrimmer() {
   {

@@ -258,6 +258,25 @@ TEST(Db, PoolLendsBulkWorkTheConnectionsThatDidItBefore) {
   EXPECT_EQ(pool.open_count(), 3u);
 }
 
+// Connections idle for max_idle are closed when another one comes back: the
+// pool follows the recent concurrency, not its highest.
+TEST(Db, PoolClosesConnectionsIdleForMaxIdle) {
+  db::Pool pool(PgEnvironment::conninfo(), 4, std::chrono::seconds(10), std::chrono::milliseconds(300));
+  {
+    auto a = pool.acquire();
+    auto b = pool.acquire(db::Pool::Use::Bulk);
+    auto c = pool.acquire();
+  }
+  EXPECT_EQ(pool.open_count(), 3u);
+  { auto a = pool.acquire(); }  // returned within max_idle: nothing closed
+  EXPECT_EQ(pool.open_count(), 3u);
+  std::this_thread::sleep_for(std::chrono::milliseconds(400));
+  { auto a = pool.acquire(); }  // the two others were idle longer
+  EXPECT_EQ(pool.open_count(), 1u);
+  auto again = pool.acquire(db::Pool::Use::Bulk);
+  EXPECT_EQ(again->exec("SELECT 1").int64(0, 0), 1);
+}
+
 namespace {
 
 /// Stores `file` as the complete `kind` upload of `flight` in chunks of `chunk_bytes`; returns its id.
