@@ -9,6 +9,7 @@
 #include <istream>
 #include <mutex>
 #include <thread>
+#include <vector>
 
 #include "api/crypto.hpp"
 #include "db/uploads.hpp"
@@ -119,6 +120,47 @@ class ValidationFeed : public std::streambuf {
   bool consumer_done_ = false;
 };
 
+/**
+ * @brief The chunk buffers of one request, reused: a chunk handed to the
+ *        storer and the validator comes back here when both let it go.
+ * Each new 1-MiB buffer is written into fresh pages (256 page faults, and
+ * with `serve`'s mmap threshold of 256 KiB an mmap and munmap per chunk);
+ * a request needs at most 2 + ValidationFeed's depth of them at once.
+ */
+class ChunkBuffers : public std::enable_shared_from_this<ChunkBuffers> {
+ public:
+  /// An empty buffer with room for one chunk.
+  std::unique_ptr<std::string> take() {
+    std::unique_ptr<std::string> b;
+    {
+      std::lock_guard lk(m_);
+      if (!free_.empty()) {
+        b = std::move(free_.back());
+        free_.pop_back();
+      }
+    }
+    if (!b) b = std::make_unique<std::string>();
+    b->clear();
+    b->reserve(db::kChunkBytes);
+    return b;
+  }
+  /// The buffer as a shared chunk that returns here when its last holder drops it.
+  std::shared_ptr<const std::string> share(std::unique_ptr<std::string> b) {
+    return {b.release(), [self = shared_from_this()](const std::string* p) { self->give_back(p); }};
+  }
+
+ private:
+  static constexpr std::size_t kKept = 8;
+  std::mutex m_;
+  std::vector<std::unique_ptr<std::string>> free_;
+
+  void give_back(const std::string* p) {
+    std::unique_ptr<std::string> b(const_cast<std::string*>(p));
+    std::lock_guard lk(m_);
+    if (free_.size() < kKept) free_.push_back(std::move(b));
+  }
+};
+
 /// The sink of one request: buffers at most one chunk, stores each full
 /// chunk, and feeds the validator as the chunks go by.
 class DbUploadSink final : public UploadSink {
@@ -128,7 +170,6 @@ class DbUploadSink final : public UploadSink {
       : pool_(pool), u_(std::move(upload)), offset_(u_.received_bytes), seq_(u_.chunks),
         body_bytes_(body_bytes), validator_(std::move(validator)),
         gnss_format_(std::move(gnss_format)) {
-    buf_.reserve(db::kChunkBytes);
     if (validator_) start_validation();
     try {
       if (u_.received_bytes > 0) feed_stored_prefix();
@@ -161,11 +202,11 @@ class DbUploadSink final : public UploadSink {
     if (received_ > body_bytes_)
       throw ApiError(400, "bad_request", "body longer than Content-Length");
     while (size > 0) {
-      std::size_t take = std::min(size, db::kChunkBytes - buf_.size());
-      buf_.append(data, take);
+      std::size_t take = std::min(size, db::kChunkBytes - buf_->size());
+      buf_->append(data, take);
       data += take;
       size -= take;
-      if (buf_.size() == db::kChunkBytes) flush();
+      if (buf_->size() == db::kChunkBytes) flush();
     }
   }
 
@@ -245,7 +286,8 @@ class DbUploadSink final : public UploadSink {
   std::uint64_t received_ = 0;
   FileValidator validator_;
   nlohmann::json gnss_format_;
-  std::string buf_;
+  std::shared_ptr<ChunkBuffers> buffers_ = std::make_shared<ChunkBuffers>();
+  std::unique_ptr<std::string> buf_ = buffers_->take();  // the chunk being filled
   Sha256 whole_;
   bool done_ = false;
   bool purge_ = false;
@@ -295,10 +337,10 @@ class DbUploadSink final : public UploadSink {
   }
 
   void flush() {
-    if (buf_.empty()) return;
-    whole_.update(buf_.data(), buf_.size());
+    if (buf_->empty()) return;
+    whole_.update(buf_->data(), buf_->size());
     drain();
-    auto chunk = std::make_shared<const std::string>(std::move(buf_));
+    std::shared_ptr<const std::string> chunk = buffers_->share(std::move(buf_));
     {
       std::lock_guard lk(m_);
       pending_ = chunk;
@@ -308,8 +350,7 @@ class DbUploadSink final : public UploadSink {
     }
     offset_ += static_cast<std::int64_t>(chunk->size());
     ++seq_;
-    buf_ = std::string();
-    buf_.reserve(db::kChunkBytes);
+    buf_ = buffers_->take();
     if (!storer_.joinable()) storer_ = std::thread([this] { store_loop(); });
     cv_.notify_all();
     if (feed_) feed_->push(std::move(chunk));  // waits while the parser is kDepth chunks behind

@@ -96,6 +96,7 @@ strapgrav_integration_test(test_dashboard LIBS ${SERVICE_LIBS} TIMEOUT 300)
 if(TARGET test_dashboard)
   add_dependencies(test_dashboard strapgrav)
 endif()
+
 # Soak (issue 13): `strapgrav serve` under concurrent uploads, jobs and
 # pollers for STRAPGRAV_SOAK_S seconds (45; STRAPGRAV_LONG=1: 600); RSS,
 # descriptors and database backends must not grow after the warm-up.
