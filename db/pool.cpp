@@ -30,7 +30,11 @@ Pool::Handle Pool::acquire(Use use) {
     // The most recently returned idle connection of the same use; else a new
     // one while below the bound; else the most recent idle one of the other use.
     auto it = std::find_if(idle_.rbegin(), idle_.rend(), [bulk](const Idle& i) { return i.bulk == bulk; });
-    if (it == idle_.rend() && open_ < max_ && may_open) {
+    // With no idle connection left, opening is the only way: it is tried
+    // again (and its failure thrown) even after an earlier failure, else a
+    // server that went away with idle connections in the pool left this loop
+    // spinning once they had all been found dead (test_pg_restart).
+    if (it == idle_.rend() && open_ < max_ && (may_open || idle_.empty())) {
       try {
         return Handle(this, open_connection(lk), bulk);
       } catch (...) {  // the server refuses new connections (or is away): an idle one may still work
