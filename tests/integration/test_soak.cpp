@@ -226,6 +226,18 @@ class Soak : public ::testing::Test {
 
   RequestStats stats;
   std::atomic<bool> stop{false};
+  std::atomic<bool> quiet{false};  ///< the load threads wait (park) at their next step
+  std::atomic<int> parked{0};      ///< load threads waiting
+  /// Waits here while the load is paused for a quiet measurement.
+  void park() {
+    if (!quiet) return;
+    ++parked;
+    while (quiet && !stop) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    --parked;
+  }
+  /// serve's RSS with nothing in flight: every load thread parked, no job
+  /// queued or running, and a trim period (memory_trimmer: 2 s) passed.
+  long quiet_rss_kib();
   std::chrono::steady_clock::time_point load_start;
   std::mutex m;  ///< guards jobs and samples
   std::vector<QueuedJob> jobs;
@@ -244,6 +256,7 @@ void Soak::upload_loop(int who) {
   int stored[2] = {0, 0};  // variant on the server (alone only); both flights start with variant 0
   for (long round = 0; !stop; ++round) {
     for (std::size_t k = 0; k < files.size() && !stop; ++k) {
+      park();
       const FileVariants& f = files[k];
       const int v = static_cast<int>((round / 2) % 2);
       const std::vector<int> ok = alone ? std::vector<int>{stored[k] == v ? 200 : 201} : std::vector<int>{200, 201, 409};
@@ -268,6 +281,7 @@ void Soak::submit_loop(int who) {
   const std::string& flight = flights[static_cast<std::size_t>(who % 2)];
   std::vector<QueuedJob> open;
   for (int n = 0; !stop; ++n) {
+    park();
     Reply q = timed(c, "POST job", "POST", flight + "/jobs", {202}, json{{"config", job_config}}.dump(),
                     {{"Content-Type", "application/json"}});
     if (q.status == 202) {
@@ -310,6 +324,7 @@ void Soak::submit_loop(int who) {
 void Soak::poll_loop(int who) {
   Client c(port, token);
   for (long n = who; !stop; ++n) {
+    park();
     const std::size_t fl = static_cast<std::size_t>(n / 6) % flights.size();
     switch (n % 6) {
       case 0: {
@@ -363,6 +378,21 @@ void Soak::sample_loop() {
   }
 }
 
+long Soak::quiet_rss_kib() {
+  const int load_threads = kUploaders + kSubmitters + kPollers;
+  if (!stop) {
+    quiet = true;
+    EXPECT_TRUE(eventually([&] { return parked == load_threads; }, 60s)) << parked << " of " << load_threads << " parked";
+  }
+  EXPECT_TRUE(eventually([&] {
+    return pool->acquire()->exec("SELECT count(*) FROM jobs WHERE state IN ('queued', 'running')").int64(0, 0) == 0;
+  }, 60s)) << "jobs still queued or running";
+  std::this_thread::sleep_for(3s);
+  const long rss = rss_kib(serve);
+  quiet = false;
+  return rss;
+}
+
 /// Every queued job reached a final state: succeeded, or cancelled when asked.
 void Soak::drain_jobs() {
   Client c(port, token);
@@ -392,11 +422,18 @@ TEST_F(Soak, ConcurrentUploadsJobsAndPollersLeakNothing) {
   for (int i = 0; i < kUploaders; ++i) threads.emplace_back([this, i] { upload_loop(i); });
   for (int i = 0; i < kSubmitters; ++i) threads.emplace_back([this, i] { submit_loop(i); });
   for (int i = 0; i < kPollers; ++i) threads.emplace_back([this, i] { poll_loop(i); });
+  // The leak check compares serve's RSS at two quiet moments, after the
+  // warm-up (the first third) and after the load: under load it moves by
+  // several MiB from second to second (each running upload holds a few
+  // 1-MiB chunk buffers, each fetching job one), which says nothing of a leak.
+  std::this_thread::sleep_until(load_start + std::chrono::milliseconds(static_cast<long>(soak_s * 1000 / 3)));
+  const long rss_warm_quiet = quiet_rss_kib();
   std::this_thread::sleep_until(load_start + std::chrono::milliseconds(static_cast<long>(soak_s * 1000)));
   stop = true;
   for (auto& t : threads) t.join();  // each thread's Client closes its connection as it ends
   const double load_s = ms_since(load_start) / 1000.0;
   drain_jobs();
+  const long rss_end_quiet = quiet_rss_kib();
 
   // The phases: the warm-up is the first third of the load. The resident
   // set moves by several MiB from one second to the next (each running
@@ -437,7 +474,10 @@ TEST_F(Soak, ConcurrentUploadsJobsAndPollersLeakNothing) {
   std::cout << "\n";
 
   EXPECT_EQ(stats.failures(), 0u) << "unexpected answers, the first ones:\n" << stats.first_failures();
-  EXPECT_LE(static_cast<double>(rss_end), kRssGrowth * static_cast<double>(rss_warm));
+  std::cout << "[ measure ] serve RSS at rest: after the warm-up " << mib(rss_warm_quiet) << " MiB, after the load "
+            << mib(rss_end_quiet) << " MiB ("
+            << 100.0 * (static_cast<double>(rss_end_quiet) / static_cast<double>(rss_warm_quiet) - 1.0) << " %)\n";
+  EXPECT_LE(static_cast<double>(rss_end_quiet), kRssGrowth * static_cast<double>(rss_warm_quiet));
   EXPECT_LE(fds_end, fds_warm + kFdSlack);
   EXPECT_LE(backends_load, kServeBackends);
   EXPECT_LE(backends_end, backends_load);
