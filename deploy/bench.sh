@@ -12,7 +12,7 @@ if [ "${1:-}" = service ]; then
   bash deploy/install-deps.sh
   cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
   cmake --build build -j"$(nproc)" --target test_http_bench
-  exec ./build/test_http_bench
+  STRAPGRAV_BENCH_MIB=${STRAPGRAV_BENCH_MIB:-256} exec ./build/test_http_bench
 fi
 bash deploy/build.sh
 ./build/engine_bench --benchmark_min_time=1

@@ -6,7 +6,7 @@
 #  1. build-asan (clang-14, -fsanitize=address,undefined, libFuzzer coverage
 #     on every library): the fuzz targets of tests/fuzz, the formats and
 #     estimation unit tests and the HTTP/database integration tests.
-#  2. Each fuzz target for FUZZ_SECONDS (15; STRAPGRAV_LONG=1: 300) over its
+#  2. Each fuzz target for FUZZ_SECONDS (6; STRAPGRAV_LONG=1: 300) over its
 #     committed corpus, two at a time (2 cores): a crash, a sanitizer report,
 #     an exception other than InputError, a broken property or an input
 #     slower than 10 s fails the run; the reproducer is left in
@@ -26,7 +26,7 @@ cd "$(dirname "$0")/.."
 bash deploy/install-deps.sh
 root=$PWD
 jobs=$(nproc)
-fuzz_seconds=15
+fuzz_seconds=6
 if [ "${STRAPGRAV_LONG:-0}" = 1 ]; then fuzz_seconds=300; fi
 
 # The engine's fuzz targets (readers and parsers) run in every CI run; the
@@ -41,9 +41,13 @@ SERVICE_FUZZERS=(fuzz_router fuzz_http_request)
 # The engine's readers and the filter's numerics (fast, no simulation of a
 # whole flight: those are covered by the ordinary suite and take minutes
 # under ASan).
+# In the bounded CI form five of them (the fresh-clone run of the whole
+# suite reached 41.5 min of CI's 40 with twelve and 15-s fuzzing); all
+# twelve with STRAPGRAV_LONG=1 or STRAPGRAV_SANITIZE_SERVICE=1.
 ASAN_UNIT=(test_field_formats test_gnss_columns test_gravity_csv test_json_text test_product_export
            test_series_check test_series_files test_series_io test_processing_config
            test_kalman_filter test_lowpass_variance test_rts_smoother)
+ASAN_UNIT_BOUNDED=(test_field_formats test_gnss_columns test_series_io test_kalman_filter test_rts_smoother)
 # The service's request handling end to end (HTTP, uploads, validators, the
 # database layer and the job queue).
 ASAN_INTEGRATION=(test_http test_http_hardening test_http_contract test_job_queue)
@@ -56,6 +60,7 @@ else
   echo "== sanitizers: bounded form: the engine's fuzz targets and unit tests under ASan+UBSan, the service tests"
   echo "   under TSan; the service's fuzz targets and its integration tests under ASan with STRAPGRAV_LONG=1"
   ASAN_INTEGRATION=()
+  ASAN_UNIT=("${ASAN_UNIT_BOUNDED[@]}")
 fi
 
 step_start=0

@@ -136,7 +136,9 @@ TEST_F(Bench, UploadThroughputOnLoopback) {
   validated_http.start();
   Client c(validated_http.port(), token);
   const std::int64_t fid = flight(c);
-  const std::size_t mib = std::getenv("STRAPGRAV_BENCH_MIB") ? std::strtoul(std::getenv("STRAPGRAV_BENCH_MIB"), nullptr, 10) : 256;
+  // 64 MiB in the test suite (a bounded form: the figure is the benchmark's,
+  // `bash deploy/bench.sh service`, which sends 256 MiB).
+  const std::size_t mib = std::getenv("STRAPGRAV_BENCH_MIB") ? std::strtoul(std::getenv("STRAPGRAV_BENCH_MIB"), nullptr, 10) : 64;
   const std::string data = imu_csv(mib << 20);
   double best = 0;
   for (int run = 0; run < 2; ++run) {
