@@ -41,13 +41,13 @@ SERVICE_FUZZERS=(fuzz_router fuzz_http_request)
 # The engine's readers and the filter's numerics (fast, no simulation of a
 # whole flight: those are covered by the ordinary suite and take minutes
 # under ASan).
-# In the bounded CI form five of them (the fresh-clone run of the whole
+# In the bounded CI form four of them (the fresh-clone run of the whole
 # suite reached 41.5 min of CI's 40 with twelve and 15-s fuzzing); all
 # twelve with STRAPGRAV_LONG=1 or STRAPGRAV_SANITIZE_SERVICE=1.
 ASAN_UNIT=(test_field_formats test_gnss_columns test_gravity_csv test_json_text test_product_export
            test_series_check test_series_files test_series_io test_processing_config
            test_kalman_filter test_lowpass_variance test_rts_smoother)
-ASAN_UNIT_BOUNDED=(test_field_formats test_gnss_columns test_series_io test_kalman_filter test_rts_smoother)
+ASAN_UNIT_BOUNDED=(test_field_formats test_gnss_columns test_series_io test_rts_smoother)  # test_kalman_filter: 67 s under ASan
 # The service's request handling end to end (HTTP, uploads, validators, the
 # database layer and the job queue).
 ASAN_INTEGRATION=(test_http test_http_hardening test_http_contract test_job_queue)
