@@ -50,10 +50,10 @@ ASAN_UNIT=(test_field_formats test_gnss_columns test_gravity_csv test_json_text 
 ASAN_UNIT_BOUNDED=(test_field_formats test_gnss_columns test_series_io test_rts_smoother)  # test_kalman_filter: 67 s under ASan
 # The service's request handling end to end (HTTP, uploads, validators, the
 # database layer and the job queue).
-ASAN_INTEGRATION=(test_http test_http_hardening test_http_contract test_job_queue)
+ASAN_INTEGRATION=(test_http test_http_uploads test_http_hardening test_http_contract test_job_queue)
 # Everything with threads: HTTP I/O and handler threads, upload streaming,
 # the worker pool and its lease keeper, the queue under concurrent workers.
-TSAN_TESTS=(test_http test_job_queue test_workers)
+TSAN_TESTS=(test_http test_http_uploads test_job_queue test_workers)
 if [ "${STRAPGRAV_LONG:-0}" = 1 ] || [ "${STRAPGRAV_SANITIZE_SERVICE:-0}" = 1 ]; then
   FUZZERS+=("${SERVICE_FUZZERS[@]}")
 else

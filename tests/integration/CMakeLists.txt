@@ -43,6 +43,7 @@ target_compile_options(sg_test_worker PRIVATE ${STRAPGRAV_WARNINGS})
 
 strapgrav_integration_test(test_openapi LIBS ${SERVICE_LIBS})
 strapgrav_integration_test(test_http LIBS ${SERVICE_LIBS})
+strapgrav_integration_test(test_http_uploads LIBS ${SERVICE_LIBS})
 strapgrav_integration_test(test_http_hardening LIBS ${SERVICE_LIBS})
 strapgrav_integration_test(test_http_contract LIBS ${SERVICE_LIBS})
 strapgrav_integration_test(test_workers LIBS ${SERVICE_LIBS})
