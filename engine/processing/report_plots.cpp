@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 
 #include "engine/core/units.hpp"
 #include "engine/formats/svg_plot.hpp"
@@ -84,35 +85,34 @@ std::string track_plot(const ProcessResult& r) {
   return p.svg();
 }
 
-std::string height_plot(const ProcessResult& r) {
-  SvgPlot p("height", "Height", "time since start, h", "ellipsoidal height, m");
+/// One quantity of the smoothed epochs against time (height, speed, temperature).
+SvgPlot epoch_series_plot(const ProcessResult& r, const char* id, const char* title, const char* y_label,
+                          const char* colour, const std::function<double(const SmoothedEpoch&)>& value) {
+  SvgPlot p(id, title, "time since start, h", y_label);
   p.set_size(760, 220);
-  std::vector<double> t, h;
-  for (const SmoothedEpoch& e : r.epochs) t.push_back(hours(r, e.nav.time_s)), h.push_back(e.nav.h_m);
-  p.line("", "#1f77b4", t, h);
-  return p.svg();
+  std::vector<double> t, y;
+  for (const SmoothedEpoch& e : r.epochs) t.push_back(hours(r, e.nav.time_s)), y.push_back(value(e));
+  p.line("", colour, t, y);
+  return p;
+}
+
+std::string height_plot(const ProcessResult& r) {
+  return epoch_series_plot(r, "height", "Height", "ellipsoidal height, m", "#1f77b4",
+                           [](const SmoothedEpoch& e) { return e.nav.h_m; })
+      .svg();
 }
 
 std::string speed_plot(const ProcessResult& r) {
-  SvgPlot p("speed", "Ground speed", "time since start, h", "speed, m/s");
-  p.set_size(760, 220);
-  std::vector<double> t, v;
-  for (const SmoothedEpoch& e : r.epochs)
-    t.push_back(hours(r, e.nav.time_s)), v.push_back(e.nav.vel_ned_mps.head<2>().norm());
-  p.line("", "#2ca02c", t, v);
-  return p.svg();
+  return epoch_series_plot(r, "speed", "Ground speed", "speed, m/s", "#2ca02c",
+                           [](const SmoothedEpoch& e) { return e.nav.vel_ned_mps.head<2>().norm(); })
+      .svg();
 }
 
 std::string temperature_plot(const ProcessResult& r) {
-  SvgPlot p("temperature", "Sensor temperature", "time since start, h", "temperature, °C");
-  p.set_size(760, 220);
-  std::vector<double> t, c;
-  bool any = false;
-  for (const SmoothedEpoch& e : r.epochs) {
-    t.push_back(hours(r, e.nav.time_s)), c.push_back(e.temp_c);
-    any = any || std::isfinite(e.temp_c);
-  }
-  p.line("", "#d62728", t, c);
+  SvgPlot p = epoch_series_plot(r, "temperature", "Sensor temperature", "temperature, °C", "#d62728",
+                                [](const SmoothedEpoch& e) { return e.temp_c; });
+  const bool any = std::any_of(r.epochs.begin(), r.epochs.end(),
+                               [](const SmoothedEpoch& e) { return std::isfinite(e.temp_c); });
   if (!any) p.note("no sensor temperature in the IMU data");
   return p.svg();
 }
