@@ -35,6 +35,12 @@ void require(bool ok, const std::string& what) {
 
 bool positive_finite(double v) { return std::isfinite(v) && v > 0.0; }
 
+/// The configuration, validated (before the members built from it).
+const GravityFilterConfig& validated(const GravityFilterConfig& config) {
+  config.validate();
+  return config;
+}
+
 /// σ per component: the fix's where present, the default where NaN.
 Vector3d sigma_or_default(const Vector3d& given, const Vector3d& def, const char* what,
                           double t) {
@@ -86,9 +92,8 @@ void GravityFilterConfig::validate() const {
 
 GravityFilter::GravityFilter(const GravityFilterConfig& config, const NavState& initial,
                              const AuxiliaryState& aux)
-    : config_(config), nav_(initial), aux_(aux), acc_(config.transition),
-      smoother_(config.storage) {
-  config_.validate();
+    : config_(validated(config)), nav_(initial), aux_(aux), acc_(config.transition),
+      smoother_(config.storage, transition_pattern(config.model)) {
   if (!std::isfinite(initial.time_s) || !std::isfinite(initial.lat_rad) ||
       !std::isfinite(initial.lon_rad) || !std::isfinite(initial.h_m) ||
       !initial.vel_ned_mps.allFinite() || !initial.q_nb.coeffs().allFinite())

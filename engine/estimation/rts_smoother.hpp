@@ -34,7 +34,10 @@
  *
  * ## Memory
  * Each epoch is packed into one fixed-size record (Φ, x⁻, x⁺, f, the upper
- * triangles of P⁻ and P⁺, the caller's payload). Records are kept in a
+ * triangles of P⁻ and P⁺, the caller's payload). Φ is stored on the pattern
+ * of entries the caller declares can be non-zero (the error model's
+ * structural pattern: 205 of 576 for strapgrav's 24 states, a third of each
+ * record; every entry outside it is checked to be exactly zero). Records are kept in a
  * memory buffer of a configurable budget; a full buffer is appended to a
  * temporary file (std::tmpfile(), or an unlinked file in a given directory),
  * and the backward pass reads the file back chunk by chunk in reverse. Peak
@@ -173,20 +176,45 @@ class RtsSmoother {
     const Matrix& p_smoothed_next;
   };
 
-  /// @param storage memory budget and spill location
-  explicit RtsSmoother(const SmootherStorage& storage = {})
-      : store_(kRecordBytes, storage) {}
+  /// Entries of Φ that can be non-zero (true); Φ must be exactly zero elsewhere.
+  using Pattern = Eigen::Matrix<bool, N, N>;
 
-  /// Size of one stored epoch, bytes.
+  /**
+   * @param storage     memory budget and spill location
+   * @param phi_pattern the entries of Φ a record holds (default: all); the
+   *                    others must be exactly zero in every epoch added
+   */
+  explicit RtsSmoother(const SmootherStorage& storage = {},
+                       const Pattern& phi_pattern = Pattern::Constant(true))
+      : phi_stored_(entries(phi_pattern, true)),
+        phi_zero_(entries(phi_pattern, false)),
+        store_(record_bytes(), storage) {}
+
+  /// Size of one stored epoch with a dense Φ pattern (the largest), bytes.
   static constexpr std::size_t kRecordBytes =
       sizeof(double) * (1 + N * N + 3 * N + N * (N + 1)) + sizeof(Payload);
 
-  /// Append the next epoch (time order).
+  /// Size of one stored epoch with this smoother's Φ pattern, bytes.
+  [[nodiscard]] std::size_t record_bytes() const {
+    return kRecordBytes - sizeof(double) * phi_zero_.size();
+  }
+
+  /**
+   * @brief Append the next epoch (time order).
+   * @throws std::invalid_argument if it is earlier than the previous one
+   * @throws std::logic_error if Φ has a non-zero entry outside the pattern
+   */
   void add(const Epoch& e) {
     if (!(e.time_s >= last_time_))
       throw std::invalid_argument("RTS smoother: epoch at t = " + std::to_string(e.time_s) +
                                   " s is before the previous one at t = " +
                                   std::to_string(last_time_) + " s");
+    for (const int k : phi_zero_)
+      if (e.phi.data()[k] != 0.0)
+        throw std::logic_error("RTS smoother: Φ(" + std::to_string(k % N) + ", " +
+                               std::to_string(k / N) + ") = " + std::to_string(e.phi.data()[k]) +
+                               " at t = " + std::to_string(e.time_s) +
+                               " s is outside the declared pattern of Φ");
     last_time_ = e.time_s;
     pack(e, store_.append());
   }
@@ -318,10 +346,18 @@ class RtsSmoother {
     return in;
   }
 
-  static void pack(const Epoch& e, unsigned char* out) {
+  /// Column-major indices of the entries of `pattern` equal to `value`.
+  static std::vector<int> entries(const Pattern& pattern, bool value) {
+    std::vector<int> k;
+    for (int i = 0; i < N * N; ++i)
+      if (pattern.data()[i] == value) k.push_back(i);
+    return k;
+  }
+
+  void pack(const Epoch& e, unsigned char* out) const {
     constexpr auto n = static_cast<std::size_t>(N);
     out = put(out, &e.time_s, 1);
-    out = put(out, e.phi.data(), n * n);
+    for (const int k : phi_stored_) out = put(out, e.phi.data() + k, 1);
     out = put(out, e.x_prior.data(), n);
     out = put(out, e.x_post.data(), n);
     out = put(out, e.feedback.data(), n);
@@ -330,10 +366,11 @@ class RtsSmoother {
     std::memcpy(out, &e.payload, sizeof(Payload));
   }
 
-  static void unpack(const unsigned char* in, Epoch& e) {
+  void unpack(const unsigned char* in, Epoch& e) const {
     constexpr auto n = static_cast<std::size_t>(N);
     in = get(in, &e.time_s, 1);
-    in = get(in, e.phi.data(), n * n);
+    e.phi.setZero();
+    for (const int k : phi_stored_) in = get(in, e.phi.data() + k, 1);
     in = get(in, e.x_prior.data(), n);
     in = get(in, e.x_post.data(), n);
     in = get(in, e.feedback.data(), n);
@@ -342,6 +379,8 @@ class RtsSmoother {
     std::memcpy(&e.payload, in, sizeof(Payload));
   }
 
+  std::vector<int> phi_stored_;  // column-major indices of Φ's stored entries
+  std::vector<int> phi_zero_;    // … and of those that must be zero
   ReverseRecordStore store_;
   double last_time_ = -std::numeric_limits<double>::infinity();
 };

@@ -3,6 +3,9 @@
 #include <array>
 #include <cmath>
 
+#include <Eigen/Geometry>
+
+#include "engine/core/units.hpp"
 #include "engine/earth/earth.hpp"
 #include "engine/nav/detail/sparse_rows.hpp"
 
@@ -223,6 +226,44 @@ ErrorMatrix transition_third_order(const ErrorMatrix& a) {
   sa.multiply(mid, phi);
   phi.diagonal().array() += 1.0;  // I + A (I + A/2 (I + A/3))
   return phi;
+}
+
+ErrorPattern transition_pattern(const ErrorModelConfig& config) {
+  // Three points far from any special case: no zero latitude, velocity or
+  // force component, and attitudes without a zero entry in C_b^n.
+  struct Generic {
+    double lat_deg, h_m, vn, ve, vd, fn, fe, fd, roll_deg, pitch_deg, yaw_deg;
+  };
+  constexpr std::array<Generic, 3> points{{{31.7, 812.0, 61.3, -37.9, 1.7, 0.83, -0.41, -9.62, 7.3, -4.1, 37.0},
+                                           {-52.3, 4420.0, -18.2, 93.4, -2.9, -1.37, 2.21, -10.4, -23.0, 11.0, 151.0},
+                                           {68.9, 2100.0, 7.9, 4.4, 0.6, 0.12, 0.27, -9.71, 2.9, 1.3, -98.0}}};
+  ErrorPattern reach = ErrorPattern::Constant(false);
+  for (int i = 0; i < kNumErrorStates; ++i) reach(i, i) = true;
+  for (const Generic& g : points) {
+    LinearizationPoint p;
+    p.lat_rad = g.lat_deg * kDeg_rad;
+    p.h_m = g.h_m;
+    p.vel_ned_mps = Vector3d(g.vn, g.ve, g.vd);
+    p.f_ned_mps2 = Vector3d(g.fn, g.fe, g.fd);
+    p.c_nb = (Eigen::AngleAxisd(g.yaw_deg * kDeg_rad, Vector3d::UnitZ()) *
+              Eigen::AngleAxisd(g.pitch_deg * kDeg_rad, Vector3d::UnitY()) *
+              Eigen::AngleAxisd(g.roll_deg * kDeg_rad, Vector3d::UnitX()))
+                 .toRotationMatrix();
+    p.horizontal_speed_mps = std::hypot(g.vn, g.ve);
+    reach = reach.array() || (system_matrix(p, config).array() != 0.0);
+  }
+  // Transitive closure: add i ← k ← j until nothing changes (≤ log₂ 24 rounds).
+  for (bool grew = true; grew;) {
+    grew = false;
+    ErrorPattern next = reach;
+    for (int i = 0; i < kNumErrorStates; ++i)
+      for (int k = 0; k < kNumErrorStates; ++k)
+        if (reach(i, k))
+          for (int j = 0; j < kNumErrorStates; ++j) next(i, j) = next(i, j) || reach(k, j);
+    grew = next != reach;
+    reach = next;
+  }
+  return reach;
 }
 
 AuxiliaryState propagate_auxiliary(const AuxiliaryState& aux, const ErrorMatrix& phi) {

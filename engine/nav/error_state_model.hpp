@@ -124,6 +124,21 @@ struct LinearizationPoint {
  */
 [[nodiscard]] ErrorMatrix transition_third_order(const ErrorMatrix& a);
 
+/// Which entries of an error-state matrix can be non-zero.
+using ErrorPattern = Eigen::Matrix<bool, kNumErrorStates, kNumErrorStates>;
+
+/**
+ * @brief The entries of Φ that can be non-zero for this configuration, over
+ *        any number of intervals: the transitive closure of the pattern of
+ *        I + F (Φ is a power series in F and a product of such over the
+ *        intervals, so its support is the states reachable through F).
+ *        F's pattern is the union over three generic linearization points
+ *        (every coordinate, velocity and force component non-zero, C a
+ *        generic rotation), so no entry is zero by coincidence. Outside it Φ
+ *        is exactly zero: the RTS smoother stores only these entries.
+ */
+[[nodiscard]] ErrorPattern transition_pattern(const ErrorModelConfig& config);
+
 /**
  * @brief Discrete propagation of the auxiliary nominal over an interval with
  *        the auxiliary block of Φ (the processes' deterministic part), so that

@@ -10,6 +10,8 @@
 
 #include <cstdlib>
 #include <cstring>
+#include <stdexcept>
+#include <string>
 #include <filesystem>
 #include <random>
 #include <vector>
@@ -103,10 +105,12 @@ struct Nominal {
 template <int N>
 void rts_solution(const Problem<N>& pb, bool closed_loop, const SmootherStorage& storage,
                   Eigen::VectorXd& mean, Eigen::MatrixXd& cov_blocks,
-                  Eigen::MatrixXd* lag_blocks = nullptr) {
+                  Eigen::MatrixXd* lag_blocks = nullptr,
+                  const typename RtsSmoother<N, Nominal<N>>::Pattern& phi_pattern =
+                      RtsSmoother<N, Nominal<N>>::Pattern::Constant(true)) {
   using Vec = Eigen::Matrix<double, N, 1>;
   using Smoother = RtsSmoother<N, Nominal<N>>;
-  Smoother sm(storage);
+  Smoother sm(storage, phi_pattern);
   const int k_n = pb.epochs();
   Vec nominal = closed_loop ? pb.m0 : Vec::Zero();
   KalmanFilter<N> kf(closed_loop ? Vec::Zero() : pb.m0, pb.p0);
@@ -353,7 +357,43 @@ TEST(RtsSmoother, TwentyFourStateModelEqualsBatch) {
     Eigen::MatrixXd cov;
     rts_solution(pb, true, {}, mean, cov);
     expect_equal_to_batch<kNumErrorStates>(pb, mean, cov, 1e-9);
+    // Φ stored on the model's structural pattern: the same numbers, exactly,
+    // from records a third the size of Φ (spilled, so the file holds them too).
+    Eigen::VectorXd mean_p;
+    Eigen::MatrixXd cov_p;
+    SmootherStorage tiny;
+    tiny.memory_budget_bytes = 1;
+    rts_solution(pb, true, tiny, mean_p, cov_p, nullptr, transition_pattern(cfg));
+    EXPECT_EQ((mean - mean_p).cwiseAbs().maxCoeff(), 0.0);
+    EXPECT_EQ((cov - cov_p).cwiseAbs().maxCoeff(), 0.0);
   }
+}
+
+// A record holds Φ only on the declared pattern, and a Φ with a non-zero
+// outside it is refused (a wrong pattern would silently drop a coupling).
+TEST(RtsSmoother, StoresPhiOnItsPatternAndRefusesNonZerosOutside) {
+  using Sm = RtsSmoother<3, int>;
+  Sm::Pattern pattern = Sm::Pattern::Constant(false);
+  pattern.diagonal().setConstant(true);
+  pattern(0, 1) = true;
+  Sm sm({}, pattern);
+  EXPECT_EQ(Sm::kRecordBytes - sm.record_bytes(), 5 * sizeof(double));
+  EXPECT_EQ(Sm().record_bytes(), Sm::kRecordBytes);
+  Sm::Epoch e;
+  e.time_s = 0.0;
+  e.p_prior = Eigen::Matrix3d::Identity();
+  e.p_post = Eigen::Matrix3d::Identity();
+  e.phi(0, 1) = 0.25;
+  sm.add(e);
+  e.time_s = 1.0;
+  e.phi(2, 0) = 1e-300;
+  try {
+    sm.add(e);
+    ADD_FAILURE() << "a non-zero outside the pattern was accepted";
+  } catch (const std::logic_error& err) {
+    EXPECT_NE(std::string(err.what()).find("Φ(2, 0)"), std::string::npos) << err.what();
+  }
+  EXPECT_EQ(sm.size(), 1u);
 }
 
 TEST(RtsSmoother, RefusesEpochsOutOfOrderAndBadCovariance) {

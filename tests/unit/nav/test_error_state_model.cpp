@@ -237,6 +237,46 @@ TEST(ErrorStateModel, AccumulatedTransitionMatchesProduct) {
   EXPECT_GE(es.eigenvalues().minCoeff(), -1e-25);
 }
 
+// The structural pattern of Φ holds every non-zero of the transition over
+// 20 s of manoeuvres (200 intervals multiplied, as the filter's Φ since the
+// stored epoch), in both accumulation modes; and it is far from dense (the
+// RTS smoother stores only its entries).
+TEST(ErrorStateModel, TransitionPatternHoldsEveryNonZeroOfPhi) {
+  const ErrorModelConfig cfg = full_config();
+  const ErrorPattern pattern = transition_pattern(cfg);
+  const auto stored = pattern.count();
+  EXPECT_LT(stored, kNumErrorStates * kNumErrorStates / 2);
+  EXPECT_GE(stored, 150);  // nav block, biases into it, δg into δv, the gravity process
+  for (int i = 0; i < kNumErrorStates; ++i) EXPECT_TRUE(pattern(i, i));
+  const NavState start = initial_state();
+  const auto imu = make_imu(start.time_s, 20.0);
+  const NormalGravityModel gravity;
+  for (const TransitionMode mode : {TransitionMode::kSecondOrderMean, TransitionMode::kProduct}) {
+    TransitionAccumulator acc(mode);
+    ErrorMatrix since = ErrorMatrix::Identity();
+    NavState s = start;
+    for (std::size_t k = 0; k < imu.size(); ++k) {
+      const NavState next = mechanize(s, k == 0 ? imu[k] : imu[k - 1], imu[k], gravity);
+      acc.add(s, next, imu[k].dv_mps, cfg);
+      s = next;
+      if (acc.steps() == 30) {  // 0.1 s
+        const ErrorMatrix phi = acc.transition(cfg);
+        EXPECT_TRUE(((phi.array() != 0.0) && !pattern.array()).count() == 0);
+        since = (phi * since).eval();
+        acc.reset();
+      }
+    }
+    Eigen::Index outside = 0;
+    for (int r = 0; r < kNumErrorStates; ++r)
+      for (int c = 0; c < kNumErrorStates; ++c)
+        if (since(r, c) != 0.0 && !pattern(r, c)) ++outside;
+    EXPECT_EQ(outside, 0);
+    // Every stored entry is reached by these manoeuvres: the pattern is not
+    // padded (up to entries whose terms cancel exactly).
+    EXPECT_GT((since.array() != 0.0).count(), stored - 10);
+  }
+}
+
 // H_position and H_velocity with a lever arm, checked by perturbing the true
 // state: the predicted antenna position/velocity of the estimate minus the
 // true antenna position/velocity equals H·δx (central differences).
