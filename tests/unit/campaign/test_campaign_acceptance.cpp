@@ -308,6 +308,19 @@ CampaignScenario acceptance_campaign() {
 //    put into the biases). That is why a bias per line makes the products
 //    worse against the truth, and a bias per flight (3 unknowns, not 23)
 //    better.
+// The within-line floor by source (2026-12-22, this test's thermal-BSC run
+// with sources switched off by hand; RMS with each line's true mean removed,
+// L = 120 / 240 s): everything 0.68 / 0.59; an ideal IMU (the GNSS model
+// alone: 1/1/2 cm white, 1/1/2 cm correlated over 300 s) 0.52 / 0.24; an
+// ideal GNSS (the IMU alone) 0.48 / 0.50, of which the accelerometers'
+// white noise 0.42 / 0.28 and the gyros 0.17 at 240 s, the rest (≈ 0.37 at
+// 240 s) the residuals of the lab BSC in flight (scale, cross-coupling,
+// thermal), not the bias instability (0.68 → 0.67 without it). Both
+// sensors ideal: 0.06 before levelling, 0.22 after a bias per flight (the
+// directional filtering above fitted as biases). So at L = 120 s the GNSS
+// alone is above the 0.5 target, and a longer filter stops helping at the
+// calibration residuals: 0.5 needs a better calibration in flight (issue
+// 16), not another adjustment.
 TEST(CampaignAcceptance, NavigationGradeCampaignWithFixedTemperatureBsc) {
   const CampaignScenario c = acceptance_campaign();
   ASSERT_GE(c.flights.size(), 3u);
