@@ -534,6 +534,38 @@ TEST(TemperatureProfile, WarmUpAndDrift) {
   EXPECT_NEAR(sensor_temperature_c(s, 5.0 * 3600.0), sensor_temperature_c(base, 18000.0) - 4.0, 1e-12);
 }
 
+// The cabin table: linear between its points, held outside, added to the
+// warm-up; its JSON round-trips and its errors name the key.
+TEST(TemperatureProfile, CabinTable) {
+  TemperatureProfileSpec s;
+  const TemperatureProfileSpec base;
+  s.cabin_t_s = {0.0, 1000.0, 3000.0};
+  s.cabin_c = {5.0, -10.0, -6.0};
+  EXPECT_NEAR(sensor_temperature_c(s, -500.0), sensor_temperature_c(base, -500.0) + 5.0, 1e-12);
+  EXPECT_NEAR(sensor_temperature_c(s, 500.0), sensor_temperature_c(base, 500.0) - 2.5, 1e-12);
+  EXPECT_NEAR(sensor_temperature_c(s, 2000.0), sensor_temperature_c(base, 2000.0) - 8.0, 1e-12);
+  EXPECT_NEAR(sensor_temperature_c(s, 9000.0), sensor_temperature_c(base, 9000.0) - 6.0, 1e-12);
+  const nlohmann::json echo = to_json(s);
+  JsonObject oe(echo, "echo");
+  const TemperatureProfileSpec back = temperature_profile_spec_from_json(oe);
+  EXPECT_EQ(back.cabin_t_s, s.cabin_t_s);
+  EXPECT_EQ(back.cabin_c, s.cabin_c);
+  EXPECT_FALSE(to_json(base).contains("cabin_t_s"));
+  auto err = [](const std::string& text) -> std::string {
+    const nlohmann::json jj = nlohmann::json::parse(text);
+    JsonObject oo(jj, "scenario.temperature");
+    try {
+      (void)temperature_profile_spec_from_json(oo);
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "no error";
+  };
+  EXPECT_NE(err(R"({"cabin_t_s": [0, 10], "cabin_c": [1]})").find("scenario.temperature.cabin_t_s"),
+            std::string::npos);
+  EXPECT_NE(err(R"({"cabin_t_s": [0, 0], "cabin_c": [1, 2]})").find("increase strictly"), std::string::npos);
+}
+
 TEST(TemperatureProfile, Json) {
   const nlohmann::json j = nlohmann::json::parse(
       R"({"ambient_c": -5, "operating_c": 40, "warmup_tau_s": 3600, "power_on_s": -600,
