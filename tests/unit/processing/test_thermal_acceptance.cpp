@@ -1,0 +1,62 @@
+// Issue 16 acceptance: accuracy with the whole sensor. 4-h flights
+// (tests/unit/processing/thermal_flight.hpp) with the documented
+// navigation-grade profile as it is (1 µg bias instability, 1.5 µg/°C +
+// 0.02 µg/°C² Z thermal bias, 4 µg/√Hz, turn-on biases, scale factors,
+// misalignments), a sensor temperature that follows a cabin (an hour of
+// warm-up on a hot apron, 10–20 °C of cooling in the climb, swings on the
+// lines, hot parking), and a thermal BSC from a separate lab session of the
+// same sensor model (its own seed, 15/25/35/45/55 °C), processed as a crew
+// does (`process --calibration`, drift correction). Five seeds, listed.
+// Bounded form at 100 Hz; STRAPGRAV_LONG=1 at the profile's 300 Hz.
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "tests/unit/processing/thermal_flight.hpp"
+
+using namespace strapgrav;
+using namespace strapgrav::test;
+
+namespace {
+
+std::string seed_label(const char* what, unsigned seed) {
+  return std::string(what).append(", seed ").append(std::to_string(seed));
+}
+
+}  // namespace
+
+// The calibrated flights: dgd RMS against the truth and the σ ratio (error
+// RMS / reported σ RMS) of N, E, D, pooled over the five flights' line
+// samples; and the same flights uncalibrated, whose σ must cover their
+// error (issue 16: the 6-h bench flight's 15 mGal is not called 1 mGal).
+TEST(ThermalAcceptance, FourHourCabinFlightsWithASeparateLabCalibration_Long) {
+  PooledFigures calibrated, raw;
+  for (unsigned seed : kThermalSeeds) {
+    const Scenario s = thermal_survey(seed);
+    const ThermalFlight flight(s);
+    const CalibrationDocument doc = separate_lab_thermal_bsc(s, seed + 5000u);
+    const CalibrationHook hook = make_calibration_hook(doc, 1.0 / s.imu_rate_hz);
+    const ThermalRun r = flight.process(processed_as_calibrated(doc), hook.correct);
+    print_run(seed_label("thermal BSC, drift-corrected", seed), r);
+    EXPECT_GT(r.result.end_s - r.result.start_s, 3.9 * 3600.0);
+    EXPECT_GT(r.temp_max_c - r.temp_min_c, 10.0);  // the cabin swings
+    ASSERT_GT(r.accuracy.samples, 1000u);
+    calibrated.add(r);
+    const ThermalRun u = flight.process();
+    print_run(seed_label("uncalibrated", seed), u);
+    raw.add(u);
+  }
+  const Eigen::Vector3d e = calibrated.rms_error(), q = calibrated.ratio();
+  std::printf("pooled, thermal BSC: error RMS N/E/D %.3f %.3f %.3f mGal, sigma RMS %.3f %.3f %.3f, ratio %.2f %.2f %.2f\n",
+              e.x(), e.y(), e.z(), calibrated.rms_sigma().x(), calibrated.rms_sigma().y(), calibrated.rms_sigma().z(),
+              q.x(), q.y(), q.z());
+  const Eigen::Vector3d ue = raw.rms_error(), uq = raw.ratio();
+  std::printf("pooled, uncalibrated: error RMS N/E/D %.3f %.3f %.3f mGal, ratio %.2f %.2f %.2f\n", ue.x(), ue.y(),
+              ue.z(), uq.x(), uq.y(), uq.z());
+  EXPECT_LE(e.z(), 1.0);
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_GE(q[k], 0.7) << "calibrated, component " << "NED"[k];
+    EXPECT_LE(q[k], 1.4) << "calibrated, component " << "NED"[k];
+    EXPECT_LE(uq[k], 1.4) << "uncalibrated, component " << "NED"[k];
+  }
+}
