@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "engine/processing/thermal_calibration_variance.hpp"
+
 namespace strapgrav {
 
 namespace {
@@ -48,7 +50,8 @@ std::vector<double> held_bias_sigma_mps2(const std::vector<SmoothedEpoch>& epoch
   const bool thermal = !pz.empty() && thermal_residual(imu) > 0.0;
   const double temp0_c = statics.empty() ? epochs.front().temp_c : mean_temperature_c(epochs, statics.front());
   const double temp1_c = statics.size() < 2 ? temp0_c : mean_temperature_c(epochs, statics.back());
-  const double p0 = thermal && std::isfinite(temp0_c) ? pz.value(temp0_c) : kNaN;
+  const ThermalBiasUncertainty& cal = imu.accel_z_thermal_calibration;
+  const double p0 = thermal && cal.empty() && std::isfinite(temp0_c) ? pz.value(temp0_c) : kNaN;
   const double dp1 = std::isfinite(temp1_c) ? pz.value(temp1_c) - p0 : kNaN;
   for (std::size_t o = 0; o < times_s.size(); ++o) {
     const double t = std::clamp(times_s[o], t0, std::max(t0, t1));
@@ -60,6 +63,10 @@ std::vector<double> held_bias_sigma_mps2(const std::vector<SmoothedEpoch>& epoch
       if (times_s[o] < t0) dp = 0.0;
       if (bridge && std::isfinite(dp1)) dp -= dp1 * (t - t0) / (t1 - t0);
       sd_thermal = thermal_residual(imu) * std::abs(dp);
+    } else if (!cal.empty() && times_s[o] >= t0) {
+      // The calibration's own statement (thermal_calibration_variance.hpp).
+      const double u = bridge ? (t - t0) / (t1 - t0) : 0.0;
+      sd_thermal = thermal_calibration_sigma_mps2(cal, temperature_at_c(epochs, times_s[o]), temp0_c, temp1_c, u);
     }
     out[o] = std::sqrt(var_rw + sd_thermal * sd_thermal);
   }

@@ -20,6 +20,9 @@
  *   and with the drift correction r·|ΔP(t) − ΔP(t₁)(t − t₀)/(t₁ − t₀)|,
  *   what a linear removal leaves of it. Without it an uncalibrated 6-h
  *   flight states σ_D ≈ 1 mGal beside a 15-mGal error (issue 13, defect 9).
+ *   When a thermal calibration states its own uncertainty
+ *   (imu.accel_z_thermal_calibration, thermal_calibration_variance.hpp),
+ *   that replaces the fraction r.
  *
  * The 120-s low-pass reduces neither: both vary over hours.
  */

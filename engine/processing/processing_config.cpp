@@ -159,8 +159,12 @@ FilterImuModel filter_imu_model(const std::string& profile) {
   return m;
 }
 
+void resolve_thermal_calibration(FilterImuModel& m, const ThermalBiasUncertainty& u) {
+  if (std::isnan(m.accel_thermal_residual) && !u.empty()) m.accel_z_thermal_calibration = u;
+}
+
 void resolve_thermal_residual(FilterImuModel& m, bool thermally_calibrated) {
-  if (std::isnan(m.accel_thermal_residual))
+  if (std::isnan(m.accel_thermal_residual) && m.accel_z_thermal_calibration.empty())
     m.accel_thermal_residual = thermally_calibrated ? kThermalCalibrationResidual : 1.0;
 }
 

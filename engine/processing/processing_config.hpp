@@ -70,6 +70,24 @@
 namespace strapgrav {
 
 /// Sensor noise as the filter models it (SI).
+/**
+ * @brief What a thermal calibration states it knows of the z
+ *        accelerometer's bias as a function of temperature: the 1-σ of the
+ *        coefficients c_k of its polynomial Σ c_k (T − ref_c)^k (from the
+ *        fit's residual scatter over the lab's temperatures and repetitions,
+ *        thermal_fit.hpp). The bias change it leaves between two sensor
+ *        temperatures is Σ δc_k ((T − ref_c)^k − (T₀ − ref_c)^k); c₀ cancels.
+ */
+struct ThermalBiasUncertainty {
+  double ref_c = kNaN;                   ///< T_ref of the polynomial, °C
+  std::vector<double> coeff_sigmas_mps2; ///< σ(c_k), m/s²/°C^k, k = 0 … degree
+  double temp_min_c = kNaN;              ///< calibrated range (the model is clamped outside), °C
+  double temp_max_c = kNaN;              ///< calibrated range, °C
+
+  /// True when no calibration stated it.
+  [[nodiscard]] bool empty() const { return coeff_sigmas_mps2.size() < 2; }
+};
+
 struct FilterImuModel {
   std::string profile = "navigation-grade";  ///< the profile the values came from
   double vrw_mps_per_rts = 0.0;              ///< accelerometer white noise, m/s/√s
@@ -86,6 +104,12 @@ struct FilterImuModel {
   /// kThermalCalibrationResidual after a temperature-dependent calibration;
   /// NaN: not configured, resolve_thermal_residual decides (1 until then).
   double accel_thermal_residual = kNaN;
+  /// The thermal calibration's own uncertainty of the z bias curve; when
+  /// set (resolve_thermal_calibration), the held vertical product's σ
+  /// carries it instead of the fraction accel_thermal_residual of the
+  /// profile's drift. Not part of the config file: it comes with the
+  /// calibration document.
+  ThermalBiasUncertainty accel_z_thermal_calibration;
   /// The class figure of the accelerometer triad's non-orthogonality, rad:
   /// with the profile's off-diagonal terms independent of RMS σ_m, the
   /// symmetric parts m_xz + m_zx and m_yz + m_zy have σ √2·σ_m
@@ -113,6 +137,15 @@ inline constexpr double kThermalCalibrationResidual = 1.74 / 22.0;
  *        else 1. A configured value is kept.
  */
 void resolve_thermal_residual(FilterImuModel& m, bool thermally_calibrated);
+
+/**
+ * @brief Takes the thermal calibration's own uncertainty of the z bias
+ *        curve (thermal_calibration_uncertainty()) for the held product's σ,
+ *        unless imu.accel_thermal_residual is configured (a configured
+ *        fraction is kept). Call before resolve_thermal_residual, which then
+ *        leaves the fraction unset.
+ */
+void resolve_thermal_calibration(FilterImuModel& m, const ThermalBiasUncertainty& u);
 
 /// The residual in effect (1 while unresolved).
 [[nodiscard]] double thermal_residual(const FilterImuModel& m);

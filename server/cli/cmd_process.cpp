@@ -15,6 +15,7 @@
 #include "engine/processing/process.hpp"
 #include "engine/processing/process_outputs.hpp"
 #include "engine/processing/processing_config_example.hpp"
+#include "engine/processing/thermal_calibration_variance.hpp"
 #include "server/cli/commands.hpp"
 #include "server/cli/progress_bar.hpp"
 
@@ -90,7 +91,10 @@ void add_process(CLI::App& app, Registry& reg) {
     std::optional<CalibrationDocument> doc;
     if (!o->calibration.empty()) doc = read_calibration(o->calibration);
     // What the σ carries of the thermal drift depends on whether the
-    // calibration removes it (processing_config.hpp, accel_thermal_residual).
+    // calibration removes it: the thermal document's own uncertainty of the
+    // z bias curve (thermal_calibration_variance.hpp), else a fraction of the
+    // profile's drift (processing_config.hpp, accel_thermal_residual).
+    if (doc) resolve_thermal_calibration(cfg.imu, thermal_calibration_uncertainty(*doc));
     resolve_thermal_residual(cfg.imu, doc && (doc->method == CalibrationMethod::Thermal ||
                                               doc->method == CalibrationMethod::Lut));
     // And what it carries of the z accelerometer's cross-coupling: the

@@ -18,6 +18,7 @@
 #include "engine/calibration/thermal_fit.hpp"
 #include "engine/processing/cross_coupling_variance.hpp"
 #include "engine/processing/process.hpp"
+#include "engine/processing/thermal_calibration_variance.hpp"
 #include "engine/simulation/lab_scenario.hpp"
 #include "engine/simulation/lab_simulation.hpp"
 #include "engine/simulation/simulator.hpp"
@@ -164,11 +165,13 @@ struct ThermalFlight {
 };
 
 /// How `process --calibration` processes a flight with a thermal document:
-/// the thermal residual and the cross-coupling σ it resolves, and the
-/// closure's linear drift correction.
+/// the calibration's thermal uncertainty, the thermal residual and the
+/// cross-coupling σ it resolves, and the closure's linear drift correction.
 inline std::function<void(ProcessingConfig&)> processed_as_calibrated(const CalibrationDocument& doc) {
   const double coupling_rad = calibration_cross_coupling_sigma_rad(doc);
-  return [coupling_rad](ProcessingConfig& c) {
+  const ThermalBiasUncertainty thermal = thermal_calibration_uncertainty(doc);
+  return [coupling_rad, thermal](ProcessingConfig& c) {
+    resolve_thermal_calibration(c.imu, thermal);
     resolve_thermal_residual(c.imu, true);
     resolve_cross_coupling_sigma(c.imu, coupling_rad);
     c.drift_correction = true;

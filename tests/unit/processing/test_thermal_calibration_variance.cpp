@@ -1,0 +1,83 @@
+// What a thermal calibration leaves of the thermal drift, from its own
+// coefficient σ (engine/processing/thermal_calibration_variance.hpp).
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "engine/processing/thermal_calibration_variance.hpp"
+
+using namespace strapgrav;
+
+namespace {
+
+/// A degree-2 uncertainty about 35 °C over 15–55 °C.
+ThermalBiasUncertainty quadratic() {
+  ThermalBiasUncertainty u;
+  u.ref_c = 35.0;
+  u.temp_min_c = 15.0;
+  u.temp_max_c = 55.0;
+  u.coeff_sigmas_mps2 = {1e-5, 2e-8, 3e-10};
+  return u;
+}
+
+}  // namespace
+
+TEST(ThermalCalibrationVariance, PropagatesTheCoefficientSigmasToTheChangeSinceThePark) {
+  const ThermalBiasUncertainty u = quadratic();
+  // No change of temperature, no change of bias (c₀ cancels).
+  EXPECT_DOUBLE_EQ(thermal_calibration_sigma_mps2(u, 40.0, 40.0, 40.0, 0.0), 0.0);
+  // T₀ = 30, T = 45: d₁ = 15, d₂ = 10² − 5² = 75.
+  const double expect = std::hypot(2e-8 * 15.0, 3e-10 * 75.0);
+  EXPECT_NEAR(thermal_calibration_sigma_mps2(u, 45.0, 30.0, 30.0, 0.0), expect, 1e-15);
+  // The drift correction ties the product to the post-flight temperature:
+  // at t₁ (u = 1) nothing is left when T = T(t₁).
+  EXPECT_NEAR(thermal_calibration_sigma_mps2(u, 45.0, 30.0, 45.0, 1.0), 0.0, 1e-18);
+  EXPECT_NEAR(thermal_calibration_sigma_mps2(u, 45.0, 30.0, 45.0, 0.5), 0.5 * expect, 1e-15);
+  // Clamped to the calibrated range, as the correction is.
+  EXPECT_DOUBLE_EQ(thermal_calibration_sigma_mps2(u, 70.0, 30.0, 30.0, 0.0),
+                   thermal_calibration_sigma_mps2(u, 55.0, 30.0, 30.0, 0.0));
+  // Without a statement, nothing.
+  EXPECT_DOUBLE_EQ(thermal_calibration_sigma_mps2({}, 45.0, 30.0, 30.0, 0.0), 0.0);
+}
+
+TEST(ThermalCalibrationVariance, TakesTheZBiasCurveOfAThermalDocument) {
+  CalibrationDocument doc;
+  EXPECT_TRUE(thermal_calibration_uncertainty(doc).empty());  // not thermal
+  doc.method = CalibrationMethod::Thermal;
+  ThermalCalibration t;
+  t.model = "bsc";
+  t.ref_c = 33.0;
+  t.temp_min_c = 14.0;
+  t.temp_max_c = 52.0;
+  t.parameter_names = {"bias_x", "bias_y", "bias_z"};
+  t.coeff_sigmas = {{1, 2, 3}, {4, 5, 6}, {7e-6, 8e-8, 9e-10}};
+  doc.thermal = t;
+  const ThermalBiasUncertainty u = thermal_calibration_uncertainty(doc);
+  ASSERT_FALSE(u.empty());
+  EXPECT_EQ(u.coeff_sigmas_mps2, (std::vector<double>{7e-6, 8e-8, 9e-10}));
+  EXPECT_DOUBLE_EQ(u.ref_c, 33.0);
+  EXPECT_DOUBLE_EQ(u.temp_max_c, 52.0);
+  // A fit without redundancy states nothing.
+  doc.thermal->coeff_sigmas[2][1] = std::nan("");
+  EXPECT_TRUE(thermal_calibration_uncertainty(doc).empty());
+  // The 1-D approach: its own coefficients.
+  doc.thermal->model = "zbias";
+  doc.thermal->zbias_coeff_sigmas = {1e-6, 2e-8};
+  EXPECT_EQ(thermal_calibration_uncertainty(doc).coeff_sigmas_mps2, (std::vector<double>{1e-6, 2e-8}));
+}
+
+// A configured fraction is kept; otherwise the calibration's statement
+// replaces it, and resolve_thermal_residual leaves the fraction unset.
+TEST(ThermalCalibrationVariance, ResolvesBeforeTheFraction) {
+  FilterImuModel m;
+  resolve_thermal_calibration(m, quadratic());
+  resolve_thermal_residual(m, true);
+  EXPECT_FALSE(m.accel_z_thermal_calibration.empty());
+  EXPECT_TRUE(std::isnan(m.accel_thermal_residual));
+  FilterImuModel configured;
+  configured.accel_thermal_residual = 0.2;
+  resolve_thermal_calibration(configured, quadratic());
+  resolve_thermal_residual(configured, true);
+  EXPECT_TRUE(configured.accel_z_thermal_calibration.empty());
+  EXPECT_DOUBLE_EQ(configured.accel_thermal_residual, 0.2);
+}
