@@ -60,3 +60,18 @@ TEST(ThermalAcceptance, FourHourCabinFlightsWithASeparateLabCalibration_Long) {
     EXPECT_LE(uq[k], 1.4) << "uncalibrated, component " << "NED"[k];
   }
 }
+
+// The 6-h bench flight (tests/data/survey_6h.json: the default warming
+// sensor, 15 → 35 °C) processed uncalibrated, as deploy/bench.sh does: its
+// error is many mGal and its σ must say so (issue 16: "the 6-h bench
+// flight's 15 mGal is not called 1 mGal"). Bounded at 100 Hz.
+TEST(ThermalAcceptance, UncalibratedBenchFlightStatesItsError_Long) {
+  Scenario s = read_scenario_file(STRAPGRAV_SOURCE_DIR "/tests/data/survey_6h.json");
+  if (!long_run()) s.imu_rate_hz = 100.0;
+  const ThermalRun r = ThermalFlight(s).process();
+  print_run("6-h bench flight, uncalibrated", r);
+  ASSERT_GT(r.accuracy.samples, 1000u);
+  EXPECT_GT(r.accuracy.rms_error_mgal.z(), 5.0);  // not a 1-mGal flight
+  EXPECT_GT(r.ratio.z(), 0.5);
+  EXPECT_LE(r.ratio.z(), 1.4);  // and its σ says so
+}
