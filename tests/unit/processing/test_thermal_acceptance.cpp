@@ -29,6 +29,11 @@ std::string seed_label(const char* what, unsigned seed) {
 // RMS / reported σ RMS) of N, E, D, pooled over the five flights' line
 // samples; and the same flights uncalibrated, whose σ must cover their
 // error (issue 16: the 6-h bench flight's 15 mGal is not called 1 mGal).
+// Measured, 100 Hz / 300 Hz: D 0.811 / 0.824 mGal (per flight 0.72–0.91),
+// ratios N/E/D 1.18 1.22 1.10 / 1.15 1.17 1.11 (D 0.45 while the held σ
+// took 8 % of the profile's thermal drift, thermal_calibration_variance.hpp);
+// uncalibrated D 27.0 / 26.8 mGal, ratio 1.14 / 1.14. N and E: 11–12 mGal
+// with σ 9–10 (the gyro triad's tilt in turns, README "What σ means").
 TEST(ThermalAcceptance, FourHourCabinFlightsWithASeparateLabCalibration_Long) {
   PooledFigures calibrated, raw;
   for (unsigned seed : kThermalSeeds) {
@@ -64,7 +69,8 @@ TEST(ThermalAcceptance, FourHourCabinFlightsWithASeparateLabCalibration_Long) {
 // The 6-h bench flight (tests/data/survey_6h.json: the default warming
 // sensor, 15 → 35 °C) processed uncalibrated, as deploy/bench.sh does: its
 // error is many mGal and its σ must say so (issue 16: "the 6-h bench
-// flight's 15 mGal is not called 1 mGal"). Bounded at 100 Hz.
+// flight's 15 mGal is not called 1 mGal"). Bounded at 100 Hz. Measured
+// at 300 Hz: D 14.93 mGal against σ 18.48 (ratio 0.81).
 TEST(ThermalAcceptance, UncalibratedBenchFlightStatesItsError_Long) {
   Scenario s = read_scenario_file(STRAPGRAV_SOURCE_DIR "/tests/data/survey_6h.json");
   if (!long_run()) s.imu_rate_hz = 100.0;
