@@ -33,6 +33,15 @@ double temperature_at_c(const std::vector<SmoothedEpoch>& e, double t) {
   return a.temp_c + u * (b.temp_c - a.temp_c);
 }
 
+/// The profile's drift beyond the calibrated range at temp_c: the
+/// correction is held at the range's end there (calibration_thermal.hpp),
+/// so the sensor's drift past it is left whole (0 inside the range).
+double beyond_range_mps2(const TemperaturePoly& pz, const ThermalBiasUncertainty& cal, double temp_c) {
+  if (pz.empty() || !std::isfinite(temp_c) || !std::isfinite(cal.temp_min_c) || !std::isfinite(cal.temp_max_c))
+    return 0.0;
+  return pz.value(temp_c) - pz.value(std::clamp(temp_c, cal.temp_min_c, cal.temp_max_c));
+}
+
 }  // namespace
 
 std::vector<double> held_bias_sigma_mps2(const std::vector<SmoothedEpoch>& epochs,
@@ -66,7 +75,12 @@ std::vector<double> held_bias_sigma_mps2(const std::vector<SmoothedEpoch>& epoch
     } else if (!cal.empty() && times_s[o] >= t0) {
       // The calibration's own statement (thermal_calibration_variance.hpp).
       const double u = bridge ? (t - t0) / (t1 - t0) : 0.0;
-      sd_thermal = thermal_calibration_sigma_mps2(cal, temperature_at_c(epochs, times_s[o]), temp0_c, temp1_c, u);
+      const double temp_c = temperature_at_c(epochs, times_s[o]);
+      const double fit = thermal_calibration_sigma_mps2(cal, temp_c, temp0_c, temp1_c, u);
+      const double out0 = beyond_range_mps2(pz, cal, temp0_c);
+      double beyond = beyond_range_mps2(pz, cal, temp_c) - out0;
+      if (bridge) beyond -= u * (beyond_range_mps2(pz, cal, temp1_c) - out0);
+      sd_thermal = std::hypot(fit, beyond);
     }
     out[o] = std::sqrt(var_rw + sd_thermal * sd_thermal);
   }

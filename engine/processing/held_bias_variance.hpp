@@ -22,7 +22,8 @@
  *   flight states σ_D ≈ 1 mGal beside a 15-mGal error (issue 13, defect 9).
  *   When a thermal calibration states its own uncertainty
  *   (imu.accel_z_thermal_calibration, thermal_calibration_variance.hpp),
- *   that replaces the fraction r.
+ *   that replaces the fraction r, plus the profile's whole drift beyond
+ *   the calibrated range (where the correction is held at the range's end).
  *
  * The 120-s low-pass reduces neither: both vary over hours.
  */

@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "engine/processing/held_bias_variance.hpp"
 #include "engine/processing/thermal_calibration_variance.hpp"
 
 using namespace strapgrav;
@@ -80,4 +81,35 @@ TEST(ThermalCalibrationVariance, ResolvesBeforeTheFraction) {
   resolve_thermal_residual(configured, true);
   EXPECT_TRUE(configured.accel_z_thermal_calibration.empty());
   EXPECT_DOUBLE_EQ(configured.accel_thermal_residual, 0.2);
+}
+
+// The held vertical σ with a calibration statement: the fit's σ inside the
+// calibrated range, plus the profile's whole drift beyond it (the
+// correction is held at the range's end).
+TEST(ThermalCalibrationVariance, HeldSigmaCarriesTheFitAndTheDriftBeyondTheRange) {
+  std::vector<SmoothedEpoch> epochs;
+  for (int k = 0; k <= 100; ++k) {
+    SmoothedEpoch e;
+    e.nav.time_s = 100.0 * k;
+    e.temp_c = k <= 10 ? 30.0 : 30.0 + 0.4 * (k - 10);  // 30 °C parked, then up to 66 °C
+    epochs.push_back(e);
+  }
+  const std::vector<TimeInterval> statics{{0.0, 1000.0}};
+  FilterImuModel m;
+  m.accel_bias_vs_temp[2].ref_c = 20.0;
+  m.accel_bias_vs_temp[2].coeffs = {1.5e-5};  // 1.5 µg/°C
+  resolve_thermal_calibration(m, quadratic());  // range 15–55 °C
+  resolve_thermal_residual(m, true);
+  const std::vector<double> t{500.0, 3000.0, 8000.0};  // 30, 38, 58 °C
+  const std::vector<double> sd = held_bias_sigma_mps2(epochs, t, statics, m, false);
+  const ThermalBiasUncertainty u = quadratic();
+  EXPECT_DOUBLE_EQ(sd[0], 0.0);
+  EXPECT_NEAR(sd[1], thermal_calibration_sigma_mps2(u, 38.0, 30.0, 30.0, 0.0), 1e-15);
+  // 58 °C: the fit at 55 °C and 3 °C of the profile's 1.5 µg/°C beyond it.
+  EXPECT_NEAR(sd[2], std::hypot(thermal_calibration_sigma_mps2(u, 55.0, 30.0, 30.0, 0.0), 3.0 * 1.5e-5), 1e-12);
+  // Without the statement, the fraction of the profile's drift: far more.
+  FilterImuModel fraction = m;
+  fraction.accel_z_thermal_calibration = {};
+  resolve_thermal_residual(fraction, true);
+  EXPECT_GT(held_bias_sigma_mps2(epochs, t, statics, fraction, false)[1], 3.0 * sd[1]);
 }
