@@ -37,6 +37,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <unistd.h>
 
@@ -70,10 +71,11 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-/// The lab session of tests/data/lab_lut_64h.json with the campaign sensor.
-LabScenario campaign_lab() {
+/// The lab session of tests/data/lab_lut_64h.json with the campaign sensor
+/// (in-run wander B = wander_ug).
+LabScenario campaign_lab(double wander_ug) {
   LabScenario s = read_lab_scenario_file(STRAPGRAV_SOURCE_DIR "/tests/data/lab_lut_64h.json");
-  s.imu.accel.bias_instability = Eigen::Vector3d::Constant(kCampaignWander_ug * kMicroG_mps2);
+  s.imu.accel.bias_instability = Eigen::Vector3d::Constant(wander_ug * kMicroG_mps2);
   for (double& c : s.imu.accel.bias_vs_temp[2].coeffs) c *= kCampaignZThermalFactor;
   // The 26 face/edge/corner poses of BSC/BSSC at every temperature too (the
   // grid never turns the x or z axis up: BSSC needs every axis up and
@@ -110,11 +112,15 @@ CalibrationDocument thermal_document(const std::vector<StaticAverage>& intervals
   return d;
 }
 
-const LabCalibrations& lab_calibrations() {
-  static const LabCalibrations c = [] {
+/// The calibrations of the session with in-run wander B = wander_ug (each
+/// made once per test binary).
+const LabCalibrations& lab_calibrations(double wander_ug = kCampaignWander_ug) {
+  static std::map<double, LabCalibrations> made;
+  if (const auto it = made.find(wander_ug); it != made.end()) return it->second;
+  const LabCalibrations& c = made[wander_ug] = [wander_ug] {
     const auto t0 = std::chrono::steady_clock::now();
     LabCalibrations r;
-    r.lab = campaign_lab();
+    r.lab = campaign_lab(wander_ug);
     const LabSimulation sim(r.lab);
     const StaticIntervalDetector det = run_static_detector(sim);
     // BSC/BSSC: the static intervals of the 26-pose holds (the pose log
@@ -170,7 +176,7 @@ struct FlightPlan {
 /// A Chile-like flight: 200 kt on lines 20 km apart; the sensor warms from
 /// temp_min_c to temp_max_c (exponential warm-up, time constant 2/3 of the
 /// flight, so that it is fastest after power-on as on the real flights).
-Scenario flight_scenario(const FlightPlan& p, int index, double imu_rate_hz) {
+Scenario flight_scenario(const FlightPlan& p, int index, double imu_rate_hz, double wander_ug) {
   Scenario s;
   s.name = "campaign flight " + std::to_string(index + 1);
   s.seed = 500u + static_cast<unsigned>(index);
@@ -196,7 +202,7 @@ Scenario flight_scenario(const FlightPlan& p, int index, double imu_rate_hz) {
   s.gravity.origin_lon_deg = -70.5;
   s.gravity.extent_km = 400.0;
   s.gravity.seed = 77;
-  const LabScenario& lab = lab_calibrations().lab;
+  const LabScenario& lab = lab_calibrations(wander_ug).lab;
   s.imu = lab.imu;
   s.lab_errors = lab.lab_errors;
   // Duration first (the path does not depend on the temperature).
@@ -216,9 +222,11 @@ struct CampaignRun {
 };
 
 /// Simulates and processes the campaign. covariance_rate_hz: the config's
-/// covariance propagation rate (NaN: the default, 10 Hz).
-CampaignRun run_campaign(const std::vector<FlightPlan>& plans, double imu_rate_hz, double covariance_rate_hz) {
-  const LabCalibrations& cal = lab_calibrations();
+/// covariance propagation rate (NaN: the default, 10 Hz); wander_ug: the
+/// sensor's in-run wander B.
+CampaignRun run_campaign(const std::vector<FlightPlan>& plans, double imu_rate_hz, double covariance_rate_hz,
+                         double wander_ug = kCampaignWander_ug) {
+  const LabCalibrations& cal = lab_calibrations(wander_ug);
   const auto t0 = std::chrono::steady_clock::now();
   const std::vector<CampaignVariant> variants{{"none", nullptr},
                                               {variant_name(*cal.bsc), cal.bsc},
@@ -228,7 +236,7 @@ CampaignRun run_campaign(const std::vector<FlightPlan>& plans, double imu_rate_h
   r.table.variants.clear();
   for (const CampaignVariant& v : variants) r.table.variants.push_back(v.name);
   for (std::size_t i = 0; i < plans.size(); ++i) {
-    const Simulation sim(flight_scenario(plans[i], static_cast<int>(i), imu_rate_hz));
+    const Simulation sim(flight_scenario(plans[i], static_cast<int>(i), imu_rate_hz, wander_ug));
     const SimulatedRecordings rec = simulate_to_memory(sim);
     FlightData d;
     d.imu = rec.imu;
@@ -320,6 +328,49 @@ void check_campaign(const CampaignRun& r) {
 TEST(Campaign, ChileLikeClosuresWithLookUpTable) {
   const bool full = std::getenv("STRAPGRAV_LONG") != nullptr;
   check_campaign(run_campaign(chile_like_plans(), full ? 100.0 : 50.0, full ? kNaN : 2.0));
+}
+
+// Issue 16: the same campaign with the profile's own in-run wander (B =
+// 1 µg, τ_c 8 h) instead of 0.1 µg. The issue asks for a look-up-table
+// closure RMS ≤ 1.0 mGal and a drift RMS ≤ 0.2 mGal/h; but a closure is the
+// bias change between the two parks, and the wander alone changes a
+// Gauss–Markov bias of σ_GM = 1.076·B by √(2σ_GM²(1 − e^{−d/τ_c})) over a
+// flight of d hours: 1.15 µg RMS (≈ 1.1 mGal) over these flights'
+// durations, more than the target before any calibration residual. No
+// processing lowers it (the drift correction removes it from the product,
+// not from the closure). So this checks that the closures are what the
+// sensor's wander and the 0.1-µg calibration residual make them, in
+// quadrature, within the scatter of a 12-flight RMS. Measured (bounded,
+// 50 Hz): LUT closure RMS 1.26 mGal (predicted 1.18), drift RMS 0.217
+// mGal/h (predicted 0.213; Chile: 1.74, 0.33). Long only (7.5 min at 50 Hz
+// on a shared machine): STRAPGRAV_LONG=1.
+TEST(Campaign, ChileLikeClosuresWithTheProfilesWander_Long) {
+  if (std::getenv("STRAPGRAV_LONG") == nullptr) GTEST_SKIP() << "long (STRAPGRAV_LONG=1)";
+  const double wander_ug = 1.0;
+  const CampaignRun r = run_campaign(chile_like_plans(), 50.0, 2.0, wander_ug);
+  std::printf("%s", format_campaign_table(r.table).c_str());
+  const double tau_h = lab_calibrations(wander_ug).lab.imu.accel.bias_corr_time_s / 3600.0;
+  const double sigma_gm_mgal = kGaussMarkovSigmaPerBiasInstability * wander_ug * kMicroG_mps2 / kMgal_mps2;
+  double ss = 0.0, ss_drift = 0.0;
+  for (const CampaignFlightRow& f : r.table.flights) {  // their durations
+    const double var = 2.0 * sigma_gm_mgal * sigma_gm_mgal * (1.0 - std::exp(-f.duration_h / tau_h));
+    ss += var;
+    ss_drift += var / (f.duration_h * f.duration_h);
+  }
+  const double n = static_cast<double>(r.table.flights.size());
+  // What the LUT leaves without the wander (the 0.1-µg campaign): 0.42 mGal,
+  // 0.074 mGal/h (ChileLikeClosuresWithLookUpTable, 100 Hz).
+  const double predicted = std::hypot(std::sqrt(ss / n), 0.42);
+  const double predicted_drift = std::hypot(std::sqrt(ss_drift / n), 0.074);
+  const ColumnStatistics& lut = r.summary.closure_mgal[3];
+  const ColumnStatistics& lut_drift = r.summary.drift_mgal_per_h[3];
+  std::printf("LUT closure RMS %.3f mGal (predicted from the wander %.3f), drift RMS %.3f mGal/h (predicted %.3f)\n",
+              lut.rms, predicted, lut_drift.rms, predicted_drift);
+  EXPECT_GT(lut.rms, 0.6 * predicted);
+  EXPECT_LT(lut.rms, 1.5 * predicted);
+  EXPECT_LT(lut_drift.rms, 1.5 * predicted_drift);
+  EXPECT_LT(lut.rms, 1.74);          // better than Chile after calibration
+  EXPECT_LT(lut_drift.rms, 0.33);
 }
 
 namespace {
