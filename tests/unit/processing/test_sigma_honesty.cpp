@@ -14,6 +14,7 @@
 #include "engine/core/units.hpp"
 #include "engine/processing/cross_coupling_variance.hpp"
 #include "engine/processing/process.hpp"
+#include "engine/processing/thermal_calibration_variance.hpp"
 #include "engine/simulation/simulator.hpp"
 #include "tests/unit/lab_bsc.hpp"
 
@@ -119,10 +120,13 @@ LabCalibration thermal_bsc_of(const Scenario& flight, unsigned lab_seed) {
 /// that does not fit, or none, is what the callers model).
 void thermally_calibrated(ProcessingConfig& c) { resolve_thermal_residual(c.imu, true); }
 
-/// How `process --calibration` resolves the σ for this document.
+/// How `process --calibration` resolves the σ for this document (the
+/// thermal document's own uncertainty of the z bias curve first).
 std::function<void(ProcessingConfig&)> calibrated_by(const CalibrationDocument& doc) {
   const double coupling_rad = calibration_cross_coupling_sigma_rad(doc);
-  return [coupling_rad](ProcessingConfig& c) {
+  const ThermalBiasUncertainty thermal = thermal_calibration_uncertainty(doc);
+  return [coupling_rad, thermal](ProcessingConfig& c) {
+    resolve_thermal_calibration(c.imu, thermal);
     resolve_thermal_residual(c.imu, true);
     resolve_cross_coupling_sigma(c.imu, coupling_rad);
   };
@@ -136,7 +140,8 @@ std::function<void(ProcessingConfig&)> calibrated_by(const CalibrationDocument& 
 // 1.43 / 0.80 / 0.55 (N/E/D; D 5.20 with neither the thermal nor the
 // cross-coupling term: 3.50 mGal of error against σ 0.67; the unit's
 // cross-coupling, +2.9 mGal, and its thermal drift partly cancel here);
-// thermal BSC 1.71 / 1.01 / 0.95, drift-corrected 1.71 / 1.01 / 1.26.
+// thermal BSC 1.71 / 1.01 / 1.16, drift-corrected 1.71 / 1.01 / 1.27 with the
+// calibration's own thermal σ (0.95 / 1.26 with 8 % of the profile's drift).
 TEST(SigmaHonesty, RatiosWithinBandUncalibratedAndCalibrated) {
   const Scenario s = realistic_survey(21);
   const Flight flight(s);
