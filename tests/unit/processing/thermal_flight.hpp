@@ -139,8 +139,8 @@ struct ThermalRun {
 /// A simulated flight, processed as often as a caller likes.
 struct ThermalFlight {
   explicit ThermalFlight(const Scenario& s) : sim(s), rec(simulate_to_memory(sim)) {}
-  Simulation sim;
-  SimulatedRecordings rec;
+  Simulation sim;            ///< the flown scenario
+  SimulatedRecordings rec;   ///< its recordings and truth
 
   [[nodiscard]] ThermalRun process(const std::function<void(ProcessingConfig&)>& tweak = {},
                                    const ImuCorrection& correction = {}) const {
@@ -192,9 +192,9 @@ inline void print_run(const std::string& what, const ThermalRun& r) {
 
 /// RMS figures pooled over several flights' line samples.
 struct PooledFigures {
-  Eigen::Vector3d sum_sq_error = Eigen::Vector3d::Zero();
-  Eigen::Vector3d sum_sq_sigma = Eigen::Vector3d::Zero();
-  double samples = 0.0;
+  Eigen::Vector3d sum_sq_error = Eigen::Vector3d::Zero();  ///< Σ n·RMS² of the error, N E D
+  Eigen::Vector3d sum_sq_sigma = Eigen::Vector3d::Zero();  ///< Σ n·RMS² of σ, N E D
+  double samples = 0.0;                                    ///< Σ n (line samples)
 
   /// Adds one flight.
   void add(const ThermalRun& r) {
