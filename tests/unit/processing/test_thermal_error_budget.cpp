@@ -7,7 +7,10 @@
 // triad (no scale factors, asymmetry or misalignments: nothing for the BSC
 // to leave). Prints the table of the README ("Error budget") beside the
 // floor of shared/LESSONS.md. Bounded form: the first two seeds at 100 Hz;
-// STRAPGRAV_LONG=1: all five at 300 Hz.
+// STRAPGRAV_LONG=1: all five at 300 Hz. Measured at 300 Hz (bounded), D
+// error RMS, mGal: none 0.824 (0.824); white noise off 0.705 (0.766); GNSS
+// off 0.612 (0.647); wander off 0.780 (0.744); thermal off 0.824 (0.824);
+// triad off 0.786 (0.760); all five off 0.074 (0.073).
 #include <gtest/gtest.h>
 
 #include <cmath>
