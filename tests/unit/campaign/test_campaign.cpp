@@ -42,14 +42,13 @@
 #include <unistd.h>
 
 #include "engine/campaign/campaign_closure.hpp"
-#include "engine/calibration/lut_build.hpp"
-#include "engine/calibration/pose_average.hpp"
 #include "engine/calibration/thermal_fit.hpp"
 #include "engine/core/units.hpp"
 #include "engine/earth/earth.hpp"
 #include "engine/simulation/lab_scenario.hpp"
 #include "engine/simulation/lab_simulation.hpp"
 #include "engine/simulation/simulator.hpp"
+#include "tests/unit/lab_bsc.hpp"
 #include "tests/unit/test_support.hpp"
 
 using strapgrav::test::file_bytes;
@@ -135,30 +134,13 @@ const LabCalibrations& lab_calibrations(double wander_ug = kCampaignWander_ug) {
           break;
         }
     }
-    std::vector<PoseAverage> table_poses;
-    for (const PoseAverage& p : average_holds(det, sim.holds(), 1.0))
-      if (p.hold.pose.set == "level" || p.hold.pose.set == "grid") table_poses.push_back(p);
-    // The look-up table with the defaults of `strapgrav calibrate --method lut`.
-    LutOptions lo;
-    lo.space = SampleSpace::TRP;
-    lo.gravity_mps2 = r.lab.gravity_mps2();
-    lo.latitude_rad = r.lab.site.lat_deg * kDeg_rad;
-    lo.t = {2.0, kNaN, kNaN, 0.0};
-    lo.r = {5.0 * kDeg_rad, kNaN, kNaN, 5.0 * kDeg_rad};
-    lo.p = {6.0 * kDeg_rad, kNaN, kNaN, 3.0 * kDeg_rad};
-    CalibrationDocument lut;
-    lut.method = CalibrationMethod::Lut;
-    lut.imu_serial = r.lab.serial;
-    lut.lut = build_lut(table_poses, lo);
-    lut.temp_min_c = lut.lut->temp_min_c;
-    lut.temp_max_c = lut.lut->temp_max_c;
-    r.lut = std::make_shared<const CalibrationDocument>(std::move(lut));
+    r.lut = std::make_shared<const CalibrationDocument>(test::lab_lut_document(sim, det, r.lab));
     r.bsc = std::make_shared<const CalibrationDocument>(thermal_document(intervals, r.lab, false));
     r.bssc = std::make_shared<const CalibrationDocument>(thermal_document(intervals, r.lab, true));
     r.seconds = seconds_since(t0);
     std::printf("lab session %.1f h, %ld samples, %zu static intervals of the 26 poses, %zu table holds: "
                 "calibrations in %.1f s\n",
-                sim.duration_s() / 3600.0, sim.sample_count(), intervals.size(), table_poses.size(), r.seconds);
+                sim.duration_s() / 3600.0, sim.sample_count(), intervals.size(), static_cast<std::size_t>(r.lut->lut->samples), r.seconds);
     return r;
   }();
   return c;

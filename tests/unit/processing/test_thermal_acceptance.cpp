@@ -66,6 +66,43 @@ TEST(ThermalAcceptance, FourHourCabinFlightsWithASeparateLabCalibration_Long) {
   }
 }
 
+// The same five flights with the look-up table of METHODS.md's 64-h
+// two-axis session (tests/data/lab_lut_64h.json: 15 set points −1 … 52 °C,
+// level and 114-pose grid) of the same sensor model, one session with its
+// own seed for all flights (a crew calibrates once), processed as
+// `process --calibration` does with a table, drift-corrected.
+// Measured (2026-12-22), 100 Hz / 300 Hz: D 1.039 / 1.124 mGal pooled
+// (per flight at 300 Hz 0.90–1.39), N/E 12.4 / 12.1 and 11.3 / 10.9; σ
+// ratio N/E/D 1.22 / 1.21 / 0.38 and 1.19 / 1.16 / 0.41. The issue's D ≤ 1.0 with a table is NOT met (the thermal BSC's
+// 0.81 is, above), nor its ratio ≥ 0.7 on D: a table states no uncertainty
+// of its own yet, so the held σ takes the fixed fraction of the profile's
+// thermal drift (kThermalCalibrationResidual, as the thermal BSC did before
+// thermal_calibration_variance) and is pessimistic. What is asserted is
+// what holds: σ covers the error (ratio ≤ 1.4), and the D error stays
+// below 1.25 mGal (a regression bound above the measured, not the target).
+// Long only (a 64-h lab session and five flights: 83 s at 100 Hz here).
+TEST(ThermalAcceptance, FourHourCabinFlightsWithASeparateLabLookUpTable_Long) {
+  if (!long_run()) GTEST_SKIP() << "STRAPGRAV_LONG=1 runs it";
+  const Scenario first = thermal_survey(kThermalSeeds[0]);
+  const CalibrationDocument doc = lab_lut(first.imu, first.lab_errors, 6161u);
+  PooledFigures calibrated;
+  for (unsigned seed : kThermalSeeds) {
+    const Scenario s = thermal_survey(seed);
+    const ThermalFlight flight(s);
+    const CalibrationHook hook = make_calibration_hook(doc, 1.0 / s.imu_rate_hz);
+    const ThermalRun r = flight.process(processed_as_calibrated(doc), hook.correct);
+    print_run(seed_label("look-up table, drift-corrected", seed), r);
+    ASSERT_GT(r.accuracy.samples, 1000u);
+    calibrated.add(r);
+  }
+  const Eigen::Vector3d e = calibrated.rms_error(), q = calibrated.ratio();
+  std::printf("pooled, look-up table: error RMS N/E/D %.3f %.3f %.3f mGal, sigma RMS %.3f %.3f %.3f, "
+              "ratio %.2f %.2f %.2f\n", e.x(), e.y(), e.z(), calibrated.rms_sigma().x(), calibrated.rms_sigma().y(),
+              calibrated.rms_sigma().z(), q.x(), q.y(), q.z());
+  EXPECT_LE(e.z(), 1.25);
+  for (int k = 0; k < 3; ++k) EXPECT_LE(q[k], 1.4) << "component " << "NED"[k];
+}
+
 // The 6-h bench flight (tests/data/survey_6h.json: the default warming
 // sensor, 15 → 35 °C) processed uncalibrated, as deploy/bench.sh does: its
 // error is many mGal and its σ must say so (issue 16: "the 6-h bench

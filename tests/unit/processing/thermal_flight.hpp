@@ -14,14 +14,11 @@
 
 #include "engine/analysis/product_evaluation.hpp"
 #include "engine/calibration/calibration.hpp"
-#include "engine/calibration/static_detection.hpp"
-#include "engine/calibration/thermal_fit.hpp"
 #include "engine/processing/cross_coupling_variance.hpp"
 #include "engine/processing/process.hpp"
 #include "engine/processing/thermal_calibration_variance.hpp"
-#include "engine/simulation/lab_scenario.hpp"
-#include "engine/simulation/lab_simulation.hpp"
 #include "engine/simulation/simulator.hpp"
+#include "tests/unit/lab_bsc.hpp"
 
 namespace strapgrav::test {
 
@@ -109,23 +106,7 @@ inline Scenario thermal_survey(unsigned seed) {
  *        realisation), fitted as `calibrate --method thermal --model bsc`.
  */
 inline CalibrationDocument separate_lab_thermal_bsc(const Scenario& flight, unsigned lab_seed) {
-  LabScenario lab = read_lab_scenario_file(STRAPGRAV_SOURCE_DIR "/tests/data/lab_thermal_19h.json");
-  lab.imu = flight.imu;
-  lab.lab_errors = flight.lab_errors;
-  lab.seed = lab_seed;
-  lab.oven.temperatures_c = {15.0, 25.0, 35.0, 45.0, 55.0};
-  const LabSimulation sim(lab);
-  const StaticIntervalDetector det = run_static_detector(sim);
-  ThermalOptions o;
-  o.bsc.gravity_mps2 = lab.gravity_mps2();
-  o.bsc.latitude_rad = lab.site.lat_deg * M_PI / 180.0;
-  CalibrationDocument doc;
-  doc.method = CalibrationMethod::Thermal;
-  doc.imu_serial = lab.serial;
-  doc.thermal = fit_thermal_bsc(det.intervals(), o);
-  doc.temp_min_c = doc.thermal->temp_min_c;
-  doc.temp_max_c = doc.thermal->temp_max_c;
-  return doc;
+  return lab_thermal_bsc(flight.imu, flight.lab_errors, lab_seed, {15.0, 25.0, 35.0, 45.0, 55.0});
 }
 
 /// One processed flight and its accuracy on the lines.
