@@ -63,6 +63,7 @@ target_link_libraries(strapgrav_geographiclib INTERFACE ${GeographicLib_LIBRARIE
 strapgrav_engine_subsystem(core        LIBS Eigen3::Eigen)
 strapgrav_engine_subsystem(math        DEPENDS core)
 strapgrav_engine_subsystem(earth       DEPENDS core math LIBS strapgrav_geographiclib)
+strapgrav_engine_subsystem(terrain     DEPENDS core math earth)
 strapgrav_engine_subsystem(formats     DEPENDS core earth LIBS nlohmann_json::nlohmann_json)
 strapgrav_engine_subsystem(sensors     DEPENDS core earth formats)
 strapgrav_engine_subsystem(nav         DEPENDS core math earth)
