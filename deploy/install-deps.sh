@@ -16,6 +16,7 @@ PACKAGES=(
   postgresql               # embedded / test database server (initdb, postgres)
   libgtest-dev libgmock-dev googletest
   libbenchmark-dev
+  libgeotiff-dev           # GeoTIFF DEMs of the RTM reduction (libgdal-dev cannot be installed beside libboost1.81-dev)
   gmt                      # GMT x2sys: the reference crossover implementation the tests compare with
   python3-jsonschema       # the tests validate the GeoJSON export against an RFC 7946 schema (another JSON library than the writer's)
   clang libclang-rt-14-dev # the ASan+UBSan build and the libFuzzer targets (deploy/test-sanitizers.sh)

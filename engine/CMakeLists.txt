@@ -59,12 +59,23 @@ add_library(strapgrav_geographiclib INTERFACE)
 target_include_directories(strapgrav_geographiclib SYSTEM INTERFACE ${GeographicLib_INCLUDE_DIRS})
 target_link_libraries(strapgrav_geographiclib INTERFACE ${GeographicLib_LIBRARIES})
 
+# GeoTIFF DEMs (formats/dem_file): libtiff and libgeotiff from Debian
+# (libgeotiff-dev ships no CMake package). GDAL, the reader the issue named,
+# cannot be installed beside libboost1.81-dev on Debian 12 (libgdal-dev needs
+# libkml-dev, which needs libboost1.74-dev).
+find_package(TIFF REQUIRED)
+find_path(GEOTIFF_INCLUDE_DIR geotiff/geotiff.h REQUIRED)
+find_library(GEOTIFF_LIBRARY geotiff REQUIRED)
+add_library(strapgrav_geotiff INTERFACE)
+target_include_directories(strapgrav_geotiff SYSTEM INTERFACE ${GEOTIFF_INCLUDE_DIR})
+target_link_libraries(strapgrav_geotiff INTERFACE ${GEOTIFF_LIBRARY} TIFF::TIFF)
+
 # Bottom to top; the order is the layering.
 strapgrav_engine_subsystem(core        LIBS Eigen3::Eigen)
 strapgrav_engine_subsystem(math        DEPENDS core)
 strapgrav_engine_subsystem(earth       DEPENDS core math LIBS strapgrav_geographiclib)
 strapgrav_engine_subsystem(terrain     DEPENDS core math earth)
-strapgrav_engine_subsystem(formats     DEPENDS core earth LIBS nlohmann_json::nlohmann_json)
+strapgrav_engine_subsystem(formats     DEPENDS core earth terrain LIBS nlohmann_json::nlohmann_json strapgrav_geotiff)
 strapgrav_engine_subsystem(sensors     DEPENDS core earth formats)
 strapgrav_engine_subsystem(nav         DEPENDS core math earth)
 strapgrav_engine_subsystem(estimation  DEPENDS core math earth nav)
