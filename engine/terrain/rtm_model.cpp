@@ -194,10 +194,10 @@ Eigen::Vector3d RtmModel::effect_all_prisms_mgal(double lat_deg, double lon_deg,
   return all.effect_mgal(lat_deg, lon_deg, h_m);
 }
 
-GeoBox RtmModel::needed_box(const GeoBox& pts) const {
+GeoBox rtm_needed_box(const GeoBox& pts, double radius_km) {
   const double lat_max = std::max(std::abs(pts.south_deg), std::abs(pts.north_deg)) * kDeg_rad;
   const earth::Radii rad = earth::radii(lat_max);
-  const double r_m = s_.radius_km * 1e3;
+  const double r_m = radius_km * 1e3;
   const double dlat = r_m / rad.meridian_m / kDeg_rad, dlon = r_m / (rad.prime_vertical_m * std::cos(lat_max)) / kDeg_rad;
   return {pts.south_deg - dlat, pts.north_deg + dlat, pts.west_deg - dlon, pts.east_deg + dlon};
 }

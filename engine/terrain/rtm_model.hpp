@@ -47,6 +47,10 @@ struct RtmSettings {
   double pm_factor = 4.0;           ///< blocks farther than this × their diagonal are point masses
 };
 
+/// The box a DEM must cover for points in `points`: the points' box widened
+/// by the integration radius (at the box's largest |latitude|).
+[[nodiscard]] GeoBox rtm_needed_box(const GeoBox& points, double radius_km);
+
 /// The RTM effect of one DEM (immutable once built; safe to share between threads).
 class RtmModel {
  public:
@@ -65,7 +69,7 @@ class RtmModel {
   [[nodiscard]] Eigen::Vector3d effect_all_prisms_mgal(double lat_deg, double lon_deg, double h_m) const;
 
   /// The box the DEM must cover for points in `points` (the points' box and the radius).
-  [[nodiscard]] GeoBox needed_box(const GeoBox& points) const;
+  [[nodiscard]] GeoBox needed_box(const GeoBox& points) const { return rtm_needed_box(points, s_.radius_km); }
 
   /// The fine DEM the residuals are made of.
   [[nodiscard]] const DemGrid& fine() const { return fine_; }

@@ -30,6 +30,7 @@ void register_commands(CLI::App& app) {
   add_crossovers(app, reg);
   add_convert(app, reg);
   add_export(app, reg);
+  add_rtm(app, reg);
 }
 
 int run_selected(CLI::App& /*app*/) {

@@ -69,6 +69,8 @@ void add_crossovers(CLI::App& app, Registry& reg);
 void add_convert(CLI::App& app, Registry& reg);
 /// `export` (server/cli/cmd_export.cpp): a product as csv, Geosoft XYZ or GeoJSON.
 void add_export(CLI::App& app, Registry& reg);
+/// `rtm` (server/cli/cmd_rtm.cpp): the RTM effect of a DEM at points.
+void add_rtm(CLI::App& app, Registry& reg);
 
 
 }  // namespace strapgrav::cli
