@@ -80,10 +80,10 @@ strapgrav_engine_subsystem(sensors     DEPENDS core earth formats)
 strapgrav_engine_subsystem(nav         DEPENDS core math earth)
 strapgrav_engine_subsystem(estimation  DEPENDS core math earth nav)
 strapgrav_engine_subsystem(calibration DEPENDS core math earth formats sensors)
-strapgrav_engine_subsystem(simulation  DEPENDS core math earth formats sensors calibration)
+strapgrav_engine_subsystem(simulation  DEPENDS core math earth terrain formats sensors calibration)
 strapgrav_engine_subsystem(processing  DEPENDS core math earth formats sensors nav estimation calibration)
 strapgrav_engine_subsystem(campaign    DEPENDS core earth formats calibration processing)
-strapgrav_engine_subsystem(analysis    DEPENDS core math earth formats sensors nav estimation
+strapgrav_engine_subsystem(analysis    DEPENDS core math earth terrain formats sensors nav estimation
                                                calibration simulation processing)
 
 # The whole engine, for the executable and the tests.

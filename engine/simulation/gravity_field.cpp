@@ -83,6 +83,10 @@ GravityFieldSpec gravity_field_spec_from_json(JsonObject& o) {
         o.fail("layers", "needs at least one layer with count > 0 and weight > 0");
     }
   }
+  if (o.has("terrain")) {
+    JsonObject t = o.object("terrain");
+    s.terrain = synthetic_terrain_spec_from_json(t);
+  }
   o.finish();
   return s;
 }
@@ -91,7 +95,7 @@ nlohmann::json to_json(const GravityFieldSpec& s) {
   nlohmann::json layers = nlohmann::json::array();
   for (const auto& l : s.layers)
     layers.push_back({{"depth_m", l.depth_m}, {"count", l.count}, {"weight", l.weight}});
-  return {{"enabled", s.enabled},
+  nlohmann::json j = {{"enabled", s.enabled},
           {"origin_lat_deg", s.origin_lat_deg},
           {"origin_lon_deg", s.origin_lon_deg},
           {"extent_km", s.extent_km},
@@ -99,6 +103,9 @@ nlohmann::json to_json(const GravityFieldSpec& s) {
           {"reference_height_m", s.reference_height_m},
           {"seed", s.seed},
           {"layers", layers}};
+  // Only an enabled terrain is recorded: scenario.json of a run without one stays as it was.
+  if (s.terrain.enabled) j["terrain"] = to_json(s.terrain);
+  return j;
 }
 
 void PointMassField::add(const Eigen::Vector3d& r, double gm) {

@@ -31,6 +31,7 @@
 
 #include "engine/earth/gravity_model.hpp"
 #include "engine/formats/json_reader.hpp"
+#include "engine/simulation/terrain_field.hpp"
 
 namespace strapgrav {
 
@@ -59,6 +60,7 @@ struct GravityFieldLayer {
  * | reference_height_m | m | ellipsoidal height of the RMS grid |
  * | seed | integer 0..2³²−1 | random draw of the sources |
  * | layers | [{depth_m, count, weight}] | replaces the default layers |
+ * | terrain | object | a synthetic rough terrain added to the field (terrain_field.hpp; off by default) |
  */
 struct GravityFieldSpec {
   bool enabled = true;                 ///< false → zero field
@@ -69,6 +71,7 @@ struct GravityFieldSpec {
   double reference_height_m = 3000.0;  ///< height of the RMS grid, m
   unsigned seed = 1;                   ///< seed of the source positions and signs
   std::vector<GravityFieldLayer> layers = default_gravity_field_layers();  ///< source layers
+  SyntheticTerrainSpec terrain;        ///< the synthetic terrain (disabled by default)
 };
 
 /// Reads a GravityFieldSpec strictly (see the key table); calls o.finish().

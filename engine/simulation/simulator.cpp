@@ -32,8 +32,19 @@ Scenario make_ideal(Scenario s) {
 
 Simulation::Simulation(const Scenario& s) : s_(s.ideal ? make_ideal(s) : s) {
   field_ = std::make_unique<PointMassField>(s_.gravity);
+  const GravityFieldSpec& g = s_.gravity;
+  if (g.enabled && g.terrain.enabled) {
+    RtmSettings rtm;
+    rtm.radius_km = g.terrain.radius_km;
+    rtm.fine_arcsec = g.terrain.spacing_arcsec;
+    rtm.reference_arcmin = g.terrain.reference_arcmin;
+    rtm.density_kg_m3 = g.terrain.density_kg_m3;
+    terrain_ = std::make_unique<TerrainField>(
+        synthetic_terrain_dem(g.terrain, g.origin_lat_deg, g.origin_lon_deg, g.extent_km), rtm);
+  }
+  sum_ = std::make_unique<SumField>(*field_, terrain_.get());
   path_ = generate_flight_path(s_);
-  traj_ = std::make_unique<Trajectory>(path_, s_.start_gps_s, field_.get());
+  traj_ = std::make_unique<Trajectory>(path_, s_.start_gps_s, sum_.get());
 }
 
 long Simulation::imu_count() const {

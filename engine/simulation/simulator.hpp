@@ -57,8 +57,11 @@ class Simulation {
 
   /// The truth trajectory.
   [[nodiscard]] const Trajectory& trajectory() const { return *traj_; }
-  /// The gravity disturbance field (the truth).
-  [[nodiscard]] const PointMassField& field() const { return *field_; }
+  /// The gravity disturbance field (the truth): the point masses plus the
+  /// synthetic terrain's RTM effect when the scenario has one.
+  [[nodiscard]] const DisturbanceField& field() const { return *sum_; }
+  /// The synthetic terrain (nullptr: none).
+  [[nodiscard]] const TerrainField* terrain() const { return terrain_.get(); }
   /// The flown path (lines, static periods).
   [[nodiscard]] const FlightPath& path() const { return path_; }
   /// The scenario as simulated (ideal applied).
@@ -74,6 +77,8 @@ class Simulation {
  private:
   Scenario s_;
   std::unique_ptr<PointMassField> field_;
+  std::unique_ptr<TerrainField> terrain_;
+  std::unique_ptr<SumField> sum_;
   FlightPath path_;
   std::unique_ptr<Trajectory> traj_;
 };
