@@ -81,8 +81,8 @@ strapgrav_engine_subsystem(nav         DEPENDS core math earth)
 strapgrav_engine_subsystem(estimation  DEPENDS core math earth nav)
 strapgrav_engine_subsystem(calibration DEPENDS core math earth formats sensors)
 strapgrav_engine_subsystem(simulation  DEPENDS core math earth terrain formats sensors calibration)
-strapgrav_engine_subsystem(processing  DEPENDS core math earth formats sensors nav estimation calibration)
-strapgrav_engine_subsystem(campaign    DEPENDS core earth formats calibration processing)
+strapgrav_engine_subsystem(processing  DEPENDS core math earth terrain formats sensors nav estimation calibration)
+strapgrav_engine_subsystem(campaign    DEPENDS core earth terrain formats calibration processing)
 strapgrav_engine_subsystem(analysis    DEPENDS core math earth terrain formats sensors nav estimation
                                                calibration simulation processing)
 

@@ -9,7 +9,7 @@ file(GLOB_RECURSE UNIT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/uni
 # Unit test files whose tests are long: CTest label "long" (deploy/test.sh
 # runs them in their bounded form unless STRAPGRAV_LONG=1; `ctest -LE long`
 # leaves them out).
-set(LONG_UNIT_TESTS test_campaign_acceptance)
+set(LONG_UNIT_TESTS test_campaign_acceptance test_rtm_acceptance)
 foreach(src ${UNIT_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   set(labels "")

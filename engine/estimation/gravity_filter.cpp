@@ -89,6 +89,7 @@ GravityFilter::GravityFilter(const GravityFilterConfig& config, const NavState& 
     : config_(config), nav_(initial), aux_(aux), acc_(config.transition),
       smoother_(config.storage) {
   config_.validate();
+  gravity_.known = config_.known_disturbance;
   if (!std::isfinite(initial.time_s) || !std::isfinite(initial.lat_rad) ||
       !std::isfinite(initial.lon_rad) || !std::isfinite(initial.h_m) ||
       !initial.vel_ned_mps.allFinite() || !initial.q_nb.coeffs().allFinite())

@@ -70,6 +70,12 @@ using ErrorStateKalmanFilter = KalmanFilter<kNumErrorStates>;
 struct GravityFilterConfig {
   /// Error model, sensor noise, bias and gravity processes.
   ErrorModelConfig model{};
+  /// A known part of δg the mechanization adds to normal gravity (the RTM
+  /// reduction, issue 17): the measurements are reduced by it and the δg
+  /// state, its process and the gravity references are of the remainder.
+  /// nullptr: none. Borrowed; must outlive the filter; called from the
+  /// filter's thread only.
+  const DisturbanceField* known_disturbance = nullptr;
   /// A-priori σ of the navigation states (set the attitude from the alignment).
   InitialUncertainty initial{};
   /// IMU reference point → GNSS antenna, body FRD, m.

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <iomanip>
 #include <limits>
+#include <memory>
 #include <sstream>
 #include <stdexcept>
 #include <utility>
@@ -155,7 +156,8 @@ FilterStart filter_start(const FlightData& data, const std::vector<GnssFix>& tra
 /// Zero-velocity updates on the parked periods after the start, and the
 /// reference gravity of the first one; returns whether a reference applied.
 bool add_parked_constraints(GravityFilter& filter, const std::vector<TimeInterval>& statics,
-                            const std::vector<GnssFix>& gnss, const ProcessingConfig& config, double t_start) {
+                            const std::vector<GnssFix>& gnss, const ProcessingConfig& config, double t_start,
+                            const DisturbanceField* rtm) {
   for (const TimeInterval& st : statics)
     if (st.t1_s > t_start) filter.add_static_interval({std::max(st.t0_s, t_start), st.t1_s});
 
@@ -171,7 +173,9 @@ bool add_parked_constraints(GravityFilter& filter, const std::vector<TimeInterva
       break;
     }
   if (const ReferenceGravity* ref = reference_for(config.reference, fs->lat_rad / kDeg_rad, fs->lon_rad / kDeg_rad)) {
-    const Eigen::Vector3d dg(ref->dgn_mgal * kMgal_mps2, ref->dge_mgal * kMgal_mps2, ref->dg_mgal * kMgal_mps2);
+    Eigen::Vector3d dg(ref->dgn_mgal * kMgal_mps2, ref->dge_mgal * kMgal_mps2, ref->dg_mgal * kMgal_mps2);
+    // The filter's δg is the remainder after the RTM reduction: so is its reference.
+    if (rtm != nullptr) dg -= rtm->disturbance_ned(fs->lat_rad, fs->lon_rad, fs->h_m);
     filter.add_gravity_reference({std::max(st.t0_s, t_start), st.t1_s}, dg,
                                  Eigen::Vector3d::Constant(config.reference_sigma_mgal * kMgal_mps2));
     return true;
@@ -212,7 +216,7 @@ void run_forward(GravityFilter& filter, const FlightData& data, std::size_t firs
 /// covariance fed to the product's σ (unless raw).
 std::vector<SmoothedEpoch> smooth_flight(GravityFilter& filter, const ProcessingConfig& config,
                                          const std::vector<ImuSample>& imu, const ProcessResult& res,
-                                         LowpassVariance& lowpass_variance) {
+                                         LowpassVariance& lowpass_variance, const DisturbanceField* rtm) {
   std::vector<SmoothedEpoch> epochs;
   epochs.reserve(static_cast<std::size_t>((res.end_s - res.start_s) * config.covariance_rate_hz) + 16);
   SmootherObserver observer;
@@ -224,6 +228,8 @@ std::vector<SmoothedEpoch> smooth_flight(GravityFilter& filter, const Processing
     SmoothedEpoch s;
     s.nav = e.nav;
     s.dg_mps2 = e.aux.gravity_disturbance();
+    // Restored: the remainder plus the RTM effect it was reduced by.
+    if (rtm != nullptr) s.dg_mps2 += rtm->disturbance_ned(e.nav.lat_rad, e.nav.lon_rad, e.nav.h_m);
     s.sdg_mps2 = e.sigma.segment<3>(es::kDg);
     s.accel_bias_mps2 = e.aux.accel_bias_mps2;
     s.temp_c = temperature_at(imu, e.time_s);
@@ -293,12 +299,18 @@ ProcessResult process_flight(const FlightData& data, const ProcessingConfig& con
 
   // Initial state and attitude.
   GravityFilterConfig fc = gravity_filter_config(config, data.imu_dt_s);
+  // The RTM reduction (issue 17): the DEM read and checked against the track here.
+  std::unique_ptr<RtmReduction> rtm;
+  if (!config.rtm.dem.empty()) {
+    rtm = std::make_unique<RtmReduction>(config.rtm, data.gnss);
+    fc.known_disturbance = rtm.get();
+  }
   if (config.gravity_near_ground_band_m > 0.0) set_ground_height(fc, res.statics, data.gnss);
   FilterStart start = filter_start(data, track, res.statics, correction, fc);
   res.alignment = std::move(start.alignment);
   const double t_start = start.init.time_s;
   GravityFilter filter(fc, start.init);
-  res.reference_used = add_parked_constraints(filter, res.statics, data.gnss, config, t_start);
+  res.reference_used = add_parked_constraints(filter, res.statics, data.gnss, config, t_start, rtm.get());
   res.times.alignment_s = lap();
 
   run_forward(filter, data, start.first, t_start, correction, progress, res);
@@ -310,7 +322,8 @@ ProcessResult process_flight(const FlightData& data, const ProcessingConfig& con
   // (lowpass_variance.hpp), anchored every L/12 (10 s at the default 120 s).
   LowpassVariance lowpass_variance(res.start_s, res.end_s, config.filter_length_s, config.filter_length_s / 12.0,
                                    res.statics, config.hold_vertical_bias);
-  std::vector<SmoothedEpoch> epochs = smooth_flight(filter, config, data.imu, res, lowpass_variance);
+  std::vector<SmoothedEpoch> epochs = smooth_flight(filter, config, data.imu, res, lowpass_variance, rtm.get());
+  if (rtm) res.rtm = rtm->report();
   res.statistics = filter.statistics();
   res.rejected = filter.rejected();
   res.innovations = filter.position_innovations();

@@ -15,6 +15,7 @@
 #pragma once
 
 #include <functional>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -39,6 +40,7 @@ using ProcessProgress = std::function<void(const std::string& stage, double frac
 
 /// Everything a processing run produced.
 struct ProcessResult {
+  nlohmann::json rtm;                          ///< the RTM reduction applied (null: none; report.json "rtm")
   GravityProducts products;                    ///< gravity.csv, lines.json, closure.json
   std::vector<TimeInterval> statics;          ///< parked periods found
   FilterStatistics statistics;                  ///< filter counters

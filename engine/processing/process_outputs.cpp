@@ -53,7 +53,9 @@ nlohmann::json process_report(const ProcessResult& r, const ProcessingConfig& co
                              {"peak_correlation", number_or_null(to.peak_correlation)},
                              {"determinable", to.determinable}};
   if (!to.note.empty()) time_offset["note"] = to.note;
-  return {{"config", to_json(config)},
+  nlohmann::json rtm = r.rtm.is_null() ? nlohmann::json{{"applied", false}} : r.rtm;
+  return {{"rtm", rtm},
+          {"config", to_json(config)},
           {"alignment", r.alignment},
           {"imu_rate_hz", r.imu_rate_hz},
           {"imu_samples", r.imu_samples},

@@ -256,6 +256,10 @@ ProcessingConfig processing_config_from_json(const nlohmann::json& j, const std:
     c.output_report_html = out.boolean_or("report_html", c.output_report_html);
     out.finish();
   }
+  if (o.has("rtm")) {
+    JsonObject r = o.object("rtm");
+    c.rtm = rtm_config_from_json(r, base_dir);
+  }
   o.finish();
   return c;
 }
@@ -325,6 +329,7 @@ nlohmann::json to_json(const ProcessingConfig& c) {
           {"hold_vertical_bias", c.hold_vertical_bias},
           {"output", {{"rate_hz", c.output_rate_hz}, {"report_html", c.output_report_html}}}};
   if (!p.path.empty()) j["lines"]["plan"] = p.path;
+  if (!c.rtm.dem.empty()) j["rtm"] = to_json(c.rtm);
   return j;
 }
 

@@ -51,6 +51,13 @@
  * | hold_vertical_bias | bool | true | hold the vertical accelerometer bias at its pre-flight static value in the product (gravity_product.hpp hold_vertical_bias); false keeps the filter's prior-driven split |
  * | output.rate_hz | Hz | 1 | rate of gravity.csv |
  * | output.report_html | bool | false | always write report.html, the quality report (report_html.hpp), as `process --report` does |
+ * | rtm.dem | path | — (no reduction) | DEM of the RTM reduction (GeoTIFF or ESRI ASCII grid, geographic; relative to the config file; rtm_reduction.hpp) |
+ * | rtm.height_datum | "ellipsoid"/"geoid" | required with rtm.dem | what the DEM's heights are above |
+ * | rtm.geoid_undulation_m | m | 0 | with "geoid": the geoid height over the area, added to the DEM's heights |
+ * | rtm.fine_arcsec | ″ | 15 | resolution of the residual heights (a finer DEM is block-averaged) |
+ * | rtm.reference_arcmin | ′ | 30 | width of the moving-average reference surface |
+ * | rtm.density_kg_m3 | kg/m³ | 2670 | topographic density |
+ * | rtm.radius_km | km | 100 | integration radius |
  */
 #pragma once
 
@@ -64,6 +71,7 @@
 #include "engine/nav/sensor_noise.hpp"
 #include "engine/processing/line_detection.hpp"
 #include "engine/processing/line_plan_matching.hpp"
+#include "engine/processing/rtm_reduction.hpp"
 #include "engine/processing/reference_gravity.hpp"
 #include "engine/sensors/imu_error_spec.hpp"
 
@@ -160,6 +168,7 @@ struct ProcessingConfig {
   bool hold_vertical_bias = true;                   ///< vertical bias held at its pre-flight value
   double output_rate_hz = 1.0;                      ///< gravity.csv rate
   bool output_report_html = false;                  ///< always write report.html (output.report_html)
+  RtmConfig rtm;                                    ///< the RTM reduction (rtm.*; dem empty: none)
 };
 
 /**

@@ -113,6 +113,19 @@ const std::string& processing_config_example_text() {
   "tie_to_reference": true,     // shift dgd so the pre-flight parked estimate equals its reference
   "hold_vertical_bias": true,   // hold the vertical accelerometer bias at its pre-flight parked value
 
+  // The topographic (RTM) reduction, absent by default: the DEM's residual
+  // terrain (fine heights minus their 30' moving average) is removed before
+  // filtering and restored in the product (report.json "rtm" says so).
+  // "rtm": {
+  //   "dem": "dem.tif",            // GeoTIFF or ESRI ASCII grid, geographic, relative to this file
+  //   "height_datum": "geoid",     // "ellipsoid" or "geoid" (required)
+  //   "geoid_undulation_m": 47,    // with "geoid": N over the area, m
+  //   "fine_arcsec": 15,           // residual heights' resolution
+  //   "reference_arcmin": 30,      // reference surface width
+  //   "density_kg_m3": 2670,
+  //   "radius_km": 100             // integration radius; the DEM must cover the track plus this
+  // },
+
   "output": {
     "rate_hz": 1,               // rate of gravity.csv, Hz
     "report_html": false        // always write report.html, the quality report (as process --report)

@@ -120,7 +120,7 @@ std::vector<ReferencePoint> Simulation::references() const {
   for (const StaticPeriod& sp : {path_.static_pre, path_.static_post}) {
     if (sp.t_end_s <= sp.t_start_s) continue;
     const TruthPoint p = traj_->at_rel(0.5 * (sp.t_start_s + sp.t_end_s));
-    const Eigen::Vector3d dg = field_->disturbance_ned(p.nav.lat_rad, p.nav.lon_rad, p.nav.h_m);
+    const Eigen::Vector3d dg = sum_->disturbance_ned(p.nav.lat_rad, p.nav.lon_rad, p.nav.h_m);  // the whole truth, terrain included
     out.push_back({p.nav.lat_rad / kDeg_rad, p.nav.lon_rad / kDeg_rad, p.nav.h_m, dg / kMgal_mps2,
                    s_.start_gps_s + sp.t_start_s, s_.start_gps_s + sp.t_end_s});
   }

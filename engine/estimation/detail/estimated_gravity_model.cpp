@@ -4,7 +4,8 @@ namespace strapgrav {
 
 Eigen::Vector3d detail::EstimatedGravityModel::gravity_ned(double lat_rad, double lon_rad,
                                                            double h_m) const {
-  return normal_.gravity_ned(lat_rad, lon_rad, h_m) + disturbance;
+  const Eigen::Vector3d g = normal_.gravity_ned(lat_rad, lon_rad, h_m) + disturbance;
+  return known == nullptr ? g : g + known->disturbance_ned(lat_rad, lon_rad, h_m);
 }
 
 }  // namespace strapgrav

@@ -18,7 +18,10 @@ class EstimatedGravityModel final : public GravityModel {
  public:
   /// δĝ N, E, D, m/s².
   Eigen::Vector3d disturbance = Eigen::Vector3d::Zero();
-  /// γ(φ, h) + δĝ in NED, m/s².
+  /// A known part of δg (the RTM effect of the terrain) added to γ, so that
+  /// the δg state is the remainder; nullptr: none. Borrowed.
+  const DisturbanceField* known = nullptr;
+  /// γ(φ, h) + known(φ, λ, h) + δĝ in NED, m/s².
   [[nodiscard]] Eigen::Vector3d gravity_ned(double lat_rad, double lon_rad,
                                             double h_m) const override;
 

@@ -1,0 +1,112 @@
+// Issue 17 acceptance: a simulated survey at 4 km over a synthetic rough
+// terrain (peaks of 2–3 km) processed with and without the RTM reduction
+// from the terrain's DEM: the product's error against the truth is smaller
+// with it; over flat terrain the reduction changes the product by < 0.05
+// mGal. Long (CTest label "long"): three flights are simulated and processed.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+#include "engine/analysis/product_evaluation.hpp"
+#include "engine/formats/dem_file.hpp"
+#include "engine/processing/process.hpp"
+#include "engine/simulation/simulator.hpp"
+
+using namespace strapgrav;
+
+namespace {
+
+namespace fs = std::filesystem;
+
+Scenario terrain_survey(int peaks) {
+  Scenario s;
+  s.seed = 5;
+  s.airport.static_pre_s = 600;
+  s.airport.static_post_s = 600;
+  s.airport.taxi_m = 300;
+  s.pattern.lines = 3;
+  s.pattern.length_km = 40;
+  s.pattern.spacing_km = 5;
+  s.pattern.ties = 0;
+  s.pattern.altitude_m = 4000;
+  s.pattern.start_lat_deg = 50.03;
+  s.pattern.start_lon_deg = 10.03;
+  s.gravity.origin_lat_deg = 50.2;
+  s.gravity.origin_lon_deg = 10.2;
+  s.gravity.extent_km = 80;
+  s.gravity.seed = 5;
+  s.gravity.terrain.enabled = true;
+  s.gravity.terrain.peaks = peaks;
+  s.gravity.terrain.radius_km = 40;
+  s.temperature.ambient_c = 35.0;
+  s.temperature.operating_c = 35.0;
+  s.turbulence.vertical_accel_rms_mps2 = 0.3;
+  s.turbulence.roll_rms_deg = 1.0;
+  s.turbulence.pitch_rms_deg = 0.4;
+  s.imu = imu_profile("navigation-grade");
+  return s;
+}
+
+struct Pair {
+  ProductAccuracy without, with;
+  double max_change_dgd_mgal = 0.0;
+  nlohmann::json report;
+};
+
+/// Simulates the survey, writes its terrain's DEM, processes without and with the reduction.
+Pair run_pair(const Scenario& s, const std::string& dem_path) {
+  const Simulation sim(s);
+  const SimulatedRecordings rec = simulate_to_memory(sim);
+  const SyntheticTerrainSpec& t = s.gravity.terrain;
+  write_esri_ascii_grid(synthetic_terrain_dem(t, s.gravity.origin_lat_deg, s.gravity.origin_lon_deg, s.gravity.extent_km),
+                        dem_path);
+  FlightData d;
+  d.imu = rec.imu;
+  d.gnss = rec.gnss;
+  d.imu_dt_s = 1.0 / s.imu_rate_hz;
+  d.has_temperature = true;
+  ProcessingConfig cfg = processing_config_from_json(processing_config_for(sim));
+  const ProcessResult plain = process_flight(d, cfg);
+  cfg.rtm.dem = dem_path;
+  cfg.rtm.height_datum = "ellipsoid";
+  cfg.rtm.settings.radius_km = t.radius_km;
+  cfg.rtm.settings.reference_arcmin = t.reference_arcmin;
+  cfg.rtm.settings.fine_arcsec = t.spacing_arcsec;
+  cfg.rtm.settings.density_kg_m3 = t.density_kg_m3;
+  const ProcessResult reduced = process_flight(d, cfg);
+  Pair p;
+  p.without = evaluate_product(plain.products.rows, rec.truth, cfg.filter_length_s, plain.statics);
+  p.with = evaluate_product(reduced.products.rows, rec.truth, cfg.filter_length_s, reduced.statics);
+  EXPECT_EQ(plain.products.rows.size(), reduced.products.rows.size());
+  for (std::size_t i = 0; i < std::min(plain.products.rows.size(), reduced.products.rows.size()); ++i)
+    p.max_change_dgd_mgal = std::max(p.max_change_dgd_mgal, std::abs(plain.products.rows[i].dg_mgal.z() - reduced.products.rows[i].dg_mgal.z()));
+  p.report = reduced.rtm;
+  return p;
+}
+
+}  // namespace
+
+TEST(RtmAcceptance, RoughTerrainReductionLowersTheError) {
+  const std::string dem = (fs::temp_directory_path() / ("strapgrav-rtm-acc-" + std::to_string(::getpid()) + ".asc")).string();
+  const Pair p = run_pair(terrain_survey(80), dem);
+  fs::remove(dem);
+  std::printf("rough terrain, error RMS N/E/D without RTM %.3f %.3f %.3f mGal, with %.3f %.3f %.3f mGal "
+              "(signal RMS %.1f mGal); max product change %.2f mGal\n",
+              p.without.rms_error_mgal.x(), p.without.rms_error_mgal.y(), p.without.rms_error_mgal.z(),
+              p.with.rms_error_mgal.x(), p.with.rms_error_mgal.y(), p.with.rms_error_mgal.z(), p.with.rms_truth_mgal.z(),
+              p.max_change_dgd_mgal);
+  ASSERT_GT(p.with.samples, 500u);
+  EXPECT_EQ(p.report.value("applied", false), true);
+  EXPECT_LT(p.with.rms_error_mgal.z(), p.without.rms_error_mgal.z());
+}
+
+TEST(RtmAcceptance, FlatTerrainLeavesTheProduct) {
+  const std::string dem = (fs::temp_directory_path() / ("strapgrav-rtm-flat-" + std::to_string(::getpid()) + ".asc")).string();
+  const Pair p = run_pair(terrain_survey(0), dem);
+  fs::remove(dem);
+  std::printf("flat terrain: max change of dgd by the reduction %.4f mGal\n", p.max_change_dgd_mgal);
+  EXPECT_LT(p.max_change_dgd_mgal, 0.05);
+}

@@ -1,0 +1,86 @@
+// The "rtm" config of process and the reduction's coverage check.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+
+#include "engine/core/error.hpp"
+#include "engine/core/units.hpp"
+#include "engine/formats/dem_file.hpp"
+#include "engine/processing/processing_config.hpp"
+#include "engine/processing/rtm_reduction.hpp"
+#include "tests/unit/terrain/terrain_fixture.hpp"
+
+namespace strapgrav {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct DemFile {
+  fs::path dir = fs::temp_directory_path() / ("strapgrav-rtm-red-" + std::to_string(::getpid()));
+  DemFile() {
+    fs::create_directories(dir);
+    write_esri_ascii_grid(test::make_grid(46.0, 10.0, 15.0, 120, 120, test::rough_height_m), (dir / "dem.asc").string());
+  }
+  ~DemFile() { fs::remove_all(dir); }
+};
+
+TEST(RtmReduction, ConfigKeysRelativeToTheConfigFileAndStrict) {
+  const DemFile f;
+  const ProcessingConfig c = processing_config_from_json(
+      nlohmann::json::parse(R"({"rtm":{"dem":"dem.asc","height_datum":"geoid","geoid_undulation_m":47,"radius_km":20}})"),
+      f.dir.string());
+  EXPECT_EQ(c.rtm.dem, (f.dir / "dem.asc").string());
+  EXPECT_EQ(c.rtm.height_datum, "geoid");
+  EXPECT_DOUBLE_EQ(c.rtm.geoid_undulation_m, 47.0);
+  EXPECT_DOUBLE_EQ(c.rtm.settings.radius_km, 20.0);
+  EXPECT_DOUBLE_EQ(c.rtm.settings.fine_arcsec, 15.0);
+  EXPECT_DOUBLE_EQ(c.rtm.settings.reference_arcmin, 30.0);
+  EXPECT_DOUBLE_EQ(c.rtm.settings.density_kg_m3, 2670.0);
+  EXPECT_EQ(to_json(c)["rtm"]["height_datum"], "geoid");
+  EXPECT_FALSE(to_json(default_processing_config()).contains("rtm"));  // absent: no reduction, as before
+
+  auto field_of = [&](const std::string& text) {
+    try {
+      (void)processing_config_from_json(nlohmann::json::parse(text), f.dir.string());
+    } catch (const InputError& e) {
+      return e.field();
+    }
+    return std::string("accepted");
+  };
+  EXPECT_EQ(field_of(R"({"rtm":{"dem":"dem.asc"}})"), "config.rtm.height_datum");
+  EXPECT_EQ(field_of(R"({"rtm":{"dem":"nope.tif","height_datum":"geoid"}})"), "config.rtm.dem");
+  EXPECT_EQ(field_of(R"({"rtm":{"dem":"dem.asc","height_datum":"ellipsoid","geoid_undulation_m":30}})"),
+            "config.rtm.geoid_undulation_m");
+  EXPECT_EQ(field_of(R"({"rtm":{"dem":"dem.asc","height_datum":"ellipsoid","radius":30}})"), "config.rtm.radius");
+}
+
+TEST(RtmReduction, RefusesADemNotCoveringTheTrackAndAppliesOneThatDoes) {
+  const DemFile f;
+  RtmConfig c;
+  c.dem = (f.dir / "dem.asc").string();
+  c.height_datum = "ellipsoid";
+  c.settings.radius_km = 10.0;
+  c.settings.reference_arcmin = 10.0;
+  auto fix = [](double lat, double lon) {
+    GnssFix g;
+    g.lat_rad = lat * kDeg_rad;
+    g.lon_rad = lon * kDeg_rad;
+    g.h_m = 4000.0;
+    return g;
+  };
+  try {
+    RtmReduction r(c, {fix(46.25, 10.25), fix(46.45, 10.25)});  // the radius reaches 4 km beyond the north edge
+    FAIL() << "not refused";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("dem.asc"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("(north)"), std::string::npos) << e.what();
+  }
+  const RtmReduction r(c, {fix(46.2, 10.2), fix(46.3, 10.3)});
+  EXPECT_GT(r.disturbance_ned(46.25 * kDeg_rad, 10.25 * kDeg_rad, 4000.0).norm() / kMgal_mps2, 1.0);
+  EXPECT_EQ(r.report()["applied"], true);
+  EXPECT_GT(r.report()["lattice_nodes"].get<int>(), 0);
+}
+
+}  // namespace
+}  // namespace strapgrav
