@@ -323,7 +323,10 @@ ProcessResult process_flight(const FlightData& data, const ProcessingConfig& con
   LowpassVariance lowpass_variance(res.start_s, res.end_s, config.filter_length_s, config.filter_length_s / 12.0,
                                    res.statics, config.hold_vertical_bias);
   std::vector<SmoothedEpoch> epochs = smooth_flight(filter, config, data.imu, res, lowpass_variance, rtm.get());
-  if (rtm) res.rtm = rtm->report();
+  if (rtm) {
+    res.rtm = rtm->report();
+    rtm->save_cache();
+  }
   res.statistics = filter.statistics();
   res.rejected = filter.rejected();
   res.innovations = filter.position_innovations();

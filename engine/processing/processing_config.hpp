@@ -58,6 +58,7 @@
  * | rtm.reference_arcmin | ′ | 30 | width of the moving-average reference surface |
  * | rtm.density_kg_m3 | kg/m³ | 2670 | topographic density |
  * | rtm.radius_km | km | 100 | integration radius |
+ * | rtm.cache | path | — | lattice cache file shared by the flights over one DEM (read if it matches, written back) |
  */
 #pragma once
 

@@ -123,7 +123,8 @@ const std::string& processing_config_example_text() {
   //   "fine_arcsec": 15,           // residual heights' resolution
   //   "reference_arcmin": 30,      // reference surface width
   //   "density_kg_m3": 2670,
-  //   "radius_km": 100             // integration radius; the DEM must cover the track plus this
+  //   "radius_km": 100,            // integration radius; the DEM must cover the track plus this
+  //   "cache": "dem.rtm-lattice"   // lattice cache shared by the flights over this DEM (optional)
   // },
 
   "output": {

@@ -7,7 +7,10 @@
 
 #include "engine/core/error.hpp"
 #include "engine/core/units.hpp"
+#include "engine/formats/atomic_file.hpp"
 #include "engine/formats/dem_file.hpp"
+#include <fstream>
+#include <sstream>
 
 namespace strapgrav {
 
@@ -29,18 +32,24 @@ RtmConfig rtm_config_from_json(JsonObject& o, const std::string& base_dir) {
   s.reference_arcmin = o.number_or("reference_arcmin", s.reference_arcmin, 1.0, 600.0);
   s.density_kg_m3 = o.number_or("density_kg_m3", s.density_kg_m3, 100.0, 10000.0);
   s.radius_km = o.number_or("radius_km", s.radius_km, 1.0, 500.0);
+  if (o.has("cache")) {
+    const std::filesystem::path cp(o.string("cache"));
+    c.cache = (cp.is_relative() && !base_dir.empty()) ? (std::filesystem::path(base_dir) / cp).string() : cp.string();
+  }
   o.finish();
   return c;
 }
 
 nlohmann::json to_json(const RtmConfig& c) {
-  return {{"dem", c.dem},
+  nlohmann::json j = {{"dem", c.dem},
           {"height_datum", c.height_datum},
           {"geoid_undulation_m", c.geoid_undulation_m},
           {"fine_arcsec", c.settings.fine_arcsec},
           {"reference_arcmin", c.settings.reference_arcmin},
           {"density_kg_m3", c.settings.density_kg_m3},
           {"radius_km", c.settings.radius_km}};
+  if (!c.cache.empty()) j["cache"] = c.cache;
+  return j;
 }
 
 RtmReduction::RtmReduction(const RtmConfig& c, const std::vector<GnssFix>& gnss) : c_(c) {
@@ -58,6 +67,17 @@ RtmReduction::RtmReduction(const RtmConfig& c, const std::vector<GnssFix>& gnss)
   for (double& h : dem.height_m) h += c.geoid_undulation_m;  // to ellipsoidal heights, as the GNSS's
   model_ = std::make_unique<RtmModel>(dem, c.settings);
   cache_ = std::make_unique<RtmLatticeCache>(*model_, default_lattice_spacing(*model_));
+  if (!c.cache.empty()) {
+    std::ifstream in(c.cache, std::ios::binary);
+    std::ostringstream bytes;
+    bytes << in.rdbuf();
+    if (in && cache_->deserialize(bytes.str())) loaded_nodes_ = cache_->nodes();
+  }
+}
+
+void RtmReduction::save_cache() const {
+  if (c_.cache.empty() || cache_->nodes() == loaded_nodes_) return;
+  write_file_atomically(c_.cache, cache_->serialize());
 }
 
 Eigen::Vector3d RtmReduction::disturbance_ned(double lat_rad, double lon_rad, double h_m) const {
@@ -70,6 +90,7 @@ nlohmann::json RtmReduction::report() const {
   j["dem_rows"] = model_->fine().rows;
   j["dem_cols"] = model_->fine().cols;
   j["lattice_nodes"] = cache_->nodes();
+  j["lattice_nodes_from_cache"] = loaded_nodes_;
   j["method"] = "remove-restore: RTM effect added to normal gravity in the mechanization, restored before the low-pass";
   return j;
 }

@@ -24,6 +24,7 @@
  * | reference_arcmin | ′ | 30 | reference surface (moving average) width |
  * | density_kg_m3 | kg/m³ | 2670 | density |
  * | radius_km | km | 100 | integration radius |
+ * | cache | path | — (none) | lattice cache file, relative to the config file: read when it is of this DEM and these settings (rtm_cache_key), written back with the nodes this flight added, so the flights of a campaign over one DEM tile share it |
  */
 #pragma once
 
@@ -45,6 +46,7 @@ struct RtmConfig {
   std::string height_datum;            ///< "ellipsoid" or "geoid"
   double geoid_undulation_m = 0.0;     ///< N added to geoid heights, m
   RtmSettings settings;                ///< resolutions, density, radius
+  std::string cache;                   ///< lattice cache file (empty: none)
 };
 
 /// Reads the "rtm" object; a relative dem is taken from base_dir. @throws InputError naming the field
@@ -64,13 +66,16 @@ class RtmReduction final : public DisturbanceField {
   RtmReduction(const RtmConfig& c, const std::vector<GnssFix>& gnss);
   /// δg_rtm, NED, m/s² (lattice-interpolated; not thread-safe).
   [[nodiscard]] Eigen::Vector3d disturbance_ned(double lat_rad, double lon_rad, double h_m) const override;
-  /// What report.json records: the DEM, its grid, the settings, the nodes computed.
+  /// What report.json records: the DEM, its grid, the settings, the nodes loaded and computed.
   [[nodiscard]] nlohmann::json report() const;
+  /// Writes the lattice to the cache file (atomically) when one is configured and nodes were added.
+  void save_cache() const;
 
  private:
   RtmConfig c_;
   std::unique_ptr<RtmModel> model_;
   std::unique_ptr<RtmLatticeCache> cache_;  // mutable state behind a const interface: one flight, one thread
+  std::size_t loaded_nodes_ = 0;            // nodes read from the cache file
 };
 
 }  // namespace strapgrav

@@ -82,5 +82,37 @@ TEST(RtmReduction, RefusesADemNotCoveringTheTrackAndAppliesOneThatDoes) {
   EXPECT_GT(r.report()["lattice_nodes"].get<int>(), 0);
 }
 
+TEST(RtmReduction, TheCacheFileCarriesTheNodesToTheNextFlight) {
+  const DemFile f;
+  RtmConfig c;
+  c.dem = (f.dir / "dem.asc").string();
+  c.height_datum = "ellipsoid";
+  c.settings.radius_km = 10.0;
+  c.settings.reference_arcmin = 10.0;
+  c.cache = (f.dir / "dem.rtm-lattice").string();
+  GnssFix a, b;
+  a.lat_rad = 46.2 * kDeg_rad;
+  a.lon_rad = 10.2 * kDeg_rad;
+  b.lat_rad = 46.3 * kDeg_rad;
+  b.lon_rad = 10.3 * kDeg_rad;
+  Eigen::Vector3d first_value;
+  {
+    const RtmReduction r(c, {a, b});
+    first_value = r.disturbance_ned(46.25 * kDeg_rad, 10.25 * kDeg_rad, 4000.0);
+    EXPECT_EQ(r.report()["lattice_nodes_from_cache"], 0);
+    r.save_cache();
+  }
+  ASSERT_TRUE(fs::exists(c.cache));
+  const RtmReduction again(c, {a, b});
+  EXPECT_GT(again.report()["lattice_nodes_from_cache"].get<int>(), 0);
+  EXPECT_EQ(again.disturbance_ned(46.25 * kDeg_rad, 10.25 * kDeg_rad, 4000.0), first_value);
+  EXPECT_EQ(again.report()["lattice_nodes"], again.report()["lattice_nodes_from_cache"]);  // nothing recomputed
+  // Another density: the file is not of this model and is not used.
+  RtmConfig other = c;
+  other.settings.density_kg_m3 = 2000.0;
+  const RtmReduction r2(other, {a, b});
+  EXPECT_EQ(r2.report()["lattice_nodes_from_cache"], 0);
+}
+
 }  // namespace
 }  // namespace strapgrav

@@ -44,3 +44,39 @@ TEST(RtmLattice, ANodeIsTheDirectValue) {
 
 }  // namespace
 }  // namespace strapgrav
+
+namespace strapgrav {
+namespace {
+
+TEST(RtmLattice, SerializedNodesServeAnotherCacheOfTheSameModelOnly) {
+  RtmSettings s;
+  s.radius_km = 15.0;
+  s.reference_arcmin = 10.0;
+  const RtmModel m(test::rough_dem(), s);
+  RtmLatticeCache first(m, default_lattice_spacing(m));
+  for (int k = 0; k < 50; ++k) (void)first.effect_mgal(46.4 + 0.002 * k, 10.4 + 0.002 * k, 4000.0);
+  const std::string bytes = first.serialize();
+
+  RtmLatticeCache second(m, default_lattice_spacing(m));
+  ASSERT_TRUE(second.deserialize(bytes));
+  EXPECT_EQ(second.nodes(), first.nodes());
+  for (int k = 0; k < 50; ++k) {
+    const Eigen::Vector3d a = first.effect_mgal(46.4 + 0.002 * k, 10.4 + 0.002 * k, 4000.0);
+    EXPECT_EQ(second.effect_mgal(46.4 + 0.002 * k, 10.4 + 0.002 * k, 4000.0), a);
+  }
+  EXPECT_EQ(second.nodes(), first.nodes());  // nothing recomputed
+
+  // Another density (another model) or a truncated file: not loaded.
+  RtmSettings other = s;
+  other.density_kg_m3 = 2200.0;
+  const RtmModel m2(test::rough_dem(), other);
+  RtmLatticeCache third(m2, default_lattice_spacing(m2));
+  EXPECT_FALSE(third.deserialize(bytes));
+  EXPECT_EQ(third.nodes(), 0u);
+  RtmLatticeCache fourth(m, default_lattice_spacing(m));
+  EXPECT_FALSE(fourth.deserialize(std::string_view(bytes).substr(0, bytes.size() - 5)));
+  EXPECT_EQ(fourth.nodes(), 0u);
+}
+
+}  // namespace
+}  // namespace strapgrav
