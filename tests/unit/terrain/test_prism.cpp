@@ -62,10 +62,12 @@ double adaptive(const std::function<double(double)>& f, double a, double b, doub
 }
 
 /// ∫_a^b f to a tolerance rel_tol of the first estimate of ∫|f| (not of
-/// ∫f, which may vanish by symmetry).
+/// ∫f, which may vanish by symmetry), and at least 1e-14 absolute: an
+/// integrand that is zero by symmetry (the east component over a prism
+/// centred east–west) is rounding noise, which no bisection makes agree.
 double integrate(const std::function<double(double)>& f, double a, double b, double rel_tol) {
   const double scale = gl_panel([&](double t) { return std::abs(f(t)); }, a, b);
-  return adaptive(f, a, b, gl_panel(f, a, b), rel_tol * scale + 1e-24, 0);
+  return adaptive(f, a, b, gl_panel(f, a, b), rel_tol * scale + 1e-14, 0);
 }
 
 /// Gρ ∫ r′_axis/|r′|³ dV by nested adaptive quadrature, m/s².
@@ -102,6 +104,7 @@ TEST(Prism, MatchesNumericalIntegrationBelowAndBesideThePoint) {
       {500.0, 900.0, -300.0, 200.0, -100.0, 300.0},
       {-150.0, 150.0, -150.0, 150.0, -900.0, -400.0},
       {60.0, 520.0, 40.0, 340.0, 80.0, 1080.0},
+      {10.0, 470.0, 5.0, 305.0, 20.0, 1020.0},
   };
   for (const auto& p : cases) {
     const Eigen::Vector3d closed = prism_attraction_mps2(p, rho);
