@@ -336,6 +336,10 @@ ProcessResult process_flight(const FlightData& data, const ProcessingConfig& con
   const std::vector<LowpassSigmaSample> sigma = config.raw ? std::vector<LowpassSigmaSample>{} : lowpass_variance.result();
   res.products = build_products(epochs, res.statics, config, sigma);
   check_product_bounds(res.products.rows);
+  // The effect restored, at the product's rows: gravity.csv − rtm.csv is the reduced product.
+  if (rtm)
+    for (const ProductRow& row : res.products.rows)
+      res.rtm_mgal.push_back(rtm->disturbance_ned(row.lat_deg * kDeg_rad, row.lon_deg * kDeg_rad, row.h_m) / kMgal_mps2);
   res.warnings = product_warnings(epochs, res.statics, res.products, config);
   for (ProductWarning& w : line_plan_warnings(res.products.line_plan)) res.warnings.push_back(std::move(w));
   res.epochs = std::move(epochs);

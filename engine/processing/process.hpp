@@ -41,6 +41,7 @@ using ProcessProgress = std::function<void(const std::string& stage, double frac
 /// Everything a processing run produced.
 struct ProcessResult {
   nlohmann::json rtm;                          ///< the RTM reduction applied (null: none; report.json "rtm")
+  std::vector<Eigen::Vector3d> rtm_mgal;      ///< the RTM effect restored at each product row, NED, mGal (rtm.csv; empty: none)
   GravityProducts products;                    ///< gravity.csv, lines.json, closure.json
   std::vector<TimeInterval> statics;          ///< parked periods found
   FilterStatistics statistics;                  ///< filter counters

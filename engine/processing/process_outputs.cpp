@@ -9,6 +9,7 @@
 
 #include "engine/core/error.hpp"
 #include "engine/formats/atomic_file.hpp"
+#include "engine/formats/csv.hpp"
 #include "engine/formats/gravity_csv.hpp"
 #include "engine/processing/closure.hpp"
 #include "engine/processing/line_summary.hpp"
@@ -87,6 +88,20 @@ void write_process_outputs(const ProcessResult& r, const ProcessingConfig& confi
   std::filesystem::create_directories(dir, ec);
   if (ec) throw InputError(dir + ": cannot create directory: " + ec.message());
   write_gravity_csv(r.products.rows, dir + "/gravity.csv");
+  if (!r.rtm_mgal.empty()) {
+    // rtm.csv: the RTM effect restored in gravity.csv, row by row (gravity.csv − rtm.csv = the reduced product).
+    CsvWriter w(dir + "/rtm.csv", {"time_s", "lat_deg", "lon_deg", "h_m", "dgn_rtm_mgal", "dge_rtm_mgal", "dgd_rtm_mgal"});
+    for (std::size_t i = 0; i < r.products.rows.size(); ++i) {
+      const ProductRow& p = r.products.rows[i];
+      w.num(p.time_s);
+      w.fixed(p.lat_deg, 9);
+      w.fixed(p.lon_deg, 9);
+      w.fixed(p.h_m, 3);
+      for (int k = 0; k < 3; ++k) w.fixed(r.rtm_mgal[i][k], 4);
+      w.end_row();
+    }
+    w.close();
+  }
   auto write_json = [&](const std::string& name, const nlohmann::json& j) {
     std::ofstream out(dir + "/" + name);
     out << j.dump(2) << "\n";

@@ -10,7 +10,9 @@
  * references of the parked periods are reduced by δg_rtm at the parking
  * position; the smoothed δg is restored (δg = remainder + δg_rtm) before the
  * product's low-pass, so gravity.csv carries the whole field as without the
- * reduction. The effect is evaluated on a 3-D lattice (the fine DEM's
+ * reduction; rtm.csv beside it holds the effect restored at each product row
+ * (dgn/dge/dgd_rtm_mgal; gravity.csv − rtm.csv is the reduced product). The
+ * effect is evaluated on a 3-D lattice (the fine DEM's
  * spacing, 100 m in height, rtm_lattice.hpp) along the flown track and
  * interpolated to every IMU epoch.
  *

@@ -84,6 +84,8 @@ Pair run_pair(const Scenario& s, const std::string& dem_path) {
   for (std::size_t i = 0; i < std::min(plain.products.rows.size(), reduced.products.rows.size()); ++i)
     p.max_change_dgd_mgal = std::max(p.max_change_dgd_mgal, std::abs(plain.products.rows[i].dg_mgal.z() - reduced.products.rows[i].dg_mgal.z()));
   p.report = reduced.rtm;
+  EXPECT_TRUE(plain.rtm_mgal.empty());
+  EXPECT_EQ(reduced.rtm_mgal.size(), reduced.products.rows.size());  // rtm.csv: one row per product row
   return p;
 }
 
