@@ -1,3 +1,4 @@
+#include "engine/formats/dem_file.hpp"
 #include "engine/simulation/simulator.hpp"
 #include "engine/simulation/survey_pattern.hpp"
 #include "engine/core/units.hpp"
@@ -221,6 +222,8 @@ void simulate_to_directory(const Simulation& sim, const std::string& dir,
   if (!out) throw InputError(dir + "/scenario.json: write failed");
   // The crew's line plan of the pattern (issue 14), for `process` with lines.plan.
   write_pattern_plan(sim.scenario(), dir + "/lines_plan.csv");
+  // The synthetic terrain's DEM (issue 17), for `process` with rtm.dem = "terrain_dem.asc".
+  if (sim.terrain() != nullptr) write_esri_ascii_grid(sim.terrain()->model().fine(), dir + "/terrain_dem.asc");
   std::ofstream cfg(dir + "/config.json");
   cfg << processing_config_for(sim).dump(2) << "\n";
   if (!cfg) throw InputError(dir + "/config.json: write failed");

@@ -23,6 +23,9 @@
  * | radius_km | km | 50 | integration radius of the truth (the DEM spans the field's square plus this on each side) |
  * | reference_arcmin | ′ | 30 | the reference surface of the residual |
  * | density_kg_m3 | kg/m³ | 2670 | density |
+ *
+ * `strapgrav simulate` writes the terrain's DEM as terrain_dem.asc (ESRI ASCII
+ * grid, ellipsoidal heights) beside the recordings.
  */
 #pragma once
 
