@@ -11,8 +11,8 @@
  * grids are refused with a message: GDAL, the reader of them the issue
  * expected, cannot be installed from Debian 12 beside libboost1.81-dev (its
  * libkml-dev needs libboost1.74-dev), so this build reads the two formats it
- * can; convert a netCDF grid with `gmt grdconvert F.nc=nf F.asc=ef`... or
- * `gmt grd2xyz -Ef` (GMT is installed) to an ESRI ASCII grid.
+ * can; convert a netCDF grid to an ESRI ASCII grid with GMT (installed):
+ * `gmt grdconvert in.nc out.asc=ef`.
  *
  * Pixel-is-point rasters (GeoTIFF RasterPixelIsPoint, ESRI xllcenter) are
  * turned into cells centred on the points.
