@@ -1,3 +1,4 @@
+#include "engine/formats/dem_file.hpp"
 #include "engine/simulation/simulator.hpp"
 #include "engine/simulation/survey_pattern.hpp"
 #include "engine/core/units.hpp"
@@ -32,8 +33,19 @@ Scenario make_ideal(Scenario s) {
 
 Simulation::Simulation(const Scenario& s) : s_(s.ideal ? make_ideal(s) : s) {
   field_ = std::make_unique<PointMassField>(s_.gravity);
+  const GravityFieldSpec& g = s_.gravity;
+  if (g.enabled && g.terrain.enabled) {
+    RtmSettings rtm;
+    rtm.radius_km = g.terrain.radius_km;
+    rtm.fine_arcsec = g.terrain.spacing_arcsec;
+    rtm.reference_arcmin = g.terrain.reference_arcmin;
+    rtm.density_kg_m3 = g.terrain.density_kg_m3;
+    terrain_ = std::make_unique<TerrainField>(
+        synthetic_terrain_dem(g.terrain, g.origin_lat_deg, g.origin_lon_deg, g.extent_km), rtm);
+  }
+  sum_ = std::make_unique<SumField>(*field_, terrain_.get());
   path_ = generate_flight_path(s_);
-  traj_ = std::make_unique<Trajectory>(path_, s_.start_gps_s, field_.get());
+  traj_ = std::make_unique<Trajectory>(path_, s_.start_gps_s, sum_.get());
 }
 
 long Simulation::imu_count() const {
@@ -109,7 +121,7 @@ std::vector<ReferencePoint> Simulation::references() const {
   for (const StaticPeriod& sp : {path_.static_pre, path_.static_post}) {
     if (sp.t_end_s <= sp.t_start_s) continue;
     const TruthPoint p = traj_->at_rel(0.5 * (sp.t_start_s + sp.t_end_s));
-    const Eigen::Vector3d dg = field_->disturbance_ned(p.nav.lat_rad, p.nav.lon_rad, p.nav.h_m);
+    const Eigen::Vector3d dg = sum_->disturbance_ned(p.nav.lat_rad, p.nav.lon_rad, p.nav.h_m);  // the whole truth, terrain included
     out.push_back({p.nav.lat_rad / kDeg_rad, p.nav.lon_rad / kDeg_rad, p.nav.h_m, dg / kMgal_mps2,
                    s_.start_gps_s + sp.t_start_s, s_.start_gps_s + sp.t_end_s});
   }
@@ -210,6 +222,8 @@ void simulate_to_directory(const Simulation& sim, const std::string& dir,
   if (!out) throw InputError(dir + "/scenario.json: write failed");
   // The crew's line plan of the pattern (issue 14), for `process` with lines.plan.
   write_pattern_plan(sim.scenario(), dir + "/lines_plan.csv");
+  // The synthetic terrain's DEM (issue 17), for `process` with rtm.dem = "terrain_dem.asc".
+  if (sim.terrain() != nullptr) write_esri_ascii_grid(sim.terrain()->model().fine(), dir + "/terrain_dem.asc");
   std::ofstream cfg(dir + "/config.json");
   cfg << processing_config_for(sim).dump(2) << "\n";
   if (!cfg) throw InputError(dir + "/config.json: write failed");
