@@ -51,7 +51,7 @@ std::vector<std::string> subcommands() {
 TEST(CommandLine, EveryNumericOptionNamesItsUnitAndShowsItsDefault) {
   const std::vector<std::string> subs = subcommands();
   ASSERT_GE(subs.size(), 16u);
-  const std::regex unit_suffix(".*-(s|hz|deg|m|mps|mps2|rad|radps|mgal|mgal-per-h|c|g|mb)$");
+  const std::regex unit_suffix(".*-(s|hz|deg|m|km|mps|mps2|rad|radps|arcsec|arcmin|mgal|mgal-per-h|c|g|mb|kg-m3)$");
   const std::vector<std::string> unitless{"--workers", "--max-connections", "--http-threads", "--degree",
                                           "--zbias-degree", "--threshold", "--flights", "--reject-k"};
   // "--name TYPE[:CHECK[ in [a - b]]][=DEFAULT| REQUIRED]", CLI11's help line.
