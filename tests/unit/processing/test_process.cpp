@@ -19,6 +19,7 @@
 #include "engine/processing/process.hpp"
 #include "engine/analysis/product_evaluation.hpp"
 #include "engine/simulation/simulator.hpp"
+#include "tests/unit/survey_scenario.hpp"
 #include "engine/calibration/static_detection.hpp"
 #include "tests/unit/lab_bsc.hpp"
 
@@ -28,28 +29,9 @@ namespace {
 
 /// A survey of `lines` lines of `length_km` with turbulence at 2500 m.
 Scenario survey(int lines, double length_km, unsigned seed) {
-  Scenario s;
-  s.seed = seed;
-  s.airport.static_pre_s = 600;
-  s.airport.static_post_s = 600;
-  s.airport.taxi_m = 300;
-  s.pattern.lines = lines;
-  s.pattern.length_km = length_km;
-  s.pattern.spacing_km = 5;
-  s.pattern.ties = 0;
-  s.pattern.altitude_m = 2500;
-  s.pattern.start_lat_deg = 50.03;
-  s.pattern.start_lon_deg = 10.03;
-  s.gravity.origin_lat_deg = 50.2;
-  s.gravity.origin_lon_deg = 10.2;
-  s.gravity.extent_km = 120;
-  s.gravity.seed = seed;
+  Scenario s = test::survey_scenario(lines, length_km, seed);
   s.temperature.ambient_c = 35.0;  // thermally stable unless a test says otherwise
   s.temperature.operating_c = 35.0;
-  s.turbulence.vertical_accel_rms_mps2 = 0.3;
-  s.turbulence.roll_rms_deg = 1.0;
-  s.turbulence.pitch_rms_deg = 0.4;
-  s.imu = imu_profile("navigation-grade");
   return s;
 }
 

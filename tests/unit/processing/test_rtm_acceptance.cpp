@@ -14,6 +14,7 @@
 #include "engine/formats/dem_file.hpp"
 #include "engine/processing/process.hpp"
 #include "engine/simulation/simulator.hpp"
+#include "tests/unit/survey_scenario.hpp"
 
 using namespace strapgrav;
 
@@ -22,31 +23,14 @@ namespace {
 namespace fs = std::filesystem;
 
 Scenario terrain_survey(int peaks) {
-  Scenario s;
-  s.seed = 5;
-  s.airport.static_pre_s = 600;
-  s.airport.static_post_s = 600;
-  s.airport.taxi_m = 300;
-  s.pattern.lines = 3;
-  s.pattern.length_km = 40;
-  s.pattern.spacing_km = 5;
-  s.pattern.ties = 0;
+  Scenario s = test::survey_scenario(3, 40.0, 5);
   s.pattern.altitude_m = 4000;
-  s.pattern.start_lat_deg = 50.03;
-  s.pattern.start_lon_deg = 10.03;
-  s.gravity.origin_lat_deg = 50.2;
-  s.gravity.origin_lon_deg = 10.2;
   s.gravity.extent_km = 80;
-  s.gravity.seed = 5;
   s.gravity.terrain.enabled = true;
   s.gravity.terrain.peaks = peaks;
   s.gravity.terrain.radius_km = 40;
   s.temperature.ambient_c = 35.0;
   s.temperature.operating_c = 35.0;
-  s.turbulence.vertical_accel_rms_mps2 = 0.3;
-  s.turbulence.roll_rms_deg = 1.0;
-  s.turbulence.pitch_rms_deg = 0.4;
-  s.imu = imu_profile("navigation-grade");
   return s;
 }
 

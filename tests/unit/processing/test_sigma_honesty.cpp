@@ -17,6 +17,7 @@
 #include "engine/processing/thermal_calibration_variance.hpp"
 #include "engine/simulation/simulator.hpp"
 #include "tests/unit/lab_bsc.hpp"
+#include "tests/unit/survey_scenario.hpp"
 
 using namespace strapgrav;
 
@@ -25,29 +26,7 @@ namespace {
 /// A 1.4-h survey (3 lines of 40 km, 10-min parks) with the whole documented
 /// navigation-grade profile and the default sensor temperature profile
 /// (warm-up from 15 °C towards 35 °C: about 8 °C over the flight).
-Scenario realistic_survey(unsigned seed) {
-  Scenario s;
-  s.seed = seed;
-  s.airport.static_pre_s = 600;
-  s.airport.static_post_s = 600;
-  s.airport.taxi_m = 300;
-  s.pattern.lines = 3;
-  s.pattern.length_km = 40;
-  s.pattern.spacing_km = 5;
-  s.pattern.ties = 0;
-  s.pattern.altitude_m = 2500;
-  s.pattern.start_lat_deg = 50.03;
-  s.pattern.start_lon_deg = 10.03;
-  s.gravity.origin_lat_deg = 50.2;
-  s.gravity.origin_lon_deg = 10.2;
-  s.gravity.extent_km = 120;
-  s.gravity.seed = seed;
-  s.turbulence.vertical_accel_rms_mps2 = 0.3;
-  s.turbulence.roll_rms_deg = 1.0;
-  s.turbulence.pitch_rms_deg = 0.4;
-  s.imu = imu_profile("navigation-grade");
-  return s;
-}
+Scenario realistic_survey(unsigned seed) { return test::survey_scenario(3, 40.0, seed); }
 
 struct SigmaRun {
   ProcessResult result;

@@ -19,6 +19,7 @@
 #include "engine/processing/thermal_calibration_variance.hpp"
 #include "engine/simulation/simulator.hpp"
 #include "tests/unit/lab_bsc.hpp"
+#include "tests/unit/survey_scenario.hpp"
 
 namespace strapgrav::test {
 
@@ -72,27 +73,10 @@ inline TemperatureProfileSpec cabin_temperature(const FlightPath& path, unsigned
 /// profile as documented and the cabin of its seed; 300 Hz in the long
 /// form, 100 Hz bounded.
 inline Scenario thermal_survey(unsigned seed) {
-  Scenario s;
-  s.seed = seed;
+  Scenario s = survey_scenario(12, 70.0, seed);
   s.imu_rate_hz = long_run() ? 300.0 : 100.0;
   s.airport.static_pre_s = 900;
   s.airport.static_post_s = 900;
-  s.airport.taxi_m = 300;
-  s.pattern.lines = 12;
-  s.pattern.length_km = 70;
-  s.pattern.spacing_km = 5;
-  s.pattern.ties = 0;
-  s.pattern.altitude_m = 2500;
-  s.pattern.start_lat_deg = 50.03;
-  s.pattern.start_lon_deg = 10.03;
-  s.gravity.origin_lat_deg = 50.2;
-  s.gravity.origin_lon_deg = 10.2;
-  s.gravity.extent_km = 120;
-  s.gravity.seed = seed;
-  s.turbulence.vertical_accel_rms_mps2 = 0.3;
-  s.turbulence.roll_rms_deg = 1.0;
-  s.turbulence.pitch_rms_deg = 0.4;
-  s.imu = imu_profile("navigation-grade");
   const Simulation planned(s);  // the times of the parks (the temperature changes no path)
   s.temperature = cabin_temperature(planned.path(), seed);
   return s;
