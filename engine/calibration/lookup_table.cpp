@@ -1,6 +1,7 @@
 // Look-up of the table errors and the correction of samples (see lookup_table.hpp).
 #include "engine/calibration/lookup_table.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "engine/calibration/correction_flags.hpp"
@@ -28,6 +29,17 @@ unsigned map_flags(unsigned bits, const RegularGrid& g) {
 }
 
 }  // namespace
+
+Eigen::VectorXd LutThermalLayers::weights_at(double at_c) const {
+  const auto n = static_cast<Eigen::Index>(node_temp_c.size());
+  if (n == 1 || !(at_c > node_temp_c.front())) return level_z_weights.row(0).transpose();
+  if (!(at_c < node_temp_c.back())) return level_z_weights.row(n - 1).transpose();
+  const auto hi = static_cast<Eigen::Index>(std::upper_bound(node_temp_c.begin(), node_temp_c.end(), at_c) -
+                                            node_temp_c.begin());
+  const double u = (at_c - node_temp_c[static_cast<std::size_t>(hi - 1)]) /
+                   (node_temp_c[static_cast<std::size_t>(hi)] - node_temp_c[static_cast<std::size_t>(hi - 1)]);
+  return ((1.0 - u) * level_z_weights.row(hi - 1) + u * level_z_weights.row(hi)).transpose();
+}
 
 unsigned LookupTable::accel_error(double temp_c, double roll_rad, double pitch_rad, const Eigen::Vector3d& f,
                                   Eigen::Vector3d& e) const {

@@ -49,7 +49,15 @@ struct LutAxisOptions {
 /// Options of build_lut().
 struct LutOptions {
   SampleSpace space = SampleSpace::TRP;  ///< sample space
-  LutAxisOptions t{2.0, kNaN, kNaN, 0.0};                       ///< temperature, °C
+  /// Temperature, °C: 2 °C nodes, smoothed by a local-quadratic fit of
+  /// σ 6 °C (lut_build.hpp). Why smooth: a lab session steps through its
+  /// set points over days, and the in-run bias wander between them lands in
+  /// the table as wiggles along T (METHODS.md's 64-h session: set points
+  /// 3.8 °C and about 4.3 h apart, the navigation-grade wander τ_c 8 h:
+  /// ±1 µg). σ 6 °C spans about three set points either side; the
+  /// local-quadratic fit passes quadratics and a cubic's slope
+  /// (tests/unit/calibration/test_calibration_lut.cpp).
+  LutAxisOptions t{2.0, kNaN, kNaN, 6.0};
   LutAxisOptions r{5.0 * M_PI / 180.0, kNaN, kNaN, 5.0 * M_PI / 180.0};   ///< roll, rad
   LutAxisOptions p{6.0 * M_PI / 180.0, kNaN, kNaN, 3.0 * M_PI / 180.0};   ///< pitch, rad
   LutAxisOptions s{0.05 * kG0_mps2, kNaN, kNaN, 0.05 * kG0_mps2};        ///< sensor reading, m/s²
@@ -59,6 +67,33 @@ struct LutOptions {
   double latitude_rad = kNaN;      ///< site latitude (required for the gyro table)
   double guard_s = 1.0;            ///< dropped at both ends of each hold, s
   double regrid_bandwidth = 0.35;  ///< regrid kernel h / max(sample spacing, step)
+};
+
+/**
+ * @brief Where and when the lab session measured the table's temperature
+ *        dependence, and how the table's value at each temperature node is
+ *        made of those measurements: one layer per oven set point (the holds
+ *        of one `temp_index`). A lab session steps through its set points
+ *        over days, so the in-run bias wander of the hours between them is
+ *        in the table as a function of temperature; with the layers' times
+ *        the processing states it (thermal_calibration_variance.hpp).
+ *
+ * `level_z_weights(n, j)` is ∂(level z value at node n)/∂(value of layer
+ * j): the table is linear in the sample errors (regrid, fill and smoothing
+ * are), so the weights are the table built from layer j's indicator,
+ * evaluated level (R = P = 0, S = −g); each row sums to 1.
+ */
+struct LutThermalLayers {
+  std::vector<double> temp_c;            ///< mean sensor temperature of each layer's holds, °C
+  std::vector<double> time_s;            ///< mean time of its holds (the lab's clock), s
+  std::vector<double> white_sigma_mps2;  ///< σ of its level z value from the holds' scatter (fit RMS / √holds near level)
+  std::vector<double> node_temp_c;       ///< the z table's temperature nodes, °C
+  Eigen::MatrixXd level_z_weights;       ///< nodes × layers (see above)
+
+  /// True when the table carries no layers (a document from before, or no temperature axis).
+  [[nodiscard]] bool empty() const { return temp_c.empty() || node_temp_c.empty(); }
+  /// The weights of the layers in the level z value at temp_c (linear between nodes, clamped to the range).
+  [[nodiscard]] Eigen::VectorXd weights_at(double at_c) const;
 };
 
 /**
@@ -76,6 +111,7 @@ class LookupTable {
   Eigen::Vector3d fit_rms_mps2 = Eigen::Vector3d::Constant(kNaN);  ///< RMS of table − sample error, accel
   double temp_min_c = kNaN;        ///< temperature axis range: first node
   double temp_max_c = kNaN;        ///< temperature axis range: last node
+  LutThermalLayers layers;         ///< the lab's temperature layers (empty when unknown)
 
   /**
    * @brief The accelerometer error e (measured − true) at (T, R, P) for the

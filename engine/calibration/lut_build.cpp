@@ -6,6 +6,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <string>
 
 #include "engine/calibration/detail/hold_attitude.hpp"
@@ -27,6 +28,10 @@ constexpr double kRidge = 1e-6;
 constexpr double kSpacingMerge = 0.1;
 /// Gaussian smoothing kernel half-width, in σ.
 constexpr double kSmoothRadiusSigmas = 3.0;
+/// Degree of the local polynomial of the temperature smoothing
+/// (smooth_grid): quadratic, because thermal curves bend and the
+/// temperature smoothing spans several oven set points (LutOptions::t).
+constexpr int kTemperatureSmoothDegree = 2;
 
 const LutAxisOptions& axis_options(const LutOptions& o, char name) {
   switch (name) {
@@ -88,13 +93,17 @@ double sample_spacing(const std::vector<std::array<double, 3>>& x, const std::ve
 
 /**
  * Separable Gaussian smoothing of the grid, axis by axis: at each node a
- * Gaussian-weighted local-linear fit along the axis (weights e^{−j²/2σ²},
- * |j| ≤ 3σ). In the interior, where the kernel is symmetric, this is
- * exactly the Gaussian convolution; near the edges the linear term removes
- * the bias that a truncated (renormalised) kernel gives to trends, so
- * functions linear along the axis pass unchanged.
+ * Gaussian-weighted local polynomial fit along the axis (weights
+ * e^{−j²/2σ²}, |j| ≤ 3σ) of degree `degree[k]`. Local-linear (degree 1): in
+ * the interior, where the kernel is symmetric, exactly the Gaussian
+ * convolution; near the edges the linear term removes the bias that a
+ * truncated (renormalised) kernel gives to trends, so functions linear
+ * along the axis pass unchanged. Local-quadratic (degree 2): quadratics
+ * pass unchanged and a cubic keeps its slope, where the local-linear fit
+ * shifts the value by ½·f''·σ² (Fan & Gijbels 1996, §3.2.1) — for the
+ * temperature axis, whose smoothing spans several oven set points.
  */
-void smooth_grid(RegularGrid& g, const std::vector<double>& sigma) {
+void smooth_grid(RegularGrid& g, const std::vector<double>& sigma, const std::vector<int>& degree) {
   const std::size_t d = g.axes().size();
   const auto comps = static_cast<std::size_t>(g.components());
   for (std::size_t k = 0; k < d; ++k) {
@@ -103,6 +112,22 @@ void smooth_grid(RegularGrid& g, const std::vector<double>& sigma) {
     const double s_nodes = sigma[k] / ax.step;
     const long radius = static_cast<long>(std::ceil(kSmoothRadiusSigmas * s_nodes));
     const auto n = static_cast<long>(ax.count);
+    // The equivalent kernel of node i: row 0 of (BᵀWB)⁻¹BᵀW over its window.
+    std::vector<std::vector<double>> kernel(static_cast<std::size_t>(n));
+    for (long i = 0; i < n; ++i) {
+      const long lo = std::max(0L, i - radius), hi = std::min(n - 1, i + radius);
+      const Eigen::Index m = std::min<Eigen::Index>(degree[k] + 1, hi - lo + 1);
+      Eigen::MatrixXd b(hi - lo + 1, m);
+      Eigen::VectorXd w(hi - lo + 1);
+      for (long j = lo; j <= hi; ++j) {
+        const double dj = static_cast<double>(j - i) / s_nodes;
+        w[j - lo] = std::exp(-0.5 * dj * dj);
+        for (Eigen::Index p = 0; p < m; ++p) b(j - lo, p) = std::pow(dj, static_cast<double>(p));
+      }
+      const Eigen::MatrixXd bw = b.transpose() * w.asDiagonal();
+      const Eigen::VectorXd row = (bw * b).ldlt().solve(bw).row(0).transpose();
+      kernel[static_cast<std::size_t>(i)].assign(row.data(), row.data() + row.size());
+    }
     std::vector<double> line(static_cast<std::size_t>(n)), out(static_cast<std::size_t>(n));
     // Every line along axis k: the nodes whose index k is 0.
     for (std::size_t node = 0; node < g.nodes(); ++node) {
@@ -115,19 +140,11 @@ void smooth_grid(RegularGrid& g, const std::vector<double>& sigma) {
           line[static_cast<std::size_t>(i)] = g.values[g.node_index(cur) * comps + c];
         }
         for (long i = 0; i < n; ++i) {
-          double s0 = 0.0, s1 = 0.0, s2 = 0.0, t0 = 0.0, t1 = 0.0;
-          for (long j = std::max(0L, i - radius); j <= std::min(n - 1, i + radius); ++j) {
-            const double dj = static_cast<double>(j - i);
-            const double w = std::exp(-0.5 * dj * dj / (s_nodes * s_nodes));
-            const double f = line[static_cast<std::size_t>(j)];
-            s0 += w;
-            s1 += w * dj;
-            s2 += w * dj * dj;
-            t0 += w * f;
-            t1 += w * dj * f;
-          }
-          const double det = s0 * s2 - s1 * s1;
-          out[static_cast<std::size_t>(i)] = det > 1e-12 * s0 * s2 ? (s2 * t0 - s1 * t1) / det : t0 / s0;
+          const long lo = std::max(0L, i - radius);
+          const std::vector<double>& kw = kernel[static_cast<std::size_t>(i)];
+          double v = 0.0;
+          for (std::size_t j = 0; j < kw.size(); ++j) v += kw[j] * line[static_cast<std::size_t>(lo) + j];
+          out[static_cast<std::size_t>(i)] = v;
         }
         for (long i = 0; i < n; ++i) {
           cur[k] = static_cast<int>(i);
@@ -212,9 +229,81 @@ RegularGrid make_table(const std::string& letters, const std::vector<std::array<
           g.values[src * static_cast<std::size_t>(comps) + static_cast<std::size_t>(c)];
   }
   std::vector<double> sigma;
-  for (char c : letters) sigma.push_back(axis_options(o, c).smooth_sigma);
-  smooth_grid(g, sigma);
+  std::vector<int> degree;
+  for (char c : letters) {
+    sigma.push_back(axis_options(o, c).smooth_sigma);
+    degree.push_back(c == 'T' ? kTemperatureSmoothDegree : 1);
+  }
+  smooth_grid(g, sigma, degree);
   return g;
+}
+
+/// One averaged hold as the table sees it.
+struct Sample {
+  double temp, roll, pitch;  ///< coordinates: °C, rad, rad
+  Eigen::Vector3d f, ef, ew; ///< measured f, its error, the gyro error
+  bool core;                 ///< spans the grid (false for the deflection's level poses)
+  int layer;                 ///< oven set point (temp_index)
+  double time_s;             ///< mid-time of the hold
+};
+
+/// True when the hold lies within a grid step (or smoothing σ) of the level pose on every attitude axis.
+bool near_level(const Sample& x, const std::string& letters, const LutOptions& o) {
+  for (char c : letters) {
+    const LutAxisOptions& a = axis_options(o, c);
+    const double reach = std::max(a.step, a.smooth_sigma) * (1.0 + kSpacingMerge);  // a pose on the step counts
+    if (c == 'R' && std::abs(x.roll) > reach) return false;
+    if (c == 'P' && std::abs(x.pitch) > reach) return false;
+    if (c == 'S' && std::abs(x.f.z() + o.gravity_mps2) > reach) return false;
+  }
+  return true;
+}
+
+/**
+ * The table's temperature layers (lookup_table.hpp, LutThermalLayers): the
+ * z table rebuilt from each set point's indicator (the same regrid, fill
+ * and smoothing: the table is linear in its samples), read level at every
+ * temperature node. Empty with fewer than two set points.
+ */
+LutThermalLayers thermal_layers(const std::vector<Sample>& s, const std::string& letters,
+                                const std::vector<std::array<double, 3>>& x, const std::vector<bool>& core,
+                                const LutOptions& o, double fit_rms_z_mps2) {
+  LutThermalLayers out;
+  std::map<int, std::size_t> column;
+  for (const Sample& p : s) column.emplace(p.layer, 0);
+  if (column.size() < 2 || letters.front() != 'T') return out;
+  std::size_t next = 0;
+  for (auto& [layer, c] : column) c = next++;
+  const std::size_t nl = column.size();
+  std::vector<double> temp_sum(nl, 0.0), time_sum(nl, 0.0);
+  std::vector<int> count(nl, 0), near(nl, 0);
+  std::vector<std::vector<double>> v(s.size(), std::vector<double>(nl, 0.0));
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    const std::size_t j = column.at(s[i].layer);
+    v[i][j] = 1.0;
+    temp_sum[j] += s[i].temp;
+    time_sum[j] += s[i].time_s;
+    ++count[j];
+    if (near_level(s[i], letters, o)) ++near[j];
+  }
+  for (std::size_t j = 0; j < nl; ++j) {
+    out.temp_c.push_back(temp_sum[j] / count[j]);
+    out.time_s.push_back(time_sum[j] / count[j]);
+    out.white_sigma_mps2.push_back(fit_rms_z_mps2 / std::sqrt(static_cast<double>(std::max(near[j], 1))));
+  }
+  const RegularGrid g = make_table(letters, x, v, core, static_cast<int>(nl), o);
+  const GridAxis& ta = g.axes().front();
+  out.level_z_weights.resize(ta.count, static_cast<Eigen::Index>(nl));
+  std::vector<double> row(nl);
+  for (int n = 0; n < ta.count; ++n) {
+    double q[3] = {0.0, 0.0, 0.0};
+    for (std::size_t k = 0; k < letters.size(); ++k)
+      q[k] = letters[k] == 'T' ? ta.min + n * ta.step : letters[k] == 'S' ? -o.gravity_mps2 : 0.0;
+    (void)g.interpolate(q, row.data());
+    out.node_temp_c.push_back(ta.min + n * ta.step);
+    for (std::size_t j = 0; j < nl; ++j) out.level_z_weights(n, static_cast<Eigen::Index>(j)) = row[j];
+  }
+  return out;
 }
 
 }  // namespace
@@ -235,11 +324,6 @@ LookupTable build_lut(const std::vector<PoseAverage>& poses, const LutOptions& o
   const Eigen::Vector3d g_n = o.gravity_mps2 * Eigen::Vector3d(-xi, -eta, 1.0) / std::sqrt(1.0 + xi * xi + eta * eta);
   const Eigen::Vector3d w_n = std::isfinite(o.latitude_rad) ? earth::earth_rate_ned(o.latitude_rad) : Eigen::Vector3d::Zero();
   // Samples: errors (measured − true) and coordinates.
-  struct Sample {
-    double temp, roll, pitch;
-    Eigen::Vector3d f, ef, ew;
-    bool core;
-  };
   std::vector<Sample> s;
   bool any_core = false;
   for (const PoseAverage& p : poses) {
@@ -255,6 +339,8 @@ LookupTable build_lut(const std::vector<PoseAverage>& poses, const LutOptions& o
     x.ef = p.avg.f_mps2 - c * (-g_n);
     x.ew = p.avg.omega_radps - c * w_n;
     x.core = p.hold.pose.set != "level";
+    x.layer = p.hold.temp_index;
+    x.time_s = 0.5 * (p.hold.t_start_s + p.hold.t_end_s);
     any_core = any_core || x.core;
     s.push_back(x);
   }
@@ -308,6 +394,7 @@ LookupTable build_lut(const std::vector<PoseAverage>& poses, const LutOptions& o
   }
   t.samples = n;
   t.fit_rms_mps2 = (ss / static_cast<double>(std::max(n, 1))).cwiseSqrt();
+  t.layers = thermal_layers(s, accel_axes, coords(accel_axes, 2), core, o, t.fit_rms_mps2.z());
   return t;
 }
 

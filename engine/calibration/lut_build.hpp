@@ -19,7 +19,17 @@
  * the interior exactly the Gaussian convolution, and at the edges free of
  * the bias a truncated, renormalised kernel gives to trends, so that linear
  * (multilinear) variations pass unchanged up to the boundary (Fan & Gijbels,
- * "Local Polynomial Modelling and Its Applications", 1996, ch. 3).
+ * "Local Polynomial Modelling and Its Applications", 1996, ch. 3). Along
+ * the temperature axis the fit is local-quadratic: quadratics pass
+ * unchanged and a cubic keeps its slope, where a local-linear fit of the
+ * σ that averages the lab's wander (LutOptions::t) would shift the value by
+ * ½·f''·σ² (1.8 µg over 25 °C on the cubic sensor of
+ * tests/data/lab_lut_64h.json).
+ *
+ * (5) Temperature layers (LutThermalLayers): with two or more oven set
+ * points, the z table rebuilt from each set point's indicator and read
+ * level at every temperature node — the weights of the layers in the
+ * table, which the processing's σ needs (thermal_calibration_variance.hpp).
  */
 #pragma once
 

@@ -13,6 +13,9 @@ namespace strapgrav {
 
 namespace {
 
+/// A row of layer weights sums to 1 (the table reproduces a constant); this much rounding is accepted.
+constexpr double kLayerWeightSumTolerance = 1e-6;
+
 /// JSON unit of an axis coordinate: degrees for R and P.
 double axis_json_factor(char name) { return (name == 'R' || name == 'P') ? 1.0 / kDeg_rad : 1.0; }
 
@@ -56,6 +59,45 @@ RegularGrid grid_from_json(JsonObject& o, double value_factor, const std::string
   return g;
 }
 
+/// The temperature layers (lookup_table.hpp LutThermalLayers); weights row-major, nodes × layers.
+nlohmann::json layers_json(const LutThermalLayers& l) {
+  nlohmann::json white = nlohmann::json::array(), w = nlohmann::json::array();
+  for (double x : l.white_sigma_mps2) white.push_back(x / kMicroG_mps2);
+  for (Eigen::Index n = 0; n < l.level_z_weights.rows(); ++n)
+    for (Eigen::Index j = 0; j < l.level_z_weights.cols(); ++j) w.push_back(l.level_z_weights(n, j));
+  return {{"temp_c", l.temp_c},   {"time_s", l.time_s},          {"white_sigma_ug", white},
+          {"node_temp_c", l.node_temp_c}, {"level_z_weights", w}};
+}
+
+LutThermalLayers layers_from_json(JsonObject& o) {
+  LutThermalLayers l;
+  l.temp_c = o.number_list("temp_c", 2);
+  l.time_s = o.number_list("time_s", 2);
+  l.white_sigma_mps2 = o.number_list("white_sigma_ug", 2);
+  l.node_temp_c = o.number_list("node_temp_c", 1);
+  const std::vector<double> w = o.number_list("level_z_weights", 1);
+  const std::size_t nl = l.temp_c.size(), nn = l.node_temp_c.size();
+  if (l.time_s.size() != nl) o.fail("time_s", "expected one time per layer (" + std::to_string(nl) + ")");
+  if (l.white_sigma_mps2.size() != nl) o.fail("white_sigma_ug", "expected one σ per layer (" + std::to_string(nl) + ")");
+  for (double& x : l.white_sigma_mps2) {
+    if (!(x >= 0.0)) o.fail("white_sigma_ug", "must be >= 0");
+    x *= kMicroG_mps2;
+  }
+  for (std::size_t n = 1; n < nn; ++n)
+    if (!(l.node_temp_c[n] > l.node_temp_c[n - 1])) o.fail("node_temp_c", "must increase");
+  if (w.size() != nn * nl)
+    o.fail("level_z_weights", "expected nodes x layers = " + std::to_string(nn * nl) + " numbers");
+  l.level_z_weights.resize(static_cast<Eigen::Index>(nn), static_cast<Eigen::Index>(nl));
+  for (std::size_t n = 0; n < nn; ++n) {
+    double sum = 0.0;
+    for (std::size_t j = 0; j < nl; ++j) sum += l.level_z_weights(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(j)) = w[n * nl + j];
+    if (!(std::abs(sum - 1.0) < kLayerWeightSumTolerance))
+      o.fail("level_z_weights", "row " + std::to_string(n) + " sums to " + std::to_string(sum) + ", not 1");
+  }
+  o.finish();
+  return l;
+}
+
 }  // namespace
 
 using detail::num_or_null;
@@ -71,7 +113,7 @@ nlohmann::json to_json(const LookupTable& t) {
     return nlohmann::json{{"step", a.step * f}, {"min", num_or_null(a.min * f)}, {"max", num_or_null(a.max * f)},
                           {"smooth_sigma", a.smooth_sigma * f}};
   };
-  return {{"space", to_string(t.space)},
+  nlohmann::json doc = {{"space", to_string(t.space)},
           {"outside_policy", "clamp-to-edge-and-flag"},
           {"temp_min_c", num_or_null(t.temp_min_c)},
           {"temp_max_c", num_or_null(t.temp_max_c)},
@@ -101,6 +143,8 @@ nlohmann::json to_json(const LookupTable& t) {
             {"regrid_bandwidth", o.regrid_bandwidth}}},
           {"accel", accel},
           {"gyro", gyro}};
+  if (!t.layers.empty()) doc["temperature_layers"] = layers_json(t.layers);
+  return doc;
 }
 
 LookupTable lookup_table_from_json(JsonObject& o) {
@@ -153,6 +197,10 @@ LookupTable lookup_table_from_json(JsonObject& o) {
   for (JsonObject& g : o.objects("accel")) t.accel.push_back(grid_from_json(g, 1.0 / kMicroG_mps2, "ug"));
   if (o.has("gyro"))
     for (JsonObject& g : o.objects("gyro")) t.gyro.push_back(grid_from_json(g, 1.0 / kDegPerHour_radps, "deg_per_h"));
+  if (o.has("temperature_layers")) {
+    JsonObject lo = o.object("temperature_layers");
+    t.layers = layers_from_json(lo);
+  }
   const std::string expect = sample_space_axes(t.space, true);
   const bool with_s = expect.find('S') != std::string::npos;
   if (t.accel.size() != (with_s ? 3u : 1u))

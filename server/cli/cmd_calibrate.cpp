@@ -197,7 +197,7 @@ struct CalibrateOptions {
   int degree = 2, zbias_degree = 3;
   double block_s = 1.0, min_static_s = 10.0, guard_s = 1.0, pose_separation_deg = BscOptions{}.pose_separation_deg;
   double t_step = 2.0, r_step = 5.0, p_step = 6.0, s_step = 0.05;
-  double t_smooth = 0.0, r_smooth = 5.0, p_smooth = 3.0, s_smooth = 0.05;
+  double t_smooth = LutOptions{}.t.smooth_sigma, r_smooth = 5.0, p_smooth = 3.0, s_smooth = 0.05;
   std::vector<double> t_range, r_range, p_range;
   bool lut_gyro = false, no_deflection = false, quiet = false;
 };
@@ -375,7 +375,7 @@ void add_calibrate(CLI::App& app, Registry& reg) {
   c->add_option("--roll-step-deg", o->r_step, "lut roll step (default 5)");
   c->add_option("--pitch-step-deg", o->p_step, "lut pitch step (default 6)");
   c->add_option("--s-step-g", o->s_step, "lut sensor-reading step, g (default 0.05)");
-  c->add_option("--t-smooth-c", o->t_smooth, "lut Gaussian sigma in temperature, degC (default 0: none)");
+  c->add_option("--t-smooth-c", o->t_smooth, "lut Gaussian sigma in temperature, degC (default 6, a local-quadratic fit; 0: none)");
   c->add_option("--roll-smooth-deg", o->r_smooth, "lut Gaussian sigma in roll (default 5)");
   c->add_option("--pitch-smooth-deg", o->p_smooth, "lut Gaussian sigma in pitch (default 3)");
   c->add_option("--s-smooth-g", o->s_smooth, "lut Gaussian sigma in sensor reading, g (default 0.05)");

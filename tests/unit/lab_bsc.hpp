@@ -71,20 +71,16 @@ inline CalibrationDocument lab_thermal_bsc(const ImuErrorSpec& imu, const LabErr
 }
 
 /// The look-up table document of a lab session's level and grid holds, with
-/// the defaults of `strapgrav calibrate --method lut` (TRP space, 2 °C, 5°
-/// roll and 6° pitch nodes smoothed over 5° and 3°).
+/// the defaults of `strapgrav calibrate --method lut` (LutOptions: TRP
+/// space, 2 °C, 5° roll and 6° pitch nodes smoothed over 6 °C, 5° and 3°).
 inline CalibrationDocument lab_lut_document(const LabSimulation& sim, const StaticIntervalDetector& det,
                                             const LabScenario& lab) {
   std::vector<PoseAverage> table_poses;
   for (const PoseAverage& p : average_holds(det, sim.holds(), 1.0))
     if (p.hold.pose.set == "level" || p.hold.pose.set == "grid") table_poses.push_back(p);
   LutOptions lo;
-  lo.space = SampleSpace::TRP;
   lo.gravity_mps2 = lab.gravity_mps2();
   lo.latitude_rad = lab.site.lat_deg * M_PI / 180.0;
-  lo.t = {2.0, kNaN, kNaN, 0.0};
-  lo.r = {5.0 * M_PI / 180.0, kNaN, kNaN, 5.0 * M_PI / 180.0};
-  lo.p = {6.0 * M_PI / 180.0, kNaN, kNaN, 3.0 * M_PI / 180.0};
   CalibrationDocument lut;
   lut.method = CalibrationMethod::Lut;
   lut.imu_serial = lab.serial;

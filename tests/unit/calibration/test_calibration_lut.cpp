@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 #include "engine/calibration/calibration.hpp"
@@ -288,4 +289,141 @@ TEST(CalibrationLut, RefusesWithoutLevelPoses) {
   o.estimate_deflection = false;
   const LookupTable t = build_lut(poses, o);
   EXPECT_FALSE(t.deflection.estimated);
+}
+
+// The temperature layers (LutThermalLayers): one per oven set point, at its
+// holds' mean temperature and time, and weights that are the table's
+// response to each layer: shifting the z errors of every hold of layer j by
+// δ_j moves the level z value at node n by exactly Σ_j w_nj δ_j (the table
+// is linear in its samples), with the local-quadratic temperature smoothing
+// mixing neighbouring layers. Round trip through the document; a row that
+// does not sum to 1 is refused naming the field.
+TEST(CalibrationLut, TemperatureLayersAreTheWeightsOfTheSetPointsInTheTable) {
+  const LabScenario s = trp_lab();
+  const auto poses = run_holds(s);
+  LutOptions o = trp_options(s);
+  o.t.step = 2.5;
+  o.t.smooth_sigma = 8.0;
+  o.estimate_deflection = false;
+  const LookupTable t = build_lut(poses, o);
+  const LutThermalLayers& l = t.layers;
+  ASSERT_EQ(l.temp_c.size(), 5u);
+  ASSERT_EQ(l.node_temp_c.size(), 13u);
+  ASSERT_EQ(l.level_z_weights.rows(), 13);
+  for (std::size_t j = 0; j < 5; ++j) {
+    EXPECT_NEAR(l.temp_c[j], s.oven.temperatures_c[j], 0.5);
+    if (j > 0) {
+      EXPECT_GT(l.time_s[j], l.time_s[j - 1] + 1800.0);
+    }
+    // The fit RMS over √(holds within a step of level): the 3 × 3 grid
+    // poses about level and the level poses, the same count at every set point.
+    const double holds = std::pow(t.fit_rms_mps2.z() / l.white_sigma_mps2[j], 2);
+    EXPECT_NEAR(holds, std::round(holds), 1e-9);
+    EXPECT_GE(holds, 9.0);
+    EXPECT_DOUBLE_EQ(l.white_sigma_mps2[j], l.white_sigma_mps2[0]);
+  }
+  for (Eigen::Index n = 0; n < 13; ++n) EXPECT_NEAR(l.level_z_weights.row(n).sum(), 1.0, 1e-9);
+  EXPECT_GT(l.level_z_weights(6, 1), 0.05);  // the smoothing mixes the layers
+  const std::vector<double> shift_ug = {0.7, -1.3, 2.1, 0.4, -0.9};
+  std::vector<PoseAverage> shifted = poses;
+  for (PoseAverage& p : shifted)
+    p.avg.f_mps2.z() += shift_ug[static_cast<std::size_t>(p.hold.temp_index)] * kMicroG_mps2;
+  const LookupTable u = build_lut(shifted, o);
+  for (Eigen::Index n = 0; n < 13; ++n) {
+    Eigen::Vector3d a, b;
+    (void)t.accel_error(l.node_temp_c[static_cast<std::size_t>(n)], 0.0, 0.0, Eigen::Vector3d::Zero(), a);
+    (void)u.accel_error(l.node_temp_c[static_cast<std::size_t>(n)], 0.0, 0.0, Eigen::Vector3d::Zero(), b);
+    double expect = 0.0;
+    for (Eigen::Index j = 0; j < 5; ++j) expect += l.level_z_weights(n, j) * shift_ug[static_cast<std::size_t>(j)];
+    EXPECT_NEAR((b.z() - a.z()) / kMicroG_mps2, expect, 1e-9) << "node " << n;
+  }
+  // Between the nodes the weights interpolate as the table does.
+  const Eigen::VectorXd mid = l.weights_at(0.5 * (l.node_temp_c[3] + l.node_temp_c[4]));
+  EXPECT_NEAR((mid - 0.5 * (l.level_z_weights.row(3) + l.level_z_weights.row(4)).transpose()).norm(), 0.0, 1e-15);
+  EXPECT_EQ(l.weights_at(99.0), l.level_z_weights.row(12).transpose());
+  // The document keeps them; a broken row is refused by name.
+  CalibrationDocument d;
+  d.method = CalibrationMethod::Lut;
+  d.lut = t;
+  nlohmann::json j = to_json(d);
+  const CalibrationDocument back = calibration_from_json(nlohmann::json::parse(j.dump()));
+  ASSERT_TRUE(back.lut.has_value());
+  EXPECT_EQ(back.lut->layers.time_s, l.time_s);
+  EXPECT_NEAR((back.lut->layers.level_z_weights - l.level_z_weights).cwiseAbs().maxCoeff(), 0.0, 1e-15);
+  nlohmann::json& lut = j["lut"];
+  ASSERT_TRUE(lut.contains("temperature_layers"));
+  lut["temperature_layers"]["level_z_weights"][0] = 0.5;
+  try {
+    (void)calibration_from_json(j);
+    FAIL() << "a row summing to other than 1 was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("level_z_weights"), std::string::npos) << e.what();
+  }
+  // A document without layers (written before them) reads with none.
+  lut.erase("temperature_layers");
+  EXPECT_TRUE(calibration_from_json(j).lut->layers.empty());
+}
+
+namespace {
+
+/// The level z error of a table minus the sensor's true error at T, µg,
+/// over 4–48 °C every 2 °C, with its mean removed (a constant cancels in
+/// a flight between its parks).
+std::vector<double> level_z_deviation_ug(const LookupTable& t, const LabScenario& s) {
+  LabScenario quiet = s;
+  quiet.imu.accel.bias_instability.setZero();
+  std::vector<double> d;
+  for (double temp = 4.0; temp <= 48.0; temp += 2.0) {
+    Eigen::Vector3d e;
+    (void)t.accel_error(temp, 0.0, 0.0, Eigen::Vector3d(0.0, 0.0, -s.gravity_mps2()), e);
+    d.push_back((e.z() - true_error(quiet, temp, 0.0, 0.0).z()) / kMicroG_mps2);
+  }
+  double mean = 0.0;
+  for (double x : d) mean += x / static_cast<double>(d.size());
+  for (double& x : d) x -= mean;
+  return d;
+}
+
+double rms(const std::vector<double>& v) {
+  double ss = 0.0;
+  for (double x : v) ss += x * x;
+  return std::sqrt(ss / static_cast<double>(v.size()));
+}
+
+/// The table of METHODS.md's 64-h session (tests/data/lab_lut_64h.json) with the given T smoothing.
+LookupTable session_table(const LabScenario& s, const std::vector<PoseAverage>& poses, double t_smooth_c) {
+  LutOptions o;
+  o.gravity_mps2 = s.gravity_mps2();
+  o.latitude_rad = s.site.lat_deg * kDeg_rad;
+  o.t.smooth_sigma = t_smooth_c;
+  return build_lut(poses, o);
+}
+
+}  // namespace
+
+// Why the temperature axis is smoothed by default (LutOptions::t): in
+// METHODS.md's 64-h session the set points are 3.8 °C and about 4.3 h
+// apart, and the navigation-grade wander (τ_c 8 h) puts ±1 µg of wiggle
+// along T into an unsmoothed table; the default local-quadratic σ of 6 °C
+// averages it, and on the session's cubic sensor without wander it stays
+// within half a µg of the unsmoothed table (a local-linear fit of that σ
+// bends a cubic by ½·f''·σ²: 1.8 µg over 25 °C).
+TEST(CalibrationLut, TemperatureSmoothingAveragesTheLabsWanderAndKeepsACubic) {
+  const LabScenario s = read_lab_scenario_file(STRAPGRAV_SOURCE_DIR "/tests/data/lab_lut_64h.json");
+  ASSERT_GT(s.imu.accel.bias_instability.z(), 0.0);
+  const auto poses = run_holds(s);
+  const double raw = rms(level_z_deviation_ug(session_table(s, poses, 0.0), s));
+  const double smoothed = rms(level_z_deviation_ug(session_table(s, poses, LutOptions{}.t.smooth_sigma), s));
+  std::printf("64-h session, level z table - truth: RMS %.3f ug unsmoothed, %.3f ug at the default\n", raw, smoothed);
+  EXPECT_GT(raw, 0.3);
+  EXPECT_LT(smoothed, 0.75 * raw);
+  LabScenario quiet = s;
+  quiet.imu.accel.bias_instability.setZero();
+  const auto quiet_poses = run_holds(quiet);
+  const std::vector<double> a = level_z_deviation_ug(session_table(quiet, quiet_poses, 0.0), quiet);
+  const std::vector<double> b = level_z_deviation_ug(session_table(quiet, quiet_poses, LutOptions{}.t.smooth_sigma), quiet);
+  double worst = 0.0;
+  for (std::size_t i = 0; i < a.size(); ++i) worst = std::max(worst, std::abs(b[i] - a[i]));
+  std::printf("without wander: the default smoothing moves the level z table by at most %.3f ug\n", worst);
+  EXPECT_LT(worst, 0.5);
 }
