@@ -91,6 +91,21 @@ std::vector<double> cross_coupling_sigma_mps2(const std::vector<SmoothedEpoch>& 
   return out;
 }
 
+double table_cross_coupling_sigma_rad(const LookupTable& t) {
+  if (t.layers.empty() || t.accel.empty()) return kNaN;
+  double step_rad = kNaN;
+  bool roll = false, pitch = false;
+  for (const GridAxis& a : t.accel.front().axes()) {
+    if (a.name != 'R' && a.name != 'P') continue;
+    (a.name == 'R' ? roll : pitch) = a.count > 1;
+    step_rad = std::isfinite(step_rad) ? std::min(step_rad, a.step) : a.step;
+  }
+  if (!roll || !pitch || !std::isfinite(t.options.gravity_mps2)) return kNaN;
+  double white = 0.0;
+  for (double w : t.layers.white_sigma_mps2) white = std::max(white, w);
+  return 2.0 * white / (t.options.gravity_mps2 * std::sin(step_rad));
+}
+
 double calibration_cross_coupling_sigma_rad(const CalibrationDocument& doc) {
   auto pick = [](const std::vector<std::string>& names, auto&& sigma_of) {
     double s = kNaN;
@@ -111,6 +126,7 @@ double calibration_cross_coupling_sigma_rad(const CalibrationDocument& doc) {
     return pick(doc.thermal->parameter_names,
                 [&](std::size_t j) { return j < cs.size() && !cs[j].empty() ? cs[j][0] : kNaN; });
   }
+  if (doc.lut) return table_cross_coupling_sigma_rad(*doc.lut);
   return kNaN;
 }
 

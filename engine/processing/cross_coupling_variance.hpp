@@ -55,11 +55,25 @@ namespace strapgrav {
                                                             bool bridge);
 
 /**
+ * @brief What a look-up table over roll and pitch (TRP) leaves of the
+ *        cross-coupling, rad: such a table corrects the error at the
+ *        attitude the gravity direction has in the body, so in unaccelerated
+ *        flight it corrects (m_xz + m_zx)·f_x and (m_yz + m_zy)·f_y with the
+ *        rest; what is left is the noise of its slope over one node step Δ
+ *        about level, two level values each of half the holds near level:
+ *        2·σ_w/(g·sin Δ), σ_w the largest layer white σ
+ *        (LutThermalLayers). NaN for tables without both attitude axes or
+ *        without layers (the class figure then applies).
+ */
+[[nodiscard]] double table_cross_coupling_sigma_rad(const LookupTable& t);
+
+/**
  * @brief The 1-σ with which a calibration estimated the z axis's
  *        non-orthogonality (the larger of zx and zy), rad: from a BSC/BSSC
- *        fit's covariance, or the constant terms of a thermal BSC/BSSC; NaN
- *        when the calibration does not estimate it (thermal z-bias, look-up
- *        tables).
+ *        fit's covariance, the constant terms of a thermal BSC/BSSC, or a
+ *        TRP look-up table's slope about level
+ *        (table_cross_coupling_sigma_rad); NaN when the calibration does not
+ *        estimate it (thermal z-bias, tables without roll and pitch).
  */
 [[nodiscard]] double calibration_cross_coupling_sigma_rad(const CalibrationDocument& doc);
 

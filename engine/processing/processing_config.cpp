@@ -52,6 +52,7 @@ FilterImuModel filter_imu_from_json(JsonObject im, const std::string& default_pr
   m.arw_rad_per_rts = im.number_or("arw_deg_per_rth", m.arw_rad_per_rts / kDegPerRootHour_radprts, 1e-7, 100.0) * kDegPerRootHour_radprts;
   m.accel_bias_sigma_mps2 = im.number_or("accel_bias_ug", m.accel_bias_sigma_mps2 / kMicroG_mps2, 1e-3, 1e6) * kMicroG_mps2;
   m.accel_bias_rw_mps2_per_rts = im.number_or("accel_bias_rw_ug_per_rth", m.accel_bias_rw_mps2_per_rts / kMicroG_mps2 * 60.0, 0.0, 1e5) * kMicroG_mps2 / 60.0;
+  m.accel_bias_corr_time_s = im.number_or("accel_bias_corr_time_s", m.accel_bias_corr_time_s, 0.0, 1e8);
   m.gyro_bias_sigma_radps = im.number_or("gyro_bias_deg_per_h", m.gyro_bias_sigma_radps / kDegPerHour_radps, 1e-6, 1e4) * kDegPerHour_radps;
   m.gyro_bias_rw_radps_per_rts = im.number_or("gyro_bias_rw_deg_per_h_rth", m.gyro_bias_rw_radps_per_rts / kDegPerHourPerRootHour_radpsprts, 0.0, 1e4) * kDegPerHourPerRootHour_radpsprts;
   if (im.has("accel_thermal_residual")) m.accel_thermal_residual = im.number("accel_thermal_residual", 0.0, 1.0);
@@ -150,6 +151,7 @@ FilterImuModel filter_imu_model(const std::string& profile) {
   m.gyro_bias_rw_radps_per_rts =
       std::max(gm_as_random_walk(gm_g, s.gyro.bias_corr_time_s) + s.gyro.random_walk.maxCoeff(),
                1e-6 * kDegPerHourPerRootHour_radpsprts);
+  m.accel_bias_corr_time_s = s.accel.bias_instability.maxCoeff() > 0.0 ? s.accel.bias_corr_time_s : 0.0;
   m.accel_bias_vs_temp = s.accel.bias_vs_temp;
   double ss = 0.0;
   for (int i = 0; i < 3; ++i)
@@ -160,7 +162,11 @@ FilterImuModel filter_imu_model(const std::string& profile) {
 }
 
 void resolve_thermal_calibration(FilterImuModel& m, const ThermalBiasUncertainty& u) {
-  if (std::isnan(m.accel_thermal_residual) && !u.empty()) m.accel_z_thermal_calibration = u;
+  if (!std::isnan(m.accel_thermal_residual) || u.empty()) return;
+  m.accel_z_thermal_calibration = u;
+  // A table holds the lab session's wander: the same sensor's model.
+  m.accel_z_thermal_calibration.lab_wander_psd_mps2sq_per_hz = m.accel_bias_rw_mps2_per_rts * m.accel_bias_rw_mps2_per_rts;
+  m.accel_z_thermal_calibration.lab_wander_tau_s = m.accel_bias_corr_time_s;
 }
 
 void resolve_thermal_residual(FilterImuModel& m, bool thermally_calibrated) {
@@ -298,6 +304,7 @@ nlohmann::json to_json(const ProcessingConfig& c) {
                      {"arw_deg_per_rth", m.arw_rad_per_rts / kDegPerRootHour_radprts},
                      {"accel_bias_ug", m.accel_bias_sigma_mps2 / kMicroG_mps2},
                      {"accel_bias_rw_ug_per_rth", m.accel_bias_rw_mps2_per_rts / kMicroG_mps2 * 60.0},
+                     {"accel_bias_corr_time_s", m.accel_bias_corr_time_s},
                      {"gyro_bias_deg_per_h", m.gyro_bias_sigma_radps / kDegPerHour_radps},
                      {"gyro_bias_rw_deg_per_h_rth", m.gyro_bias_rw_radps_per_rts / kDegPerHourPerRootHour_radpsprts}};
   // Unresolved (NaN) stays absent, so that the echo reads back the same.

@@ -74,6 +74,7 @@
 #include "engine/processing/line_plan_matching.hpp"
 #include "engine/processing/rtm_reduction.hpp"
 #include "engine/processing/reference_gravity.hpp"
+#include "engine/calibration/lookup_table.hpp"
 #include "engine/sensors/imu_error_spec.hpp"
 
 namespace strapgrav {
@@ -81,20 +82,34 @@ namespace strapgrav {
 /// Sensor noise as the filter models it (SI).
 /**
  * @brief What a thermal calibration states it knows of the z
- *        accelerometer's bias as a function of temperature: the 1-σ of the
- *        coefficients c_k of its polynomial Σ c_k (T − ref_c)^k (from the
- *        fit's residual scatter over the lab's temperatures and repetitions,
- *        thermal_fit.hpp). The bias change it leaves between two sensor
- *        temperatures is Σ δc_k ((T − ref_c)^k − (T₀ − ref_c)^k); c₀ cancels.
+ *        accelerometer's bias as a function of temperature
+ *        (thermal_calibration_variance.hpp), in one of two forms:
+ *
+ * - a fitted polynomial Σ c_k (T − ref_c)^k (thermal BSC, BSSC, 1-D
+ *   model): the 1-σ of its coefficients, from the fit's residual scatter
+ *   over the lab's temperatures and repetitions (thermal_fit.hpp). The bias
+ *   change it leaves between two sensor temperatures is
+ *   Σ δc_k ((T − ref_c)^k − (T₀ − ref_c)^k); c₀ cancels.
+ * - a look-up table: its temperature layers (lookup_table.hpp,
+ *   LutThermalLayers), each measured at its own time of the lab session, so
+ *   that the session's in-run wander (the filter's model of the same
+ *   sensor: a Gauss–Markov bias of random-walk density q_b and correlation
+ *   time τ_c, steady variance q_b·τ_c/2) is in the table as a function of
+ *   temperature.
  */
 struct ThermalBiasUncertainty {
   double ref_c = kNaN;                   ///< T_ref of the polynomial, °C
   std::vector<double> coeff_sigmas_mps2; ///< σ(c_k), m/s²/°C^k, k = 0 … degree
   double temp_min_c = kNaN;              ///< calibrated range (the model is clamped outside), °C
   double temp_max_c = kNaN;              ///< calibrated range, °C
+  LutThermalLayers table_layers;         ///< a table's layers (empty for a polynomial)
+  double lab_wander_psd_mps2sq_per_hz = 0.0;  ///< q_b of the lab session's bias wander, (m/s²)²/Hz
+  double lab_wander_tau_s = 0.0;              ///< its correlation time τ_c, s (0: a random walk)
 
+  /// True when the table form is used.
+  [[nodiscard]] bool is_table() const { return !table_layers.empty(); }
   /// True when no calibration stated it.
-  [[nodiscard]] bool empty() const { return coeff_sigmas_mps2.size() < 2; }
+  [[nodiscard]] bool empty() const { return coeff_sigmas_mps2.size() < 2 && table_layers.empty(); }
 };
 
 struct FilterImuModel {
@@ -103,6 +118,13 @@ struct FilterImuModel {
   double arw_rad_per_rts = 0.0;              ///< gyro white noise, rad/√s
   double accel_bias_sigma_mps2 = 0.0;        ///< a-priori σ of accelerometer biases
   double accel_bias_rw_mps2_per_rts = 0.0;   ///< accelerometer bias random walk
+  /// Correlation time of the accelerometer bias instability (the profile's
+  /// Gauss–Markov τ_c, whose steady variance is q_b·τ_c/2 with q_b the
+  /// random walk above), s; 0: none (a pure random walk). Only the lab
+  /// session's wander in a look-up table uses it
+  /// (thermal_calibration_variance.hpp): over one flight the random walk
+  /// is the model.
+  double accel_bias_corr_time_s = 0.0;
   double gyro_bias_sigma_radps = 0.0;        ///< a-priori σ of gyro biases
   double gyro_bias_rw_radps_per_rts = 0.0;   ///< gyro bias random walk
   /// The profile's accelerometer bias vs temperature (x, y, z): what a unit

@@ -16,11 +16,16 @@ const std::string& processing_config_example_text() {
   //   "arw_deg_per_rth"             gyro white noise, °/√h
   //   "accel_bias_ug"               a-priori 1-σ of the accelerometer biases, µg
   //   "accel_bias_rw_ug_per_rth"    accelerometer bias random walk, µg/√h
+  //   "accel_bias_corr_time_s"      correlation time of that wander (Gauss–Markov), s; 0: a random
+  //                                 walk. The lab session's wander in a look-up table uses it
+  //                                 (navigation-grade: 28800)
   //   "gyro_bias_deg_per_h"         a-priori 1-σ of the gyro biases, °/h
   //   "gyro_bias_rw_deg_per_h_rth"  gyro bias random walk, °/h/√h
   //   "accel_thermal_residual"      part (0…1) of the profile's thermal accelerometer drift left in
-  //                                 the data: 1 uncalibrated; 1.74/22 when process --calibration
-  //                                 applies a thermal or LUT calibration (the vertical σ carries it)
+  //                                 the data: 1 uncalibrated; unset, a calibration's own statement
+  //                                 when process --calibration applies one (a thermal fit's
+  //                                 coefficient σ, a table's layers), else 1.74/22 (the vertical σ
+  //                                 carries it)
   //   "accel_cross_coupling_arcsec" 1-σ of the accelerometers' z-axis non-orthogonality to x and to y
   //                                 left in the data, arcsec: the profile's class figure uncalibrated
   //                                 (10.0 for navigation-grade), the calibration's σ when process

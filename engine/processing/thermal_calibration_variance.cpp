@@ -7,8 +7,42 @@
 
 namespace strapgrav {
 
+namespace {
+
+/// Semivariogram of the lab's bias wander, γ(Δt) = ½·E[(b(t + Δt) − b(t))²]:
+/// Gauss–Markov (q_b·τ/2)(1 − e^{−Δt/τ}), a random walk q_b·Δt/2 without τ.
+double wander_semivariogram(const ThermalBiasUncertainty& u, double dt_s) {
+  const double q = u.lab_wander_psd_mps2sq_per_hz, tau = u.lab_wander_tau_s;
+  return tau > 0.0 ? 0.5 * q * tau * -std::expm1(-dt_s / tau) : 0.5 * q * dt_s;
+}
+
+/// The table form: the contrast a of the layers in δ(t) (Σ a = 0), its
+/// variance −Σ a_j a_k γ(|t_j − t_k|) plus the layers' own white noise.
+double table_sigma_mps2(const ThermalBiasUncertainty& u, double temp_c, double temp0_c, double temp1_c,
+                        double bridge_u) {
+  const LutThermalLayers& l = u.table_layers;
+  const Eigen::VectorXd a = l.weights_at(temp_c) - (1.0 - bridge_u) * l.weights_at(temp0_c) -
+                            bridge_u * l.weights_at(std::isfinite(temp1_c) ? temp1_c : temp0_c);
+  double var = 0.0;
+  for (Eigen::Index j = 0; j < a.size(); ++j) {
+    const auto sj = static_cast<std::size_t>(j);
+    var += std::pow(a[j] * l.white_sigma_mps2[sj], 2);
+    for (Eigen::Index k = 0; k < a.size(); ++k)
+      var -= a[j] * a[k] * wander_semivariogram(u, std::abs(l.time_s[sj] - l.time_s[static_cast<std::size_t>(k)]));
+  }
+  return std::sqrt(std::max(var, 0.0));
+}
+
+}  // namespace
+
 ThermalBiasUncertainty thermal_calibration_uncertainty(const CalibrationDocument& doc) {
   ThermalBiasUncertainty u;
+  if (doc.lut) {
+    u.table_layers = doc.lut->layers;
+    u.temp_min_c = doc.lut->temp_min_c;
+    u.temp_max_c = doc.lut->temp_max_c;
+    return u;
+  }
   if (!doc.thermal) return u;
   const ThermalCalibration& t = *doc.thermal;
   u.ref_c = t.ref_c;
@@ -28,6 +62,7 @@ ThermalBiasUncertainty thermal_calibration_uncertainty(const CalibrationDocument
 double thermal_calibration_sigma_mps2(const ThermalBiasUncertainty& u, double temp_c, double temp0_c,
                                       double temp1_c, double bridge_u) {
   if (u.empty() || !std::isfinite(temp_c) || !std::isfinite(temp0_c)) return 0.0;
+  if (u.is_table()) return table_sigma_mps2(u, temp_c, temp0_c, temp1_c, bridge_u);
   auto clamp = [&u](double x) {
     return std::isfinite(u.temp_min_c) && std::isfinite(u.temp_max_c) ? std::clamp(x, u.temp_min_c, u.temp_max_c) : x;
   };

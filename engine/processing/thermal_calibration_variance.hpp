@@ -18,6 +18,22 @@
  * c₀ cancels. Temperatures are clamped into the calibrated range, as the
  * correction is (calibration_thermal.hpp).
  *
+ * A look-up table states no polynomial: its value at T is a weighted sum
+ * of its temperature layers, w(T)·v (lookup_table.hpp, LutThermalLayers),
+ * and each layer was measured at its own time t_j of the lab session, so
+ * the session's in-run wander b(t) is in the table as b(t_j) per layer (the
+ * 64-h session of METHODS.md steps through 15 set points about 4 h apart:
+ * ±1 µg of wiggle along T, tests/unit/calibration/test_calibration_lut.cpp).
+ * With the contrast a = w(T) − (1 − u)·w(T₀) − u·w(T₁) (Σ a_j = 0, each
+ * row of weights sums to 1):
+ *
+ *   σ²(t) = −Σ_j Σ_k a_j a_k γ(|t_j − t_k|) + Σ_j a_j² σ_w,j²,
+ *
+ * γ the semivariogram of the filter's bias model of the same sensor
+ * (Gauss–Markov, q_b·τ_c/2·(1 − e^{−Δt/τ_c}); a random walk q_b·Δt/2
+ * without τ_c) and σ_w,j the layer's white noise (the table's fit RMS over
+ * √(holds near level)).
+ *
  * Why not the fixed fraction of the profile's drift (processing_config.hpp,
  * kThermalCalibrationResidual: the Chile closures, 1.74 of 22 mGal): that
  * figure holds the reference campaign's in-run wander too (the random walk
@@ -34,7 +50,9 @@
 namespace strapgrav {
 
 /// The z bias curve's uncertainty of a thermal calibration document (BSC,
-/// BSSC or 1-D zbias model); empty for any other document.
+/// BSSC or 1-D zbias model) or of a look-up table with temperature layers
+/// (the wander's q_b and τ_c are the filter's, resolve_thermal_calibration);
+/// empty for any other document.
 [[nodiscard]] ThermalBiasUncertainty thermal_calibration_uncertainty(const CalibrationDocument& doc);
 
 /**

@@ -113,3 +113,78 @@ TEST(ThermalCalibrationVariance, HeldSigmaCarriesTheFitAndTheDriftBeyondTheRange
   resolve_thermal_residual(fraction, true);
   EXPECT_GT(held_bias_sigma_mps2(epochs, t, statics, fraction, false)[1], 3.0 * sd[1]);
 }
+
+namespace {
+
+/// Two layers at 20 and 40 °C measured 10 h apart, nodes every 10 °C (the
+/// middle node half of each), white noise 0.1 and 0.2 µg; the wander of
+/// q_b = 2 µg²/h with τ_c = 8 h.
+ThermalBiasUncertainty two_layer_table() {
+  ThermalBiasUncertainty u;
+  LutThermalLayers& l = u.table_layers;
+  l.temp_c = {20.0, 40.0};
+  l.time_s = {0.0, 36000.0};
+  l.white_sigma_mps2 = {0.1 * kMicroG_mps2, 0.2 * kMicroG_mps2};
+  l.node_temp_c = {20.0, 30.0, 40.0};
+  l.level_z_weights.resize(3, 2);
+  l.level_z_weights << 1.0, 0.0, 0.5, 0.5, 0.0, 1.0;
+  u.temp_min_c = 20.0;
+  u.temp_max_c = 40.0;
+  u.lab_wander_psd_mps2sq_per_hz = 2.0 * kMicroG_mps2 * kMicroG_mps2 / 3600.0;
+  u.lab_wander_tau_s = 8.0 * 3600.0;
+  return u;
+}
+
+}  // namespace
+
+// A table's statement: the lab session's wander between the layers'
+// times (the semivariogram of the Gauss–Markov bias) and the layers' white
+// noise, for the contrast of the layer weights at T, T₀ and T₁.
+TEST(ThermalCalibrationVariance, StatesTheLabWanderBetweenATablesLayers) {
+  ThermalBiasUncertainty u = two_layer_table();
+  ASSERT_TRUE(u.is_table());
+  ASSERT_FALSE(u.empty());
+  const double ug = kMicroG_mps2, q = u.lab_wander_psd_mps2sq_per_hz, tau = u.lab_wander_tau_s;
+  // From the 20-°C layer to the 40-°C one: 2γ(10 h) + both white noises,
+  // γ(Δt) = (q·τ/2)(1 − e^{−Δt/τ}).
+  const double gamma = 0.5 * q * tau * (1.0 - std::exp(-36000.0 / tau));
+  const double expect = std::sqrt(2.0 * gamma + std::pow(0.1 * ug, 2) + std::pow(0.2 * ug, 2));
+  EXPECT_NEAR(thermal_calibration_sigma_mps2(u, 40.0, 20.0, 20.0, 0.0), expect, 1e-6 * expect);
+  // Half-way in temperature: the contrast is (−½, ½).
+  const double half = std::sqrt(0.5 * gamma + 0.25 * (std::pow(0.1 * ug, 2) + std::pow(0.2 * ug, 2)));
+  EXPECT_NEAR(thermal_calibration_sigma_mps2(u, 30.0, 20.0, 20.0, 0.0), half, 1e-6 * half);
+  // Same temperature, nothing; tied to T₁ = T at u = 1, nothing.
+  EXPECT_DOUBLE_EQ(thermal_calibration_sigma_mps2(u, 33.0, 33.0, 33.0, 0.0), 0.0);
+  EXPECT_NEAR(thermal_calibration_sigma_mps2(u, 40.0, 20.0, 40.0, 1.0), 0.0, 1e-12 * ug);
+  // Clamped to the table's range, as the correction is.
+  EXPECT_DOUBLE_EQ(thermal_calibration_sigma_mps2(u, 55.0, 20.0, 20.0, 0.0),
+                   thermal_calibration_sigma_mps2(u, 40.0, 20.0, 20.0, 0.0));
+  // Without τ_c the wander is the random walk: γ = q·Δt/2.
+  u.lab_wander_tau_s = 0.0;
+  const double rw = std::sqrt(q * 36000.0 + std::pow(0.1 * ug, 2) + std::pow(0.2 * ug, 2));
+  EXPECT_NEAR(thermal_calibration_sigma_mps2(u, 40.0, 20.0, 20.0, 0.0), rw, 1e-6 * rw);
+}
+
+// A look-up table document hands its layers over, and the filter's bias
+// model of the sensor is what the lab's wander is taken to be.
+TEST(ThermalCalibrationVariance, TakesALookUpTablesLayersAndTheFiltersWanderModel) {
+  CalibrationDocument doc;
+  doc.method = CalibrationMethod::Lut;
+  doc.lut = LookupTable{};
+  EXPECT_TRUE(thermal_calibration_uncertainty(doc).empty());  // a table without layers states nothing
+  doc.lut->layers = two_layer_table().table_layers;
+  doc.lut->temp_min_c = 20.0;
+  doc.lut->temp_max_c = 40.0;
+  const ThermalBiasUncertainty u = thermal_calibration_uncertainty(doc);
+  ASSERT_TRUE(u.is_table());
+  EXPECT_DOUBLE_EQ(u.temp_max_c, 40.0);
+  FilterImuModel m = filter_imu_model("navigation-grade");
+  EXPECT_DOUBLE_EQ(m.accel_bias_corr_time_s, 8.0 * 3600.0);
+  resolve_thermal_calibration(m, u);
+  const ThermalBiasUncertainty& r = m.accel_z_thermal_calibration;
+  EXPECT_DOUBLE_EQ(r.lab_wander_psd_mps2sq_per_hz, m.accel_bias_rw_mps2_per_rts * m.accel_bias_rw_mps2_per_rts);
+  EXPECT_DOUBLE_EQ(r.lab_wander_tau_s, 8.0 * 3600.0);
+  // The steady variance q·τ/2 is the profile's Gauss–Markov σ² (1.076 µg for B = 1 µg).
+  EXPECT_NEAR(std::sqrt(0.5 * r.lab_wander_psd_mps2sq_per_hz * r.lab_wander_tau_s) / kMicroG_mps2,
+              kGaussMarkovSigmaPerBiasInstability, 1e-9);
+}
