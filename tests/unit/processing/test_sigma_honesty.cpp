@@ -7,17 +7,12 @@
 #include <cmath>
 #include <cstdio>
 #include <functional>
+#include <string>
+#include <vector>
 
-#include "engine/analysis/product_evaluation.hpp"
-#include "engine/calibration/calibration.hpp"
 #include "engine/core/error.hpp"
 #include "engine/core/units.hpp"
-#include "engine/processing/cross_coupling_variance.hpp"
-#include "engine/processing/process.hpp"
-#include "engine/processing/thermal_calibration_variance.hpp"
-#include "engine/simulation/simulator.hpp"
-#include "tests/unit/lab_bsc.hpp"
-#include "tests/unit/survey_scenario.hpp"
+#include "tests/unit/processing/thermal_flight.hpp"
 
 using namespace strapgrav;
 
@@ -28,34 +23,10 @@ namespace {
 /// (warm-up from 15 °C towards 35 °C: about 8 °C over the flight).
 Scenario realistic_survey(unsigned seed) { return test::survey_scenario(3, 40.0, seed); }
 
-struct SigmaRun {
-  ProcessResult result;
-  ProductAccuracy accuracy;
-  Eigen::Vector3d ratio = Eigen::Vector3d::Zero();  ///< RMS error / RMS σ, N E D
-};
-
 /// A simulated flight, processed as often as a test likes.
-struct Flight {
-  explicit Flight(const Scenario& s) : sim(s), rec(simulate_to_memory(sim)) {}
-  Simulation sim;
-  SimulatedRecordings rec;
-
-  SigmaRun process(const std::function<void(ProcessingConfig&)>& tweak = {},
-                   const ImuCorrection& correction = {}) const {
-    FlightData d;
-    d.imu = rec.imu;
-    d.gnss = rec.gnss;
-    d.imu_dt_s = 1.0 / sim.scenario().imu_rate_hz;
-    d.has_temperature = true;
-    ProcessingConfig cfg = processing_config_from_json(processing_config_for(sim));
-    if (tweak) tweak(cfg);
-    SigmaRun r;
-    r.result = process_flight(d, cfg, correction);
-    r.accuracy = evaluate_product(r.result.products.rows, rec.truth, cfg.filter_length_s, r.result.statics);
-    r.ratio = r.accuracy.rms_error_mgal.cwiseQuotient(r.accuracy.rms_sigma_mgal);
-    return r;
-  }
-};
+using Flight = test::ThermalFlight;
+/// One processed flight and its accuracy on the lines.
+using SigmaRun = test::ThermalRun;
 
 void print(const char* what, const SigmaRun& r) {
   const auto& a = r.accuracy;
@@ -99,18 +70,6 @@ LabCalibration thermal_bsc_of(const Scenario& flight, unsigned lab_seed) {
 /// that does not fit, or none, is what the callers model).
 void thermally_calibrated(ProcessingConfig& c) { resolve_thermal_residual(c.imu, true); }
 
-/// How `process --calibration` resolves the σ for this document (the
-/// thermal document's own uncertainty of the z bias curve first).
-std::function<void(ProcessingConfig&)> calibrated_by(const CalibrationDocument& doc) {
-  const double coupling_rad = calibration_cross_coupling_sigma_rad(doc);
-  const ThermalBiasUncertainty thermal = thermal_calibration_uncertainty(doc);
-  return [coupling_rad, thermal](ProcessingConfig& c) {
-    resolve_thermal_calibration(c.imu, thermal);
-    resolve_thermal_residual(c.imu, true);
-    resolve_cross_coupling_sigma(c.imu, coupling_rad);
-  };
-}
-
 }  // namespace
 
 // σ ratios of the documented navigation-grade profile, warming sensor,
@@ -134,15 +93,12 @@ TEST(SigmaHonesty, RatiosWithinBandUncalibratedAndCalibrated) {
   print("uncalibrated", raw);
   expect_honest(raw, "uncalibrated");
   const LabCalibration cal = thermal_bsc_of(s, 1021u);
-  const auto calibrated = calibrated_by(cal.doc);
+  const auto calibrated = test::sigma_as_calibrated(cal.doc);
   EXPECT_LT(calibration_cross_coupling_sigma_rad(cal.doc), 0.5 * kArcsec_rad);  // the lab's σ, not the class's 7″
   const SigmaRun bsc = flight.process(calibrated, cal.hook.correct);
   print("thermal BSC", bsc);
   expect_honest(bsc, "thermal BSC");
-  const SigmaRun corrected = flight.process([&](ProcessingConfig& c) {
-    calibrated(c);
-    c.drift_correction = true;
-  }, cal.hook.correct);
+  const SigmaRun corrected = flight.process(test::processed_as_calibrated(cal.doc), cal.hook.correct);
   print("thermal BSC, drift-corrected", corrected);
   expect_honest(corrected, "thermal BSC, drift-corrected");
   // Clean runs: the closure is within what σ allows.

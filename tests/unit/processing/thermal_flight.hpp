@@ -2,7 +2,9 @@
 // acceptance test and the error budget: 4-h surveys with the documented
 // navigation-grade profile as it is, a sensor temperature that follows a
 // real cabin, and a thermal BSC from a separate simulated lab session of the
-// same sensor model at a temperature schedule of its own.
+// same sensor model at a temperature schedule of its own. Its simulated
+// flight processed as a caller likes (ThermalFlight, ThermalRun) and the σ of
+// a calibrated flight serve test_sigma_honesty's shorter flights too.
 #pragma once
 
 #include <cmath>
@@ -129,16 +131,24 @@ struct ThermalFlight {
   }
 };
 
-/// How `process --calibration` processes a flight with a thermal document:
-/// the calibration's thermal uncertainty, the thermal residual and the
-/// cross-coupling σ it resolves, and the closure's linear drift correction.
-inline std::function<void(ProcessingConfig&)> processed_as_calibrated(const CalibrationDocument& doc) {
+/// How `process --calibration` resolves the σ for a thermal document: the
+/// calibration's thermal uncertainty (of the z bias curve), the thermal
+/// residual and the cross-coupling σ it resolves; no drift correction.
+inline std::function<void(ProcessingConfig&)> sigma_as_calibrated(const CalibrationDocument& doc) {
   const double coupling_rad = calibration_cross_coupling_sigma_rad(doc);
   const ThermalBiasUncertainty thermal = thermal_calibration_uncertainty(doc);
   return [coupling_rad, thermal](ProcessingConfig& c) {
     resolve_thermal_calibration(c.imu, thermal);
     resolve_thermal_residual(c.imu, true);
     resolve_cross_coupling_sigma(c.imu, coupling_rad);
+  };
+}
+
+/// How `process --calibration` processes a flight with a thermal document:
+/// the σ of sigma_as_calibrated, and the closure's linear drift correction.
+inline std::function<void(ProcessingConfig&)> processed_as_calibrated(const CalibrationDocument& doc) {
+  return [sigma = sigma_as_calibrated(doc)](ProcessingConfig& c) {
+    sigma(c);
     c.drift_correction = true;
   };
 }
