@@ -16,6 +16,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
+/// The rough terrain on 46..46.5 N, 10..10.5 E as dem.asc in a directory of its own.
 struct DemFile {
   fs::path dir = fs::temp_directory_path() / ("strapgrav-rtm-red-" + std::to_string(::getpid()));
   DemFile() {
@@ -23,6 +24,15 @@ struct DemFile {
     write_esri_ascii_grid(test::make_grid(46.0, 10.0, 15.0, 120, 120, test::rough_height_m), (dir / "dem.asc").string());
   }
   ~DemFile() { fs::remove_all(dir); }
+
+  /// The reduction by this DEM, heights above the ellipsoid, 10-km radius, 10′ reference.
+  [[nodiscard]] RtmConfig config() const {
+    RtmConfig c;
+    c.dem = (dir / "dem.asc").string();
+    c.height_datum = "ellipsoid";
+    c.settings = test::rtm_settings(10.0, 10.0);
+    return c;
+  }
 };
 
 TEST(RtmReduction, ConfigKeysRelativeToTheConfigFileAndStrict) {
@@ -57,11 +67,7 @@ TEST(RtmReduction, ConfigKeysRelativeToTheConfigFileAndStrict) {
 
 TEST(RtmReduction, RefusesADemNotCoveringTheTrackAndAppliesOneThatDoes) {
   const DemFile f;
-  RtmConfig c;
-  c.dem = (f.dir / "dem.asc").string();
-  c.height_datum = "ellipsoid";
-  c.settings.radius_km = 10.0;
-  c.settings.reference_arcmin = 10.0;
+  const RtmConfig c = f.config();
   auto fix = [](double lat, double lon) {
     GnssFix g;
     g.lat_rad = lat * kDeg_rad;
@@ -84,11 +90,7 @@ TEST(RtmReduction, RefusesADemNotCoveringTheTrackAndAppliesOneThatDoes) {
 
 TEST(RtmReduction, TheCacheFileCarriesTheNodesToTheNextFlight) {
   const DemFile f;
-  RtmConfig c;
-  c.dem = (f.dir / "dem.asc").string();
-  c.height_datum = "ellipsoid";
-  c.settings.radius_km = 10.0;
-  c.settings.reference_arcmin = 10.0;
+  RtmConfig c = f.config();
   c.cache = (f.dir / "dem.rtm-lattice").string();
   GnssFix a, b;
   a.lat_rad = 46.2 * kDeg_rad;

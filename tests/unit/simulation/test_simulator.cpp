@@ -8,26 +8,15 @@
 #include "engine/formats/json_reader.hpp"
 #include "engine/analysis/nav_check.hpp"
 #include "engine/simulation/simulator.hpp"
+#include "tests/unit/survey_scenario.hpp"
 
 using namespace strapgrav;
 
 namespace {
 
+/// Two 15-km lines at 1500 m over a 60-km field, in turbulence.
 Scenario short_flight() {
-  Scenario s;
-  s.airport.static_pre_s = 60;
-  s.airport.static_post_s = 60;
-  s.airport.taxi_m = 200;
-  s.pattern.lines = 2;
-  s.pattern.length_km = 15;
-  s.pattern.spacing_km = 3;
-  s.pattern.start_lat_deg = 50.02;
-  s.pattern.start_lon_deg = 10.02;
-  s.pattern.ties = 0;
-  s.pattern.altitude_m = 1500;
-  s.gravity.origin_lat_deg = 50.05;
-  s.gravity.origin_lon_deg = 10.05;
-  s.gravity.extent_km = 60;
+  Scenario s = test::short_flight_scenario(2, 15, 1500, 60);
   s.turbulence.vertical_accel_rms_mps2 = 0.5;
   s.turbulence.roll_rms_deg = 2.0;
   s.turbulence.pitch_rms_deg = 1.0;

@@ -9,25 +9,14 @@
 #include "engine/core/units.hpp"
 #include "engine/simulation/simulator.hpp"
 #include "engine/simulation/terrain_field.hpp"
+#include "tests/unit/survey_scenario.hpp"
 
 namespace strapgrav {
 namespace {
 
+/// One 10-km line at 4 km over a 30-km field, with or without the synthetic terrain.
 Scenario terrain_flight(bool terrain, int peaks) {
-  Scenario s;
-  s.airport.static_pre_s = 60;
-  s.airport.static_post_s = 60;
-  s.airport.taxi_m = 200;
-  s.pattern.lines = 1;
-  s.pattern.length_km = 10;
-  s.pattern.spacing_km = 3;
-  s.pattern.start_lat_deg = 50.02;
-  s.pattern.start_lon_deg = 10.02;
-  s.pattern.ties = 0;
-  s.pattern.altitude_m = 4000;
-  s.gravity.origin_lat_deg = 50.05;
-  s.gravity.origin_lon_deg = 10.05;
-  s.gravity.extent_km = 30;
+  Scenario s = test::short_flight_scenario(1, 10, 4000, 30);
   s.gravity.terrain.enabled = terrain;
   s.gravity.terrain.peaks = peaks;
   s.gravity.terrain.radius_km = 15;

@@ -1,7 +1,8 @@
 /**
  * @file terrain_fixture.hpp
  * @brief Synthetic DEMs for the terrain tests: a deterministic rough terrain
- *        (peaks of 2–3 km on a rolling base) and a flat one.
+ *        (peaks of 2–3 km on a rolling base) and a flat one; the RTM
+ *        settings the tests vary.
  */
 #pragma once
 
@@ -9,6 +10,7 @@
 #include <string>
 
 #include "engine/terrain/dem_grid.hpp"
+#include "engine/terrain/rtm_model.hpp"
 
 namespace strapgrav::test {
 
@@ -44,5 +46,14 @@ inline double rough_height_m(double lat_deg, double lon_deg) {
 
 /// The rough terrain on 46..47 N, 10..11 E at 15″ (240 × 240 cells).
 inline DemGrid rough_dem() { return make_grid(46.0, 10.0, 15.0, 240, 240, rough_height_m); }
+
+/// The RTM settings with an integration radius of `radius_km` and a
+/// reference surface of `reference_arcmin` (the others their defaults).
+inline RtmSettings rtm_settings(double radius_km, double reference_arcmin = RtmSettings{}.reference_arcmin) {
+  RtmSettings s;
+  s.radius_km = radius_km;
+  s.reference_arcmin = reference_arcmin;
+  return s;
+}
 
 }  // namespace strapgrav::test

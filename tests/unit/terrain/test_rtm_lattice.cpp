@@ -11,10 +11,7 @@ namespace strapgrav {
 namespace {
 
 TEST(RtmLattice, InterpolatesTheDirectSumAtSurveyHeight) {
-  RtmSettings s;
-  s.radius_km = 30.0;
-  s.reference_arcmin = 15.0;
-  const RtmModel m(test::rough_dem(), s);
+  const RtmModel m(test::rough_dem(), test::rtm_settings(30.0, 15.0));
   RtmLatticeCache cache(m, default_lattice_spacing(m));
   double max_err = 0.0, max_effect = 0.0;
   for (int k = 0; k < 200; ++k) {  // a line across the peaks at ~4 km
@@ -33,25 +30,15 @@ TEST(RtmLattice, InterpolatesTheDirectSumAtSurveyHeight) {
 }
 
 TEST(RtmLattice, ANodeIsTheDirectValue) {
-  RtmSettings s;
-  s.radius_km = 20.0;
-  const RtmModel m(test::rough_dem(), s);
+  const RtmModel m(test::rough_dem(), test::rtm_settings(20.0));
   const RtmLatticeSpacing sp = default_lattice_spacing(m);
   RtmLatticeCache cache(m, sp);
   const double lat_node = std::round(46.5 / sp.dlat_deg) * sp.dlat_deg, lon_node = std::round(10.5 / sp.dlon_deg) * sp.dlon_deg;
   EXPECT_LT((cache.effect_mgal(lat_node, lon_node, 4000.0) - m.effect_mgal(lat_node, lon_node, 4000.0)).norm(), 1e-9);
 }
 
-}  // namespace
-}  // namespace strapgrav
-
-namespace strapgrav {
-namespace {
-
 TEST(RtmLattice, SerializedNodesServeAnotherCacheOfTheSameModelOnly) {
-  RtmSettings s;
-  s.radius_km = 15.0;
-  s.reference_arcmin = 10.0;
+  const RtmSettings s = test::rtm_settings(15.0, 10.0);
   const RtmModel m(test::rough_dem(), s);
   RtmLatticeCache first(m, default_lattice_spacing(m));
   for (int k = 0; k < 50; ++k) (void)first.effect_mgal(46.4 + 0.002 * k, 10.4 + 0.002 * k, 4000.0);
