@@ -2,8 +2,9 @@
  * @file http_fixture.hpp
  * @brief The HTTP API in-process on loopback for the integration tests
  *        (test_http, test_http_uploads): the Beast server, a test file
- *        validator and the worker pool with the test runner, on the test
- *        executable's PostgreSQL; tokens of two organizations and an admin.
+ *        validator and the worker pool with the test runner
+ *        (service_suite.hpp), on the test executable's PostgreSQL; tokens
+ *        of two organizations and an admin.
  */
 #pragma once
 
@@ -15,17 +16,11 @@
 #include <thread>
 
 #include "api/crypto.hpp"
-#include "api/service.hpp"
 #include "db/connection.hpp"
-#include "db/pool.hpp"
 #include "engine/formats/json_reader.hpp"
-#include "server/service/http_server.hpp"
 #include "server/service/service_database.hpp"
-#include "server/service/service_log.hpp"
-#include "server/service/worker_pool.hpp"
-#include "tests/integration/http_client.hpp"
 #include "tests/integration/pg_fixture.hpp"
-#include "tests/integration/test_runner.hpp"
+#include "tests/integration/service_suite.hpp"
 
 namespace strapgrav::testing {
 
@@ -44,12 +39,8 @@ inline std::string pseudo_random(std::size_t n, unsigned seed) {
 }
 
 /// The fixture: one service for the whole suite (SetUpTestSuite).
-class Http : public ::testing::Test {
+class Http : public ::testing::Test, public ServiceSuite {
  protected:
-  static inline db::Pool* pool = nullptr;
-  static inline api::Service* service = nullptr;
-  static inline server::HttpServer* http = nullptr;
-  static inline server::WorkerPool* workers = nullptr;
   static inline std::string crew_a, viewer_a, crew_b, viewer_b, admin;
   static inline unsigned short port = 0;
 
@@ -82,38 +73,12 @@ class Http : public ::testing::Test {
     http = new server::HttpServer(*service, h);
     http->start();
     port = http->port();
-    server::WorkerOptions w;
-    w.workers = 2;
-    w.lease_s = 20;
-    w.heartbeat_s = 5;  // cancel must not wait for it (NOTIFY pokes the heartbeat)
-    w.poll_s = 0.2;
-    w.rescue_s = 0.5;
-    workers = new server::WorkerPool(*pool, w, strapgrav::testing::make_test_runner());
-    workers->start();
+    // The heartbeat: cancel must not wait for it (NOTIFY pokes the heartbeat).
+    start_workers(/*lease_s=*/20, /*heartbeat_s=*/5, /*rescue_s=*/0.5);
   }
 
-  static void TearDownTestSuite() {
-    workers->stop();
-    http->stop();
-    delete workers;
-    delete http;
-    delete service;
-    delete pool;
-  }
+  static void TearDownTestSuite() { stop_service(); }
 
-  static std::int64_t make_campaign(Client& c) {
-    Reply r = c.post("/v1/campaigns", {{"name", "survey"}, {"imu", {{"model", "iNAV-FMS"}, {"serial", "S1"}}},
-                                       {"lever_arm_m", {0.1, 0.0, -1.2}}});
-    EXPECT_EQ(r.status, 201) << r.body;
-    return r.json().value("id", std::int64_t{0});
-  }
-  static std::int64_t make_flight(Client& c, std::int64_t cid, const std::string& date = "2024-06-01") {
-    Reply r = c.post("/v1/campaigns/" + std::to_string(cid) + "/flights",
-                     {{"name", "F1"}, {"date", date},
-                      {"reference", {{{"lat_deg", 50.1}, {"lon_deg", 8.6}, {"h_m", 110.0}, {"g_mgal", 981000.0}}}}});
-    EXPECT_EQ(r.status, 201) << r.body;
-    return r.json().value("id", std::int64_t{0});
-  }
   static Reply upload(Client& c, std::int64_t fid, const std::string& kind, const std::string& data,
                       const std::map<std::string, std::string>& headers = {}) {
     return c.send("PUT", "/v1/flights/" + std::to_string(fid) + "/" + kind, data, headers);

@@ -18,15 +18,9 @@
 
 #include "api/crypto.hpp"
 #include "api/engine_validators.hpp"
-#include "api/service.hpp"
 #include "db/embedded_postgres.hpp"
 #include "db/migrations.hpp"
-#include "db/pool.hpp"
-#include "server/service/http_server.hpp"
-#include "server/service/service_log.hpp"
-#include "server/service/worker_pool.hpp"
-#include "tests/integration/http_client.hpp"
-#include "tests/integration/test_runner.hpp"
+#include "tests/integration/service_suite.hpp"
 
 using namespace strapgrav;
 using namespace std::chrono_literals;
@@ -35,13 +29,10 @@ using strapgrav::testing::Client;
 
 namespace {
 
-struct Bench : ::testing::Test {
+/// The service on a durable embedded PostgreSQL of its own (service_suite.hpp).
+struct Bench : ::testing::Test, strapgrav::testing::ServiceSuite {
   static inline std::filesystem::path dir;
   static inline db::EmbeddedPostgres* pg = nullptr;
-  static inline db::Pool* pool = nullptr;
-  static inline api::Service* service = nullptr;
-  static inline server::HttpServer* http = nullptr;
-  static inline server::WorkerPool* workers = nullptr;
   static inline std::string token;
 
   static void SetUpTestSuite() {
@@ -71,30 +62,15 @@ struct Bench : ::testing::Test {
     h.max_connections = 512;
     http = new server::HttpServer(*service, h);
     http->start();
-    server::WorkerOptions w;
-    w.workers = 2;
-    w.lease_s = 30;
-    w.heartbeat_s = 1;
-    w.poll_s = 0.2;
-    workers = new server::WorkerPool(*pool, w, strapgrav::testing::make_test_runner());
-    workers->start();
+    start_workers(/*lease_s=*/30, /*heartbeat_s=*/1);
   }
   static void TearDownTestSuite() {
-    workers->stop();
-    http->stop();
-    delete workers;
-    delete http;
-    delete service;
-    delete pool;
+    stop_service();
     delete pg;
     std::filesystem::remove_all(dir);
   }
-  static std::int64_t flight(Client& c) {
-    auto k = c.post("/v1/campaigns", {{"name", "b"}, {"imu", {{"model", "m"}, {"serial", "s"}}}, {"lever_arm_m", {0, 0, 0}}});
-    auto f = c.post("/v1/campaigns/" + std::to_string(k.json()["id"].get<std::int64_t>()) + "/flights",
-                    {{"name", "f"}, {"date", "2024-01-01"}, {"reference", json::array()}});
-    return f.json()["id"];
-  }
+  /// A flight of a new campaign (the fixture's requests).
+  static std::int64_t flight(Client& c) { return make_flight(c, make_campaign(c)); }
 };
 
 /// An IMU CSV of at least `n` bytes as a navigation-grade IMU writes it at
