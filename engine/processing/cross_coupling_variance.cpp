@@ -5,6 +5,7 @@
 
 #include "engine/earth/earth.hpp"
 #include "engine/math/lowpass.hpp"
+#include "engine/processing/interval_mean.hpp"
 
 namespace strapgrav {
 
@@ -30,14 +31,7 @@ void body_horizontal_force(const std::vector<SmoothedEpoch>& e, std::vector<doub
 
 /// Mean of x over the epochs within an interval (NaN: none).
 double mean_over(const std::vector<SmoothedEpoch>& e, const std::vector<double>& x, const TimeInterval& iv) {
-  double sum = 0.0;
-  long count = 0;
-  for (std::size_t i = 0; i < e.size(); ++i)
-    if (iv.contains(e[i].nav.time_s)) {
-      sum += x[i];
-      ++count;
-    }
-  return count > 0 ? sum / static_cast<double>(count) : kNaN;
+  return interval_mean(e, iv, [&x](std::size_t i) { return x[i]; });
 }
 
 }  // namespace

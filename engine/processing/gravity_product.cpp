@@ -9,6 +9,7 @@
 #include "engine/math/lowpass.hpp"
 #include "engine/processing/cross_coupling_variance.hpp"
 #include "engine/processing/held_bias_variance.hpp"
+#include "engine/processing/interval_mean.hpp"
 
 namespace strapgrav {
 
@@ -165,14 +166,8 @@ std::vector<SmoothedEpoch> hold_vertical_bias(const std::vector<SmoothedEpoch>& 
   };
   double b0 = vertical_bias(epochs.front());
   if (!statics.empty()) {
-    double sum = 0.0;
-    long n = 0;
-    for (const SmoothedEpoch& x : epochs)
-      if (statics.front().contains(x.nav.time_s)) {
-        sum += vertical_bias(x);
-        ++n;
-      }
-    if (n > 0) b0 = sum / static_cast<double>(n);
+    const double mean = interval_mean(epochs, statics.front(), [&](std::size_t i) { return vertical_bias(epochs[i]); });
+    if (!std::isnan(mean)) b0 = mean;
   }
   std::vector<SmoothedEpoch> out = epochs;
   for (SmoothedEpoch& x : out) x.dg_mps2.z() -= vertical_bias(x) - b0;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "engine/processing/interval_mean.hpp"
 #include "engine/processing/thermal_calibration_variance.hpp"
 
 namespace strapgrav {
@@ -11,14 +12,7 @@ namespace {
 
 /// Mean recorded temperature over an interval (NaN: none recorded).
 double mean_temperature_c(const std::vector<SmoothedEpoch>& e, const TimeInterval& iv) {
-  double sum = 0.0;
-  long n = 0;
-  for (const SmoothedEpoch& x : e)
-    if (iv.contains(x.nav.time_s) && std::isfinite(x.temp_c)) {
-      sum += x.temp_c;
-      ++n;
-    }
-  return n > 0 ? sum / static_cast<double>(n) : kNaN;
+  return interval_mean(e, iv, [&e](std::size_t i) { return e[i].temp_c; });
 }
 
 /// Recorded temperature at t, linear between the epochs (NaN: none).
