@@ -4,9 +4,9 @@
 // 0.02 µg/°C² Z thermal bias, 4 µg/√Hz, turn-on biases, scale factors,
 // misalignments), a sensor temperature that follows a cabin (an hour of
 // warm-up on a hot apron, 10–20 °C of cooling in the climb, swings on the
-// lines, hot parking), and a thermal BSC from a separate lab session of the
-// same sensor model (its own seed, 15/25/35/45/55 °C), processed as a crew
-// does (`process --calibration`, drift correction). Five seeds, listed.
+// lines, hot parking), and a thermal BSC (its own seed, 15/25/35/45/55 °C)
+// or a look-up table (METHODS.md's 64-h session) from a separate lab session
+// of the same sensor model, processed as a crew does (`process --calibration`, drift correction). Five seeds, listed.
 // Bounded form at 100 Hz; STRAPGRAV_LONG=1 at the profile's 300 Hz.
 #include <gtest/gtest.h>
 
@@ -66,29 +66,26 @@ TEST(ThermalAcceptance, FourHourCabinFlightsWithASeparateLabCalibration_Long) {
   }
 }
 
-// The same five flights with the look-up table of METHODS.md's 64-h
-// two-axis session (tests/data/lab_lut_64h.json: 15 set points −1 … 52 °C,
-// level and 114-pose grid) of the same sensor model, one session with its
-// own seed for all flights (a crew calibrates once), processed as
-// `process --calibration` does with a table, drift-corrected.
-// Measured (2026-12-22), 100 Hz / 300 Hz: D 1.039 / 1.124 mGal pooled
-// (per flight at 300 Hz 0.90–1.39), N/E 12.4 / 12.1 and 11.3 / 10.9; σ
-// ratio N/E/D 1.22 / 1.21 / 0.38 and 1.19 / 1.16 / 0.41. The D ≤ 1.0 with a table is NOT met (the thermal BSC's
-// 0.81 is, above), nor its ratio ≥ 0.7 on D: a table states no uncertainty
-// of its own yet, so the held σ takes the fixed fraction of the profile's
-// thermal drift (kThermalCalibrationResidual, as the thermal BSC did before
-// thermal_calibration_variance) and is pessimistic. What is asserted is
-// what holds: σ covers the error (ratio ≤ 1.4), and the D error stays
-// below 1.25 mGal (a regression bound above the measured, not the target).
-// Long only (a 64-h lab session and five flights: 83 s at 100 Hz here).
-TEST(ThermalAcceptance, FourHourCabinFlightsWithASeparateLabLookUpTable_Long) {
-  if (!long_run()) GTEST_SKIP() << "STRAPGRAV_LONG=1 runs it";
-  const Scenario first = thermal_survey(kThermalSeeds[0]);
-  const CalibrationDocument doc = lab_lut(first.imu, first.lab_errors, 6161u);
+// The same five flights with a look-up table from METHODS.md's 64-h
+// two-axis session of the same sensor model, a separate session per flight
+// with its own seed (the lab's wander is a new realisation each time, as
+// the thermal BSC's is above), built with `calibrate --method lut`'s
+// defaults and processed as `process --calibration` does with a table,
+// drift-corrected. The table states its own uncertainty: the lab session's
+// wander between its temperature layers (thermal_calibration_variance.hpp)
+// and its slope about level for the cross-coupling
+// (cross_coupling_variance.hpp).
+// Measured (2026-12-22), 100 Hz: D 0.897 mGal pooled (per flight
+// 0.78–1.16), σ ratio N/E/D 1.22 / 1.20 / 0.80. Before the table's
+// temperature smoothing and its own σ, with one session for all five
+// flights: D 1.04 (100 Hz) / 1.12 (300 Hz), ratio D 0.38 / 0.41.
+TEST(ThermalAcceptance, FourHourCabinFlightsWithSeparateLabLookUpTables_Long) {
   PooledFigures calibrated;
   for (unsigned seed : kThermalSeeds) {
     const Scenario s = thermal_survey(seed);
     const ThermalFlight flight(s);
+    const CalibrationDocument doc = separate_lab_lut(s, seed + 6000u);
+    ASSERT_FALSE(doc.lut->layers.empty());
     const CalibrationHook hook = make_calibration_hook(doc, 1.0 / s.imu_rate_hz);
     const ThermalRun r = flight.process(processed_as_calibrated(doc), hook.correct);
     print_run(seed_label("look-up table, drift-corrected", seed), r);
@@ -99,8 +96,11 @@ TEST(ThermalAcceptance, FourHourCabinFlightsWithASeparateLabLookUpTable_Long) {
   std::printf("pooled, look-up table: error RMS N/E/D %.3f %.3f %.3f mGal, sigma RMS %.3f %.3f %.3f, "
               "ratio %.2f %.2f %.2f\n", e.x(), e.y(), e.z(), calibrated.rms_sigma().x(), calibrated.rms_sigma().y(),
               calibrated.rms_sigma().z(), q.x(), q.y(), q.z());
-  EXPECT_LE(e.z(), 1.25);
-  for (int k = 0; k < 3; ++k) EXPECT_LE(q[k], 1.4) << "component " << "NED"[k];
+  EXPECT_LE(e.z(), 1.0);
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_GE(q[k], 0.7) << "component " << "NED"[k];
+    EXPECT_LE(q[k], 1.4) << "component " << "NED"[k];
+  }
 }
 
 // The 6-h bench flight (tests/data/survey_6h.json: the default warming

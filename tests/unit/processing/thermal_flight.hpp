@@ -95,6 +95,17 @@ inline CalibrationDocument separate_lab_thermal_bsc(const Scenario& flight, unsi
   return lab_thermal_bsc(flight.imu, flight.lab_errors, lab_seed, {15.0, 25.0, 35.0, 45.0, 55.0});
 }
 
+/**
+ * @brief The lab's look-up table of the flight's sensor model: METHODS.md's
+ *        64-h two-axis session (tests/data/lab_lut_64h.json: 15 set points
+ *        −1 … 52 °C about 4.2 h apart, level poses and the 114-pose grid)
+ *        with its own seed, built as `calibrate --method lut` does (its
+ *        defaults: TRP, 2 °C nodes smoothed over 6 °C).
+ */
+inline CalibrationDocument separate_lab_lut(const Scenario& flight, unsigned lab_seed) {
+  return lab_lut(flight.imu, flight.lab_errors, lab_seed);
+}
+
 /// One processed flight and its accuracy on the lines.
 struct ThermalRun {
   ProcessResult result;
