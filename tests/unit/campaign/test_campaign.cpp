@@ -213,7 +213,11 @@ void check_campaign(const CampaignRun& r) {
 // 0.33 mGal/h). Before the held vertical bias and the near-ground gravity
 // process of issue 3 the LUT column was 1.24 mGal, 0.168 mGal/h: the
 // processing's own closure floor (1.76 mGal RMS with an error-free IMU)
-// was larger than the calibration residual.
+// was larger than the calibration residual. With the tables' temperature
+// smoothing (LutOptions::t, σ 6 °C local-quadratic), bounded: LUT 0.58
+// mGal, 0.092 mGal/h (0.48 before): on this quiet sensor (0.1 µg) with a
+// cubic thermal bias the smoothing costs 0.1 mGal, where with the
+// profile's 1 µg it saves 0.18 (ChileLikeClosuresWithTheProfilesWander_Long).
 TEST(Campaign, ChileLikeClosuresWithLookUpTable) {
   const bool full = std::getenv("STRAPGRAV_LONG") != nullptr;
   check_campaign(run_campaign(chile_like_plans(), full ? 100.0 : 50.0, full ? kNaN : 2.0));
@@ -229,10 +233,11 @@ TEST(Campaign, ChileLikeClosuresWithLookUpTable) {
 // processing lowers it (the drift correction removes it from the product,
 // not from the closure). So this checks that the closures are what the
 // sensor's wander and the 0.1-µg calibration residual make them, in
-// quadrature, within the scatter of a 12-flight RMS. Measured (bounded,
-// 50 Hz): LUT closure RMS 1.26 mGal (predicted 1.18), drift RMS 0.217
-// mGal/h (predicted 0.213; Chile: 1.74, 0.33). Long only (7.5 min at 50 Hz
-// on a shared machine): STRAPGRAV_LONG=1.
+// quadrature, within the scatter of a 12-flight RMS. Measured (50 Hz):
+// LUT closure RMS 1.084 mGal (predicted 1.24), drift RMS 0.185 mGal/h
+// (predicted 0.220; Chile: 1.74, 0.33); before the tables' temperature
+// smoothing 1.26 and 0.217 (predicted 1.18, 0.213). Long only (4–7.5 min at 50 Hz on a shared
+// machine): STRAPGRAV_LONG=1.
 TEST(Campaign, ChileLikeClosuresWithTheProfilesWander_Long) {
   if (std::getenv("STRAPGRAV_LONG") == nullptr) GTEST_SKIP() << "long (STRAPGRAV_LONG=1)";
   const double wander_ug = 1.0;
@@ -247,10 +252,10 @@ TEST(Campaign, ChileLikeClosuresWithTheProfilesWander_Long) {
     ss_drift += var / (f.duration_h * f.duration_h);
   }
   const double n = static_cast<double>(r.table.flights.size());
-  // What the LUT leaves without the wander (the 0.1-µg campaign): 0.42 mGal,
-  // 0.074 mGal/h (ChileLikeClosuresWithLookUpTable, 100 Hz).
-  const double predicted = std::hypot(std::sqrt(ss / n), 0.42);
-  const double predicted_drift = std::hypot(std::sqrt(ss_drift / n), 0.074);
+  // What the LUT leaves without the wander (the 0.1-µg campaign at the
+  // same 50 Hz): 0.58 mGal, 0.092 mGal/h (ChileLikeClosuresWithLookUpTable).
+  const double predicted = std::hypot(std::sqrt(ss / n), 0.58);
+  const double predicted_drift = std::hypot(std::sqrt(ss_drift / n), 0.092);
   const ColumnStatistics& lut = r.summary.closure_mgal[3];
   const ColumnStatistics& lut_drift = r.summary.drift_mgal_per_h[3];
   std::printf("LUT closure RMS %.3f mGal (predicted from the wander %.3f), drift RMS %.3f mGal/h (predicted %.3f)\n",
