@@ -31,6 +31,12 @@ constexpr double kSmoothRadiusSigmas = 3.0;
 /// Degree of the local polynomial of the temperature smoothing
 /// (smooth_grid): quadratic, because thermal curves bend and the
 /// temperature smoothing spans several oven set points (LutOptions::t).
+/// In the interior a local cubic has the same equivalent kernel; within 3σ
+/// of the table's ends it keeps a cubic exactly but carries more of the
+/// lab's wander. Measured (2026-12-22): a cubic (×1.7) thermal bias with
+/// 0.1 µg of wander, Chile-like LUT closures 0.58 mGal quadratic, 0.45
+/// cubic, 0.48 unsmoothed; the navigation-grade profile (1 µg) on issue 16's
+/// cabin flights at 300 Hz, D 0.977 quadratic, 1.012 cubic, 1.124 unsmoothed.
 constexpr int kTemperatureSmoothDegree = 2;
 
 const LutAxisOptions& axis_options(const LutOptions& o, char name) {
