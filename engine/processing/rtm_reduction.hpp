@@ -16,6 +16,17 @@
  * spacing, 100 m in height, rtm_lattice.hpp) along the flown track and
  * interpolated to every IMU epoch.
  *
+ * The horizontal components on a short flight: a known field moves the
+ * filter's split of the tilt and the horizontal δg (one observable
+ * combination on a straight line) linearly, through δg's prior mean and,
+ * for its down part, through the tilt's coupling with the vertical channel
+ * in accelerations and climbs: a constant (30, −20, 40) mGal moves the N/E
+ * product by +7.1/−4.8 mGal on 2 lines of 20 km. Over terrain this is exact
+ * remove–restore: the reduced product is that of the flight without the
+ * terrain (test_rtm_remove_restore, 0.1 mGal), and what it changes against
+ * the plain processing is the terrain's own leakage into the split (README
+ * "RTM"), not an error of the reduction.
+ *
  * Keys (object "rtm"; absent: no reduction):
  * | key | unit | default | meaning |
  * |---|---|---|---|
