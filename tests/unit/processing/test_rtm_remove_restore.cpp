@@ -114,9 +114,8 @@ TEST(RtmRemoveRestore, ReducedProductIsTheProductWithoutTheTerrain) {
   ASSERT_GT(on_lines, 100u);
   for (int k = 0; k < 3; ++k) {
     // The errors against each flight's own truth agree (0.09/0.06/0.00 mGal
-    // in the mean as measured); without the reduced park reference they
-    // differ by the park's effect (68.6 mGal north), without the restore by
-    // the effect on the lines.
+    // in the mean as measured); with the park reference left unreduced the
+    // means differ by −7.6/−3.6 mGal N/E, without the restore by 44 mGal down.
     EXPECT_LT(std::abs(d_mean[k]), 0.3) << "component " << k;
     EXPECT_LT(std::abs(d_rms[k]), 0.3) << "component " << k;
     EXPECT_LT(max_diff_mgal[k], 3.0) << "component " << k;
