@@ -26,7 +26,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-/// The brief's short flight: 2 lines of 20 km at 4 km over 30 peaks.
+/// A short survey: 2 lines of 20 km at 4 km over 30 peaks.
 Scenario short_terrain_survey(bool terrain) {
   Scenario s = test::survey_scenario(2, 20.0, 5);
   s.pattern.altitude_m = 4000;
