@@ -19,6 +19,7 @@
 #include "engine/processing/process.hpp"
 #include "engine/analysis/product_evaluation.hpp"
 #include "engine/simulation/simulator.hpp"
+#include "tests/unit/processing/simulated_flight.hpp"
 #include "tests/unit/survey_scenario.hpp"
 #include "engine/calibration/static_detection.hpp"
 #include "tests/unit/lab_bsc.hpp"
@@ -58,14 +59,9 @@ FlightRun run(const Scenario& s, const std::function<void(ProcessingConfig&)>& t
   const Simulation sim(s);
   FlightRun r;
   r.rec = simulate_to_memory(sim);
-  FlightData d;
-  d.imu = r.rec.imu;
-  d.gnss = r.rec.gnss;
-  d.imu_dt_s = 1.0 / s.imu_rate_hz;
-  d.has_temperature = true;
   ProcessingConfig cfg = config_for(sim);
   if (tweak) tweak(cfg);
-  r.result = process_flight(d, cfg, correction);
+  r.result = process_flight(test::flight_data(r.rec, s), cfg, correction);
   r.accuracy = evaluate_product(r.result.products.rows, r.rec.truth, cfg.filter_length_s, r.result.statics);
   return r;
 }
@@ -242,11 +238,7 @@ TEST(Process, PositionOnlyGnssIsProcessedFromTheTrack) {
   const Scenario s = survey_error_free_imu(3, 40, 21);
   const Simulation sim(s);
   const SimulatedRecordings rec = simulate_to_memory(sim);
-  FlightData d;
-  d.imu = rec.imu;
-  d.gnss = rec.gnss;
-  d.imu_dt_s = 1.0 / s.imu_rate_hz;
-  d.has_temperature = true;
+  FlightData d = test::flight_data(rec, s);
   ProcessingConfig cfg = config_for(sim);
   cfg.imu = filter_imu_model("navigation-grade");
   const ProcessResult with_v = process_flight(d, cfg);

@@ -20,6 +20,7 @@
 #include "engine/processing/process_outputs.hpp"
 #include "engine/processing/report_html.hpp"
 #include "engine/simulation/simulator.hpp"
+#include "tests/unit/processing/simulated_flight.hpp"
 
 using namespace strapgrav;
 namespace fs = std::filesystem;
@@ -52,12 +53,8 @@ const ProcessResult& flight() {
     s.imu = imu_profile("navigation-grade");
     const Simulation sim(s);
     const SimulatedRecordings rec = simulate_to_memory(sim);
-    FlightData d;
-    d.imu = rec.imu;
-    d.gnss = rec.gnss;
+    FlightData d = test::flight_data(rec, s);
     for (double f : kOutlierFractions) d.gnss[static_cast<std::size_t>(f * static_cast<double>(d.gnss.size()))].h_m += 50.0;
-    d.imu_dt_s = 1.0 / s.imu_rate_hz;
-    d.has_temperature = true;
     return process_flight(d, processing_config_from_json(processing_config_for(sim)));
   }();
   return r;

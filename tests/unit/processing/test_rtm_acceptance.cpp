@@ -14,6 +14,7 @@
 #include "engine/formats/dem_file.hpp"
 #include "engine/processing/process.hpp"
 #include "engine/simulation/simulator.hpp"
+#include "tests/unit/processing/simulated_flight.hpp"
 #include "tests/unit/survey_scenario.hpp"
 
 using namespace strapgrav;
@@ -47,19 +48,10 @@ Pair run_pair(const Scenario& s, const std::string& dem_path) {
   const SyntheticTerrainSpec& t = s.gravity.terrain;
   write_esri_ascii_grid(synthetic_terrain_dem(t, s.gravity.origin_lat_deg, s.gravity.origin_lon_deg, s.gravity.extent_km),
                         dem_path);
-  FlightData d;
-  d.imu = rec.imu;
-  d.gnss = rec.gnss;
-  d.imu_dt_s = 1.0 / s.imu_rate_hz;
-  d.has_temperature = true;
+  const FlightData d = test::flight_data(rec, s);
   ProcessingConfig cfg = processing_config_from_json(processing_config_for(sim));
   const ProcessResult plain = process_flight(d, cfg);
-  cfg.rtm.dem = dem_path;
-  cfg.rtm.height_datum = "ellipsoid";
-  cfg.rtm.settings.radius_km = t.radius_km;
-  cfg.rtm.settings.reference_arcmin = t.reference_arcmin;
-  cfg.rtm.settings.fine_arcsec = t.spacing_arcsec;
-  cfg.rtm.settings.density_kg_m3 = t.density_kg_m3;
+  test::reduce_by_terrain(cfg, t, dem_path);
   const ProcessResult reduced = process_flight(d, cfg);
   Pair p;
   p.without = evaluate_product(plain.products.rows, rec.truth, cfg.filter_length_s, plain.statics);

@@ -18,6 +18,7 @@
 #include "engine/formats/dem_file.hpp"
 #include "engine/processing/process.hpp"
 #include "engine/simulation/simulator.hpp"
+#include "tests/unit/processing/simulated_flight.hpp"
 #include "tests/unit/survey_scenario.hpp"
 
 using namespace strapgrav;
@@ -50,23 +51,10 @@ struct ProcessedFlight {
 ProcessedFlight simulate_and_process(const Scenario& s, const std::string& dem_path) {
   const Simulation sim(s);
   const SimulatedRecordings rec = simulate_to_memory(sim);
-  FlightData d;
-  d.imu = rec.imu;
-  d.gnss = rec.gnss;
-  d.imu_dt_s = 1.0 / s.imu_rate_hz;
-  d.has_temperature = true;
   ProcessingConfig cfg = processing_config_from_json(processing_config_for(sim));
-  if (!dem_path.empty()) {
-    const SyntheticTerrainSpec& t = s.gravity.terrain;
-    cfg.rtm.dem = dem_path;
-    cfg.rtm.height_datum = "ellipsoid";
-    cfg.rtm.settings.radius_km = t.radius_km;
-    cfg.rtm.settings.reference_arcmin = t.reference_arcmin;
-    cfg.rtm.settings.fine_arcsec = t.spacing_arcsec;
-    cfg.rtm.settings.density_kg_m3 = t.density_kg_m3;
-  }
+  if (!dem_path.empty()) test::reduce_by_terrain(cfg, s.gravity.terrain, dem_path);
   ProcessedFlight r;
-  r.result = process_flight(d, cfg);
+  r.result = process_flight(test::flight_data(rec, s), cfg);
   r.accuracy = evaluate_product(r.result.products.rows, rec.truth, cfg.filter_length_s, r.result.statics);
   return r;
 }
