@@ -10,6 +10,7 @@
 #include "engine/sensors/imu_error_spec.hpp"
 #include "engine/formats/json_reader.hpp"
 #include "engine/formats/line_plan.hpp"
+#include "engine/processing/thermal_calibration_variance.hpp"
 
 namespace strapgrav {
 
@@ -165,8 +166,8 @@ void resolve_thermal_calibration(FilterImuModel& m, const ThermalBiasUncertainty
   if (!std::isnan(m.accel_thermal_residual) || u.empty()) return;
   m.accel_z_thermal_calibration = u;
   // A table holds the lab session's wander: the same sensor's model.
-  m.accel_z_thermal_calibration.lab_wander_psd_mps2sq_per_hz = m.accel_bias_rw_mps2_per_rts * m.accel_bias_rw_mps2_per_rts;
-  m.accel_z_thermal_calibration.lab_wander_tau_s = m.accel_bias_corr_time_s;
+  set_lab_wander(m.accel_z_thermal_calibration, m.accel_bias_rw_mps2_per_rts * m.accel_bias_rw_mps2_per_rts,
+                 m.accel_bias_corr_time_s);
 }
 
 void resolve_thermal_residual(FilterImuModel& m, bool thermally_calibrated) {

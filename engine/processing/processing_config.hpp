@@ -105,6 +105,10 @@ struct ThermalBiasUncertainty {
   LutThermalLayers table_layers;         ///< a table's layers (empty for a polynomial)
   double lab_wander_psd_mps2sq_per_hz = 0.0;  ///< q_b of the lab session's bias wander, (m/s²)²/Hz
   double lab_wander_tau_s = 0.0;              ///< its correlation time τ_c, s (0: a random walk)
+  /// γ(|t_j − t_k|) between the table's layers, (m/s²)² (set_lab_wander,
+  /// thermal_calibration_variance.hpp): a constant of the table, so made
+  /// once, not at every product row.
+  Eigen::MatrixXd lab_wander_semivariogram_mps2sq;
 
   /// True when the table form is used.
   [[nodiscard]] bool is_table() const { return !table_layers.empty(); }

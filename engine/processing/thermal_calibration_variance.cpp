@@ -9,13 +9,6 @@ namespace strapgrav {
 
 namespace {
 
-/// Semivariogram of the lab's bias wander, γ(Δt) = ½·E[(b(t + Δt) − b(t))²]:
-/// Gauss–Markov (q_b·τ/2)(1 − e^{−Δt/τ}), a random walk q_b·Δt/2 without τ.
-double wander_semivariogram(const ThermalBiasUncertainty& u, double dt_s) {
-  const double q = u.lab_wander_psd_mps2sq_per_hz, tau = u.lab_wander_tau_s;
-  return tau > 0.0 ? 0.5 * q * tau * -std::expm1(-dt_s / tau) : 0.5 * q * dt_s;
-}
-
 /// The table form: the contrast a of the layers in δ(t) (Σ a = 0), its
 /// variance −Σ a_j a_k γ(|t_j − t_k|) plus the layers' own white noise.
 double table_sigma_mps2(const ThermalBiasUncertainty& u, double temp_c, double temp0_c, double temp1_c,
@@ -24,16 +17,29 @@ double table_sigma_mps2(const ThermalBiasUncertainty& u, double temp_c, double t
   const Eigen::VectorXd a = l.weights_at(temp_c) - (1.0 - bridge_u) * l.weights_at(temp0_c) -
                             bridge_u * l.weights_at(std::isfinite(temp1_c) ? temp1_c : temp0_c);
   double var = 0.0;
-  for (Eigen::Index j = 0; j < a.size(); ++j) {
-    const auto sj = static_cast<std::size_t>(j);
-    var += std::pow(a[j] * l.white_sigma_mps2[sj], 2);
-    for (Eigen::Index k = 0; k < a.size(); ++k)
-      var -= a[j] * a[k] * wander_semivariogram(u, std::abs(l.time_s[sj] - l.time_s[static_cast<std::size_t>(k)]));
-  }
+  for (Eigen::Index j = 0; j < a.size(); ++j) var += std::pow(a[j] * l.white_sigma_mps2[static_cast<std::size_t>(j)], 2);
+  if (u.lab_wander_semivariogram_mps2sq.rows() == a.size())
+    var -= a.dot(u.lab_wander_semivariogram_mps2sq * a);
   return std::sqrt(std::max(var, 0.0));
 }
 
 }  // namespace
+
+void set_lab_wander(ThermalBiasUncertainty& u, double psd_mps2sq_per_hz, double tau_s) {
+  u.lab_wander_psd_mps2sq_per_hz = psd_mps2sq_per_hz;
+  u.lab_wander_tau_s = tau_s;
+  // Semivariogram of the wander, γ(Δt) = ½·E[(b(t + Δt) − b(t))²]:
+  // Gauss–Markov (q_b·τ/2)(1 − e^{−Δt/τ}), a random walk q_b·Δt/2 without τ.
+  const std::vector<double>& t = u.table_layers.time_s;
+  const auto n = static_cast<Eigen::Index>(t.size());
+  u.lab_wander_semivariogram_mps2sq.resize(n, n);
+  for (Eigen::Index j = 0; j < n; ++j)
+    for (Eigen::Index k = 0; k < n; ++k) {
+      const double dt_s = std::abs(t[static_cast<std::size_t>(j)] - t[static_cast<std::size_t>(k)]);
+      u.lab_wander_semivariogram_mps2sq(j, k) =
+          tau_s > 0.0 ? 0.5 * psd_mps2sq_per_hz * tau_s * -std::expm1(-dt_s / tau_s) : 0.5 * psd_mps2sq_per_hz * dt_s;
+    }
+}
 
 ThermalBiasUncertainty thermal_calibration_uncertainty(const CalibrationDocument& doc) {
   ThermalBiasUncertainty u;

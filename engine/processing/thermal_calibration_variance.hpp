@@ -56,6 +56,13 @@ namespace strapgrav {
 [[nodiscard]] ThermalBiasUncertainty thermal_calibration_uncertainty(const CalibrationDocument& doc);
 
 /**
+ * @brief Takes the lab session's bias wander (random-walk density q_b,
+ *        correlation time τ_c; 0: a random walk) for a table's statement,
+ *        with the semivariogram between its layers.
+ */
+void set_lab_wander(ThermalBiasUncertainty& u, double psd_mps2sq_per_hz, double tau_s);
+
+/**
  * @brief 1-σ of what the calibration leaves of the bias change since T₀, m/s².
  * @param u        the calibration's uncertainty (not empty)
  * @param temp_c   sensor temperature at t, °C

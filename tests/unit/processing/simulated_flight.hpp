@@ -8,8 +8,24 @@
 
 #include "engine/processing/process.hpp"
 #include "engine/simulation/simulator.hpp"
+#include "tests/unit/survey_scenario.hpp"
 
 namespace strapgrav::test {
+
+/// The RTM tests' survey over rough synthetic terrain: survey_scenario's
+/// `lines` lines of `length_km` (seed 5) at 4 km, over `peaks` peaks of
+/// 2–3 km within 40 km on an 80-km field, at a constant 35 °C.
+inline Scenario terrain_survey(int lines, double length_km, int peaks) {
+  Scenario s = survey_scenario(lines, length_km, 5);
+  s.pattern.altitude_m = 4000;
+  s.gravity.extent_km = 80;
+  s.gravity.terrain.enabled = true;
+  s.gravity.terrain.peaks = peaks;
+  s.gravity.terrain.radius_km = 40;
+  s.temperature.ambient_c = 35.0;
+  s.temperature.operating_c = 35.0;
+  return s;
+}
 
 /// The recordings of a simulation as process_flight takes them (IMU, GNSS, the rate, a temperature column).
 inline FlightData flight_data(const SimulatedRecordings& rec, const Scenario& s) {

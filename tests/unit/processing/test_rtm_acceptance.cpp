@@ -23,17 +23,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-Scenario terrain_survey(int peaks) {
-  Scenario s = test::survey_scenario(3, 40.0, 5);
-  s.pattern.altitude_m = 4000;
-  s.gravity.extent_km = 80;
-  s.gravity.terrain.enabled = true;
-  s.gravity.terrain.peaks = peaks;
-  s.gravity.terrain.radius_km = 40;
-  s.temperature.ambient_c = 35.0;
-  s.temperature.operating_c = 35.0;
-  return s;
-}
+/// Three lines of 40 km over `peaks` peaks (0: flat).
+Scenario terrain_survey(int peaks) { return test::terrain_survey(3, 40.0, peaks); }
 
 struct Pair {
   ProductAccuracy without, with;

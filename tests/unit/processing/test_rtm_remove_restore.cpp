@@ -29,14 +29,8 @@ namespace fs = std::filesystem;
 
 /// A short survey: 2 lines of 20 km at 4 km over 30 peaks.
 Scenario short_terrain_survey(bool terrain) {
-  Scenario s = test::survey_scenario(2, 20.0, 5);
-  s.pattern.altitude_m = 4000;
-  s.gravity.extent_km = 80;
+  Scenario s = test::terrain_survey(2, 20.0, 30);
   s.gravity.terrain.enabled = terrain;
-  s.gravity.terrain.peaks = 30;
-  s.gravity.terrain.radius_km = 40;
-  s.temperature.ambient_c = 35.0;
-  s.temperature.operating_c = 35.0;
   s.imu_rate_hz = 100;
   return s;
 }

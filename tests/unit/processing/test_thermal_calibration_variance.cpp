@@ -130,8 +130,7 @@ ThermalBiasUncertainty two_layer_table() {
   l.level_z_weights << 1.0, 0.0, 0.5, 0.5, 0.0, 1.0;
   u.temp_min_c = 20.0;
   u.temp_max_c = 40.0;
-  u.lab_wander_psd_mps2sq_per_hz = 2.0 * kMicroG_mps2 * kMicroG_mps2 / 3600.0;
-  u.lab_wander_tau_s = 8.0 * 3600.0;
+  set_lab_wander(u, 2.0 * kMicroG_mps2 * kMicroG_mps2 / 3600.0, 8.0 * 3600.0);
   return u;
 }
 
@@ -160,7 +159,7 @@ TEST(ThermalCalibrationVariance, StatesTheLabWanderBetweenATablesLayers) {
   EXPECT_DOUBLE_EQ(thermal_calibration_sigma_mps2(u, 55.0, 20.0, 20.0, 0.0),
                    thermal_calibration_sigma_mps2(u, 40.0, 20.0, 20.0, 0.0));
   // Without τ_c the wander is the random walk: γ = q·Δt/2.
-  u.lab_wander_tau_s = 0.0;
+  set_lab_wander(u, q, 0.0);
   const double rw = std::sqrt(q * 36000.0 + std::pow(0.1 * ug, 2) + std::pow(0.2 * ug, 2));
   EXPECT_NEAR(thermal_calibration_sigma_mps2(u, 40.0, 20.0, 20.0, 0.0), rw, 1e-6 * rw);
 }
